@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(shadelab VERSION 0.1.0 DESCRIPTION "Lighting-model renderer on Vulkan" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(SHADELAB_BUILD_TESTS "Build the test suite" ON)
+option(SHADELAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ShadelabWarnings)
+include(ShadelabEmbed)
+
+find_package(Vulkan 1.3 REQUIRED)
+find_package(glslang CONFIG REQUIRED)
+find_package(SPIRV-Tools CONFIG REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+if(SHADELAB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Version and git hash, baked into the binary (EXR headers, bench reports).
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE SHADELAB_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT SHADELAB_GIT_HASH)
+  set(SHADELAB_GIT_HASH unknown)
+endif()
+configure_file(cmake/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/shadelab/version.h @ONLY)
+
+add_subdirectory(renderer)
+add_subdirectory(tools)
+
+if(SHADELAB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,161 @@
+#include "image/exr.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <thread>
+
+#include <Imath/half.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfDoubleAttribute.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfMatrixAttribute.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
+
+#include "error.h"
+#include "image/atomic_file.h"
+
+namespace shadelab {
+namespace {
+
+constexpr const char* kChannels[4] = {"R", "G", "B", "A"};
+
+void useAllCores()
+{
+  static const bool once = [] {
+    Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
+    return true;
+  }();
+  (void)once;
+}
+
+// Half's largest finite value; anything above would become Inf in the file.
+float toStorable(float v)
+{
+  if (!std::isfinite(v))
+    return std::isnan(v) ? 0.0f : (v > 0 ? 65504.0f : -65504.0f);
+  return v;
+}
+
+}  // namespace
+
+void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& layers, ExrPixelType type,
+              const ExrAttributes& attributes)
+{
+  if (layers.empty())
+    throw Error(path.string() + ": no image to write");
+  useAllCores();
+  const int w = int(layers[0].width), h = int(layers[0].height);
+  writeAtomically(path, [&](const std::filesystem::path& tmp) {
+    Imf::Header header(w, h);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    for (const auto& [name, value] : attributes) {
+      if (const auto* s = std::get_if<std::string>(&value))
+        header.insert(name, Imf::StringAttribute(*s));
+      else if (const auto* d = std::get_if<double>(&value))
+        header.insert(name, Imf::DoubleAttribute(*d));
+      else if (const auto* m = std::get_if<glm::mat4>(&value)) {
+        // glm is column-major; OpenEXR's M44f is indexed [row][column].
+        Imath::M44f em;
+        for (int r = 0; r < 4; ++r)
+          for (int c = 0; c < 4; ++c)
+            em[r][c] = (*m)[c][r];
+        header.insert(name, Imf::M44fAttribute(em));
+      }
+    }
+    const Imf::PixelType pixelType = type == ExrPixelType::Half ? Imf::HALF : Imf::FLOAT;
+    Imf::FrameBuffer fb;
+    std::vector<std::vector<half>> halves;
+    std::vector<std::vector<float>> floats;
+    for (const ExrLayer& layer : layers) {
+      if (int(layer.width) != w || int(layer.height) != h)
+        throw Error(path.string() + ": layer '" + layer.name + "' has a different size");
+      const size_t n = size_t(w) * size_t(h) * 4;
+      const std::string prefix = layer.name.empty() ? "" : layer.name + ".";
+      char* base = nullptr;
+      size_t elem = 0;
+      if (type == ExrPixelType::Half) {
+        auto& buf = halves.emplace_back(n);
+        for (size_t i = 0; i < n; ++i)
+          buf[i] = half(std::clamp(toStorable(layer.rgba[i]), -65504.0f, 65504.0f));
+        base = reinterpret_cast<char*>(buf.data());
+        elem = sizeof(half);
+      } else {
+        auto& buf = floats.emplace_back(n);
+        for (size_t i = 0; i < n; ++i)
+          buf[i] = toStorable(layer.rgba[i]);
+        base = reinterpret_cast<char*>(buf.data());
+        elem = sizeof(float);
+      }
+      for (int c = 0; c < 4; ++c) {
+        const std::string channel = prefix + kChannels[c];
+        header.channels().insert(channel, Imf::Channel(pixelType));
+        fb.insert(channel, Imf::Slice(pixelType, base + c * elem, 4 * elem, 4 * elem * size_t(w)));
+      }
+    }
+    try {
+      Imf::OutputFile file(tmp.c_str(), header);
+      file.setFrameBuffer(fb);
+      file.writePixels(h);
+    } catch (const std::exception& e) {
+      throw Error(path.string() + ": cannot write the EXR file: " + e.what());
+    }
+  });
+}
+
+ExrImage readExr(const std::filesystem::path& path)
+{
+  useAllCores();
+  ExrImage img;
+  try {
+    Imf::InputFile file(path.c_str());
+    const Imath::Box2i dw = file.header().dataWindow();
+    img.width = uint32_t(dw.max.x - dw.min.x + 1);
+    img.height = uint32_t(dw.max.y - dw.min.y + 1);
+    for (auto it = file.header().begin(); it != file.header().end(); ++it) {
+      if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
+        img.attributes[it.name()] = s->value();
+      else if (const auto* d = dynamic_cast<const Imf::DoubleAttribute*>(&it.attribute()))
+        img.attributes[it.name()] = d->value();
+      else if (const auto* m = dynamic_cast<const Imf::M44fAttribute*>(&it.attribute())) {
+        glm::mat4 gm;
+        for (int r = 0; r < 4; ++r)
+          for (int c = 0; c < 4; ++c)
+            gm[c][r] = m->value()[r][c];
+        img.attributes[it.name()] = gm;
+      }
+    }
+    std::set<std::string> layerNames;
+    const Imf::ChannelList& channels = file.header().channels();
+    for (auto c = channels.begin(); c != channels.end(); ++c) {
+      const std::string name = c.name();
+      const auto dot = name.rfind('.');
+      layerNames.insert(dot == std::string::npos ? "" : name.substr(0, dot));
+      img.type = c.channel().type == Imf::HALF ? ExrPixelType::Half : ExrPixelType::Float;
+    }
+    Imf::FrameBuffer fb;
+    const size_t n = size_t(img.width) * img.height * 4;
+    for (const std::string& layer : layerNames) {
+      auto& buf = img.layers[layer];
+      buf.assign(n, 0.0f);
+      const std::string prefix = layer.empty() ? "" : layer + ".";
+      for (int c = 0; c < 4; ++c) {
+        char* base = reinterpret_cast<char*>(buf.data() + c) -
+                     (size_t(dw.min.x) + size_t(dw.min.y) * img.width) * 4 * sizeof(float);
+        fb.insert(prefix + kChannels[c], Imf::Slice(Imf::FLOAT, base, 4 * sizeof(float), 4 * sizeof(float) * img.width,
+                                                    1, 1, c == 3 ? 1.0 : 0.0));
+      }
+    }
+    file.setFrameBuffer(fb);
+    file.readPixels(dw.min.y, dw.max.y);
+  } catch (const std::exception& e) {
+    throw Error(path.string() + ": cannot read the EXR file: " + e.what());
+  }
+  return img;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,42 @@
+// OpenEXR output and input. Channels are linear radiance; layers (for --compare) are named
+// prefixes ("flat.R"); the unnamed layer is the main image.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace shadelab {
+
+struct ExrLayer {
+  std::string name;          // "" for the main RGBA
+  uint32_t width = 0, height = 0;
+  const float* rgba = nullptr;  // width * height * 4 floats, row 0 at the top
+};
+
+enum class ExrPixelType { Half, Float };
+
+// Header attributes: strings, doubles and 4x4 matrices (row-major as OpenEXR stores them).
+using ExrAttribute = std::variant<std::string, double, glm::mat4>;
+using ExrAttributes = std::map<std::string, ExrAttribute>;
+
+// Writes atomically (temporary file, then rename); throws Error naming the file on failure.
+// All layers must share the first layer's size.
+void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& layers, ExrPixelType type,
+              const ExrAttributes& attributes);
+
+struct ExrImage {
+  uint32_t width = 0, height = 0;
+  std::map<std::string, std::vector<float>> layers;  // name -> rgba
+  ExrAttributes attributes;
+  ExrPixelType type = ExrPixelType::Half;
+};
+
+// Reads every RGBA layer of an EXR written by writeExr (and any plain RGBA EXR).
+ExrImage readExr(const std::filesystem::path& path);
+
+}  // namespace shadelab

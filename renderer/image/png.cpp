@@ -1,0 +1,47 @@
+#include "image/png.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb_image_write.h>
+
+#include "error.h"
+#include "image/atomic_file.h"
+
+namespace shadelab {
+
+float linearToSrgb(float c)
+{
+  c = std::clamp(std::isfinite(c) ? c : 0.0f, 0.0f, 1.0f);
+  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t height, const float* rgba, const ToneMap& toneMap)
+{
+  const float scale = std::exp2(toneMap.exposure);
+  // A 4096-entry table of the transfer function keeps 1080p previews to a few milliseconds.
+  static const std::vector<uint8_t> table = [] {
+    std::vector<uint8_t> t(4097);
+    for (size_t i = 0; i < t.size(); ++i)
+      t[i] = uint8_t(std::lround(linearToSrgb(float(i) / 4096.0f) * 255.0f));
+    return t;
+  }();
+  std::vector<uint8_t> pixels(size_t(width) * height * 3);
+  for (size_t i = 0, n = size_t(width) * height; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      float v = rgba[i * 4 + size_t(c)] * scale;
+      v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
+      pixels[i * 3 + size_t(c)] = table[size_t(v * 4096.0f)];
+    }
+  }
+  writeAtomically(path, [&](const std::filesystem::path& tmp) {
+    stbi_write_png_compression_level = 4;  // previews favour speed over size
+    if (!stbi_write_png(tmp.c_str(), int(width), int(height), 3, pixels.data(), int(width * 3)))
+      throw Error(path.string() + ": cannot write the PNG file");
+  });
+}
+
+}  // namespace shadelab

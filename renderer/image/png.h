@@ -1,0 +1,19 @@
+// The PNG preview: linear radiance scaled by 2^exposure, sRGB transfer, clamped to 8 bits.
+#pragma once
+
+#include <filesystem>
+
+namespace shadelab {
+
+struct ToneMap {
+  float exposure = 0.0f;  // stops
+};
+
+// Writes atomically; throws Error naming the file on failure.
+void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t height, const float* rgba,
+                     const ToneMap& toneMap = {});
+
+// The sRGB transfer function of one linear value in [0, 1].
+float linearToSrgb(float linear);
+
+}  // namespace shadelab

@@ -1,0 +1,34 @@
+// A scene uploaded for drawing: one vertex and one index buffer for all meshes, per-face data for
+// flat shading, the instance table with each instance's BRDF parameters, and the lights.
+#pragma once
+
+#include "brdf/model.h"
+#include "scene/scene.h"
+#include "vk/resources.h"
+
+namespace shadelab {
+
+struct GpuMeshRange {
+  uint32_t firstIndex = 0, indexCount = 0;
+  int32_t vertexOffset = 0;
+  uint32_t firstFace = 0;
+};
+
+struct GpuScene {
+  Buffer vertices, indices, faces, instances, lights, brdfParams;
+  std::vector<GpuMeshRange> meshes;
+  std::vector<uint32_t> instanceMesh;     // mesh of each instance
+  std::vector<bool> instanceDoubleSided;  // cull mode of each instance
+  uint32_t lightCount = 0;
+  uint64_t triangleCount = 0;             // summed over instances
+};
+
+// Parameters of every instance: the model's values for the instance's material, then `assignments`
+// ("name=value", applied to all). Throws UsageError on a bad assignment.
+std::vector<ParamValues> instanceParams(const Scene& scene, const BrdfModel& model,
+                                        const std::vector<std::string>& assignments = {});
+
+// Uploads `scene`; perInstance holds one ParamValues per instance (instanceParams).
+GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<ParamValues>& perInstance);
+
+}  // namespace shadelab

@@ -1,0 +1,276 @@
+#include "render/raster.h"
+
+#include <chrono>
+
+#include <glm/gtc/packing.hpp>
+
+#include "common/shared_layout.h"
+#include "error.h"
+#include "shader/compiler.h"
+
+namespace shadelab {
+
+struct RasterRenderer::Targets {
+  Image color, depth;
+  Buffer readback;
+  vk::Format format{};
+  uint32_t width = 0, height = 0;
+};
+
+namespace {
+constexpr vk::Format kDepthFormat = vk::Format::eD32Sfloat;
+constexpr uint32_t kStorageBindings[] = {BINDING_INSTANCES, BINDING_LIGHTS, BINDING_BRDF_PARAMS, BINDING_STATS,
+                                         BINDING_FACES, BINDING_INDICES, BINDING_VERTICES};
+struct PushConstants {
+  uint32_t instance;
+  uint32_t firstIndex;
+  int32_t vertexOffset;
+};
+}  // namespace
+
+CompileResult compileRasterStage(const BrdfModel& model, bool fragment, Shading shading, Interpolation interpolation,
+                                 bool countNonFinite)
+{
+  CompileOptions options;
+  options.defines = variantDefines(shading, interpolation);
+  options.defines.emplace_back("SL_COUNT_NONFINITE", countNonFinite ? "1" : "0");
+  options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model));
+  return compileEmbedded(fragment ? "raster/mesh.frag" : "raster/mesh.vert",
+                         fragment ? ShaderStage::Fragment : ShaderStage::Vertex, options);
+}
+
+RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx)
+{
+  using S = vk::ShaderStageFlagBits;
+  std::vector<vk::DescriptorSetLayoutBinding> bindings;
+  bindings.push_back({.binding = BINDING_FRAME, .descriptorType = vk::DescriptorType::eUniformBuffer,
+                      .descriptorCount = 1, .stageFlags = S::eVertex | S::eFragment});
+  for (uint32_t b : kStorageBindings)
+    bindings.push_back({.binding = b, .descriptorType = vk::DescriptorType::eStorageBuffer, .descriptorCount = 1,
+                        .stageFlags = S::eVertex | S::eFragment});
+  setLayout_ = vk::raii::DescriptorSetLayout(ctx.device(), vk::DescriptorSetLayoutCreateInfo{
+    .bindingCount = uint32_t(bindings.size()), .pBindings = bindings.data()});
+  const vk::PushConstantRange push{.stageFlags = S::eVertex | S::eFragment, .offset = 0, .size = sizeof(PushConstants)};
+  pipelineLayout_ = vk::raii::PipelineLayout(ctx.device(), vk::PipelineLayoutCreateInfo{
+    .setLayoutCount = 1, .pSetLayouts = &*setLayout_, .pushConstantRangeCount = 1, .pPushConstantRanges = &push});
+  const vk::DescriptorPoolSize sizes[] = {{vk::DescriptorType::eUniformBuffer, 1},
+                                          {vk::DescriptorType::eStorageBuffer, uint32_t(std::size(kStorageBindings))}};
+  descriptorPool_ = vk::raii::DescriptorPool(ctx.device(), vk::DescriptorPoolCreateInfo{
+    .flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, .maxSets = 1, .poolSizeCount = 2, .pPoolSizes = sizes});
+  descriptorSet_ = std::move(vk::raii::DescriptorSets(ctx.device(), vk::DescriptorSetAllocateInfo{
+    .descriptorPool = *descriptorPool_, .descriptorSetCount = 1, .pSetLayouts = &*setLayout_})[0]);
+  if (ctx.timestampPeriod())
+    queryPool_ = vk::raii::QueryPool(ctx.device(), vk::QueryPoolCreateInfo{.queryType = vk::QueryType::eTimestamp, .queryCount = 2});
+  frame_ = createBuffer(ctx, sizeof(gpu::GpuFrame), vk::BufferUsageFlagBits::eUniformBuffer, MemoryUse::Upload);
+  stats_ = createBuffer(ctx, 16, vk::BufferUsageFlagBits::eStorageBuffer, MemoryUse::Readback);
+}
+
+RasterRenderer::~RasterRenderer() = default;
+
+void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance)
+{
+  scene_.reset();
+  scene_ = uploadScene(ctx_, scene, perInstance);
+  sceneAmbient_ = scene.ambientLight;
+  if (!model_ || model_->file != model.file || model_->shader != model.shader)
+    pipelines_.clear();
+  model_ = model;
+
+  auto info = [](const Buffer& b) { return vk::DescriptorBufferInfo{.buffer = *b.buffer, .offset = 0, .range = VK_WHOLE_SIZE}; };
+  const vk::DescriptorBufferInfo infos[] = {info(frame_), info(scene_->instances), info(scene_->lights),
+                                            info(scene_->brdfParams), info(stats_), info(scene_->faces),
+                                            info(scene_->indices), info(scene_->vertices)};
+  const uint32_t bindings[] = {BINDING_FRAME, BINDING_INSTANCES, BINDING_LIGHTS, BINDING_BRDF_PARAMS, BINDING_STATS,
+                               BINDING_FACES, BINDING_INDICES, BINDING_VERTICES};
+  std::vector<vk::WriteDescriptorSet> writes;
+  for (size_t i = 0; i < std::size(infos); ++i)
+    writes.push_back({.dstSet = *descriptorSet_, .dstBinding = bindings[i], .descriptorCount = 1,
+                      .descriptorType = i == 0 ? vk::DescriptorType::eUniformBuffer : vk::DescriptorType::eStorageBuffer,
+                      .pBufferInfo = &infos[i]});
+  ctx_.device().updateDescriptorSets(writes, {});
+}
+
+double RasterRenderer::preparePipeline(Shading shading, Interpolation interpolation, vk::Format colorFormat)
+{
+  const auto start = std::chrono::steady_clock::now();
+  pipeline(shading, interpolation, colorFormat);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+const vk::raii::Pipeline& RasterRenderer::pipeline(Shading shading, Interpolation interpolation, vk::Format colorFormat)
+{
+  if (!model_)
+    throw Error("RasterRenderer: no scene set");
+  const Key key{shading, interpolation, colorFormat};
+  if (auto it = pipelines_.find(key); it != pipelines_.end())
+    return it->second;
+
+  vk::raii::ShaderModule modules[2] = {nullptr, nullptr};
+  for (int stage = 0; stage < 2; ++stage) {
+    const CompileResult r = compileRasterStage(*model_, stage == 1, shading, interpolation, ctx_.storesAndAtomics());
+    if (!r.ok())
+      throw Error("model '" + model_->name + "' does not compile (" + std::string(toString(shading)) + " shading):\n" + r.errorText());
+    modules[stage] = vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo{
+      .codeSize = r.spirv.size() * sizeof(uint32_t), .pCode = r.spirv.data()});
+  }
+  const vk::PipelineShaderStageCreateInfo stages[] = {
+    {.stage = vk::ShaderStageFlagBits::eVertex, .module = *modules[0], .pName = "main"},
+    {.stage = vk::ShaderStageFlagBits::eFragment, .module = *modules[1], .pName = "main"}};
+
+  const vk::VertexInputBindingDescription binding{.binding = 0, .stride = sizeof(Vertex), .inputRate = vk::VertexInputRate::eVertex};
+  const vk::VertexInputAttributeDescription attributes[] = {
+    {.location = 0, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, position)},
+    {.location = 1, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, normal)},
+    {.location = 2, .binding = 0, .format = vk::Format::eR32G32B32A32Sfloat, .offset = offsetof(Vertex, tangent)},
+    {.location = 3, .binding = 0, .format = vk::Format::eR32G32Sfloat, .offset = offsetof(Vertex, uv)},
+    {.location = 4, .binding = 0, .format = vk::Format::eR32G32B32A32Sfloat, .offset = offsetof(Vertex, color)}};
+  // Flat shading pulls its vertices from storage buffers (one invocation per face corner).
+  const bool pulled = shading == Shading::Flat;
+  const vk::PipelineVertexInputStateCreateInfo vertexInput{
+    .vertexBindingDescriptionCount = pulled ? 0u : 1u, .pVertexBindingDescriptions = &binding,
+    .vertexAttributeDescriptionCount = pulled ? 0u : uint32_t(std::size(attributes)), .pVertexAttributeDescriptions = attributes};
+  const vk::PipelineInputAssemblyStateCreateInfo inputAssembly{.topology = vk::PrimitiveTopology::eTriangleList};
+  const vk::PipelineViewportStateCreateInfo viewport{.viewportCount = 1, .scissorCount = 1};
+  const vk::PipelineRasterizationStateCreateInfo raster{
+    .polygonMode = vk::PolygonMode::eFill, .cullMode = vk::CullModeFlagBits::eBack,
+    .frontFace = vk::FrontFace::eCounterClockwise, .lineWidth = 1.0f};
+  const vk::PipelineMultisampleStateCreateInfo multisample{.rasterizationSamples = vk::SampleCountFlagBits::e1};
+  const vk::PipelineDepthStencilStateCreateInfo depth{.depthTestEnable = VK_TRUE, .depthWriteEnable = VK_TRUE,
+                                                      .depthCompareOp = vk::CompareOp::eLess};
+  const vk::PipelineColorBlendAttachmentState blendAttachment{
+    .blendEnable = VK_FALSE, .colorWriteMask = vk::ColorComponentFlagBits::eR | vk::ColorComponentFlagBits::eG |
+                                               vk::ColorComponentFlagBits::eB | vk::ColorComponentFlagBits::eA};
+  const vk::PipelineColorBlendStateCreateInfo blend{.attachmentCount = 1, .pAttachments = &blendAttachment};
+  const vk::DynamicState dynamicStates[] = {vk::DynamicState::eViewport, vk::DynamicState::eScissor, vk::DynamicState::eCullMode};
+  const vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = uint32_t(std::size(dynamicStates)), .pDynamicStates = dynamicStates};
+  const vk::PipelineRenderingCreateInfo rendering{.colorAttachmentCount = 1, .pColorAttachmentFormats = &colorFormat,
+                                                  .depthAttachmentFormat = kDepthFormat};
+  vk::raii::Pipeline p(ctx_.device(), nullptr, vk::GraphicsPipelineCreateInfo{
+    .pNext = &rendering, .stageCount = 2, .pStages = stages, .pVertexInputState = &vertexInput,
+    .pInputAssemblyState = &inputAssembly, .pViewportState = &viewport, .pRasterizationState = &raster,
+    .pMultisampleState = &multisample, .pDepthStencilState = &depth, .pColorBlendState = &blend,
+    .pDynamicState = &dynamic, .layout = *pipelineLayout_});
+  ++pipelinesBuilt_;
+  return pipelines_.emplace(key, std::move(p)).first->second;
+}
+
+void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat)
+{
+  if (targets_ && targets_->width == width && targets_->height == height && targets_->format == colorFormat)
+    return;
+  targets_.reset();
+  auto t = std::make_unique<Targets>();
+  using U = vk::ImageUsageFlagBits;
+  t->color = createImage(ctx_, {width, height}, colorFormat, U::eColorAttachment | U::eTransferSrc);
+  t->depth = createImage(ctx_, {width, height}, kDepthFormat, U::eDepthStencilAttachment, vk::ImageAspectFlagBits::eDepth);
+  t->readback = createBuffer(ctx_, vk::DeviceSize(width) * height * texelSize(colorFormat),
+                             vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback);
+  t->format = colorFormat;
+  t->width = width;
+  t->height = height;
+  targets_ = std::move(t);
+}
+
+RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& options)
+{
+  if (!scene_)
+    throw Error("RasterRenderer: no scene set");
+  const vk::raii::Pipeline& pipe = pipeline(options.shading, options.interpolation, options.colorFormat);
+  ensureTargets(options.width, options.height, options.colorFormat);
+  Targets& t = *targets_;
+
+  const CameraMatrices cam = cameraMatrices(camera, float(options.width) / float(options.height));
+  gpu::GpuFrame frame{};
+  frame.worldToClip = cam.worldToClip;
+  frame.worldToCamera = cam.worldToCamera;
+  frame.cameraPosition = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f);
+  frame.cameraForward = glm::vec4(cam.forward, 0.0f);
+  frame.ambientLight = glm::vec4(sceneAmbient_, 0.0f);
+  frame.counts = glm::uvec4(scene_->lightCount, 1u, 0u, 0u);
+  std::memcpy(frame_.mapped, &frame, sizeof(frame));
+  std::memset(stats_.mapped, 0, 16);
+
+  ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
+    using P = vk::PipelineStageFlagBits2;
+    using A = vk::AccessFlagBits2;
+    transitionImage(cmd, *t.color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal,
+                    P::eNone, A::eNone, P::eColorAttachmentOutput, A::eColorAttachmentWrite);
+    transitionImage(cmd, *t.depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal,
+                    P::eNone, A::eNone, P::eEarlyFragmentTests | P::eLateFragmentTests, A::eDepthStencilAttachmentWrite,
+                    vk::ImageAspectFlagBits::eDepth);
+    if (*queryPool_) {
+      cmd.resetQueryPool(*queryPool_, 0, 2);
+      cmd.writeTimestamp2(P::eTopOfPipe, *queryPool_, 0);
+    }
+    const vk::RenderingAttachmentInfo colorAttachment{
+      .imageView = *t.color.view, .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
+      .loadOp = vk::AttachmentLoadOp::eClear, .storeOp = vk::AttachmentStoreOp::eStore,
+      .clearValue = vk::ClearValue{.color = vk::ClearColorValue{std::array<float, 4>{0.0f, 0.0f, 0.0f, 0.0f}}}};
+    const vk::RenderingAttachmentInfo depthAttachment{
+      .imageView = *t.depth.view, .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
+      .loadOp = vk::AttachmentLoadOp::eClear, .storeOp = vk::AttachmentStoreOp::eDontCare,
+      .clearValue = vk::ClearValue{.depthStencil = vk::ClearDepthStencilValue{1.0f, 0}}};
+    cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, {t.width, t.height}}, .layerCount = 1,
+                                         .colorAttachmentCount = 1, .pColorAttachments = &colorAttachment,
+                                         .pDepthAttachment = &depthAttachment});
+    cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
+    cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipe);
+    cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, {});
+    const bool pulled = options.shading == Shading::Flat;
+    if (!pulled) {
+      cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
+      cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
+    }
+    for (uint32_t i = 0; i < scene_->instanceMesh.size(); ++i) {
+      const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
+      if (m.indexCount == 0)
+        continue;
+      cmd.setCullMode(scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack);
+      const PushConstants push{i, m.firstIndex, m.vertexOffset};
+      cmd.pushConstants<PushConstants>(*pipelineLayout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
+      if (pulled)
+        cmd.draw(m.indexCount, 1, 0, 0);
+      else
+        cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
+    }
+    cmd.endRendering();
+    if (*queryPool_)
+      cmd.writeTimestamp2(P::eColorAttachmentOutput, *queryPool_, 1);
+    transitionImage(cmd, *t.color.image, vk::ImageLayout::eColorAttachmentOptimal, vk::ImageLayout::eTransferSrcOptimal,
+                    P::eColorAttachmentOutput, A::eColorAttachmentWrite, P::eCopy, A::eTransferRead);
+    cmd.copyImageToBuffer(*t.color.image, vk::ImageLayout::eTransferSrcOptimal, *t.readback.buffer,
+                          vk::BufferImageCopy{.bufferOffset = 0, .bufferRowLength = 0, .bufferImageHeight = 0,
+                                              .imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1},
+                                              .imageOffset = {0, 0, 0}, .imageExtent = {t.width, t.height, 1}});
+    const vk::MemoryBarrier2 toHost{.srcStageMask = P::eCopy | P::eVertexShader | P::eFragmentShader,
+                                    .srcAccessMask = A::eTransferWrite | A::eShaderStorageWrite,
+                                    .dstStageMask = P::eHost, .dstAccessMask = A::eHostRead};
+    cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &toHost});
+  });
+
+  RenderedImage out;
+  out.width = t.width;
+  out.height = t.height;
+  invalidateForHost(ctx_, t.readback);
+  invalidateForHost(ctx_, stats_);
+  const size_t count = size_t(t.width) * t.height * 4;
+  out.rgba.resize(count);
+  if (t.format == vk::Format::eR32G32B32A32Sfloat) {
+    std::memcpy(out.rgba.data(), t.readback.mapped, count * sizeof(float));
+  } else {
+    const auto* half = static_cast<const uint16_t*>(t.readback.mapped);
+    for (size_t i = 0; i < count; ++i)
+      out.rgba[i] = glm::unpackHalf1x16(half[i]);
+  }
+  std::memcpy(&out.nonFiniteCount, stats_.mapped, sizeof(uint32_t));
+  if (*queryPool_) {
+    const auto [result, stamps] = queryPool_.getResults<uint64_t>(0, 2, 2 * sizeof(uint64_t), sizeof(uint64_t),
+                                                                   vk::QueryResultFlagBits::e64 | vk::QueryResultFlagBits::eWait);
+    if (result == vk::Result::eSuccess)
+      out.gpuMilliseconds = double(stamps[1] - stamps[0]) * *ctx_.timestampPeriod() * 1e-6;
+  }
+  return out;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,82 @@
+// The raster pass: draws a GpuScene into an offscreen HDR colour target with depth, at any
+// (model, shading, interpolation) variant, and reads the linear radiance back.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <tuple>
+
+#include "render/camera.h"
+#include "render/gpu_scene.h"
+#include "render/variant.h"
+#include "shader/compiler.h"
+
+namespace shadelab {
+
+struct RenderOptions {
+  uint32_t width = 1920, height = 1080;
+  Shading shading = Shading::Phong;
+  Interpolation interpolation = Interpolation::Perspective;
+  // RGBA32F keeps full float precision (tests, --exr-type float); RGBA16F halves the memory.
+  vk::Format colorFormat = vk::Format::eR32G32B32A32Sfloat;
+};
+
+struct RenderedImage {
+  uint32_t width = 0, height = 0;
+  std::vector<float> rgba;          // linear radiance, row 0 at the top; alpha 1 where covered
+  uint32_t nonFiniteCount = 0;      // lighting evaluations whose BRDF returned NaN or Inf
+  std::optional<double> gpuMilliseconds;  // timestamp queries around the pass, when supported
+  glm::vec4 at(uint32_t x, uint32_t y) const
+  {
+    const size_t i = (size_t(y) * width + x) * 4;
+    return {rgba[i], rgba[i + 1], rgba[i + 2], rgba[i + 3]};
+  }
+};
+
+class RasterRenderer {
+public:
+  explicit RasterRenderer(const Context& ctx);
+  ~RasterRenderer();
+  RasterRenderer(const RasterRenderer&) = delete;
+  RasterRenderer& operator=(const RasterRenderer&) = delete;
+
+  // Uploads the scene and selects the model; pipelines are built when a variant is first drawn.
+  void setScene(const Scene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance);
+
+  // Renders the scene from `camera`. Throws Error when the model's GLSL does not compile (with
+  // its file:line) or the size exceeds the device's limits.
+  RenderedImage render(const Camera& camera, const RenderOptions& options);
+
+  // Builds (or finds) the pipeline of a variant without drawing; returns the seconds it took.
+  double preparePipeline(Shading shading, Interpolation interpolation, vk::Format colorFormat);
+
+  const GpuScene& gpuScene() const { return *scene_; }
+  uint32_t pipelinesBuilt() const { return pipelinesBuilt_; }
+
+private:
+  struct Targets;
+  using Key = std::tuple<Shading, Interpolation, vk::Format>;
+  const vk::raii::Pipeline& pipeline(Shading shading, Interpolation interpolation, vk::Format colorFormat);
+  void ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat);
+
+  const Context& ctx_;
+  vk::raii::DescriptorSetLayout setLayout_{nullptr};
+  vk::raii::PipelineLayout pipelineLayout_{nullptr};
+  vk::raii::DescriptorPool descriptorPool_{nullptr};
+  vk::raii::DescriptorSet descriptorSet_{nullptr};
+  vk::raii::QueryPool queryPool_{nullptr};
+  Buffer frame_, stats_;
+  std::optional<GpuScene> scene_;
+  glm::vec3 sceneAmbient_{0.0f};
+  std::optional<BrdfModel> model_;
+  std::map<Key, vk::raii::Pipeline> pipelines_;
+  uint32_t pipelinesBuilt_ = 0;
+  std::unique_ptr<Targets> targets_;
+};
+
+// The raster pipelines' shader stage for a variant: mesh.vert or mesh.frag with the model included.
+CompileResult compileRasterStage(const BrdfModel& model, bool fragment, Shading shading, Interpolation interpolation,
+                                 bool countNonFinite);
+
+}  // namespace shadelab

@@ -1,0 +1,70 @@
+#include "scene/meshes.h"
+
+#include <glm/gtc/constants.hpp>
+
+namespace shadelab {
+
+Mesh makeSphere(float radius, uint32_t rings, uint32_t material)
+{
+  rings = std::max(rings, 2u);
+  const uint32_t segments = 2 * rings;
+  Mesh mesh;
+  mesh.name = "sphere";
+  mesh.material = material;
+  mesh.hasTangents = true;
+  // Each ring row has segments + 1 vertices so the seam carries both u = 0 and u = 1.
+  for (uint32_t r = 0; r <= rings; ++r) {
+    const float theta = glm::pi<float>() * float(r) / float(rings);
+    for (uint32_t s = 0; s <= segments; ++s) {
+      const float phi = glm::two_pi<float>() * float(s) / float(segments);
+      const glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
+      Vertex v;
+      v.position = radius * n;
+      v.normal = n;
+      v.tangent = glm::vec4(-std::sin(phi), 0.0f, -std::cos(phi), 1.0f);
+      v.uv = glm::vec2(float(s) / float(segments), float(r) / float(rings));
+      mesh.vertices.push_back(v);
+    }
+  }
+  const uint32_t row = segments + 1;
+  for (uint32_t r = 0; r < rings; ++r) {
+    for (uint32_t s = 0; s < segments; ++s) {
+      const uint32_t a = r * row + s, b = a + row, c = b + 1, d = a + 1;
+      if (r != 0)
+        mesh.indices.insert(mesh.indices.end(), {a, b, d});
+      if (r != rings - 1)
+        mesh.indices.insert(mesh.indices.end(), {d, b, c});
+    }
+  }
+  return mesh;
+}
+
+Mesh makePlane(float width, float height, uint32_t divisions, uint32_t material)
+{
+  divisions = std::max(divisions, 1u);
+  Mesh mesh;
+  mesh.name = "plane";
+  mesh.material = material;
+  mesh.hasTangents = true;
+  for (uint32_t j = 0; j <= divisions; ++j) {
+    for (uint32_t i = 0; i <= divisions; ++i) {
+      const glm::vec2 t(float(i) / float(divisions), float(j) / float(divisions));
+      Vertex v;
+      v.position = glm::vec3((t.x - 0.5f) * width, (t.y - 0.5f) * height, 0.0f);
+      v.normal = glm::vec3(0.0f, 0.0f, 1.0f);
+      v.tangent = glm::vec4(1.0f, 0.0f, 0.0f, 1.0f);
+      v.uv = glm::vec2(t.x, 1.0f - t.y);
+      mesh.vertices.push_back(v);
+    }
+  }
+  const uint32_t row = divisions + 1;
+  for (uint32_t j = 0; j < divisions; ++j) {
+    for (uint32_t i = 0; i < divisions; ++i) {
+      const uint32_t a = j * row + i, b = a + 1, c = a + row + 1, d = a + row;
+      mesh.indices.insert(mesh.indices.end(), {a, b, c, a, c, d});
+    }
+  }
+  return mesh;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,115 @@
+// The renderer's scene model: what every loader (the built-in scenes, glTF) produces and what the
+// render pass consumes. Plain data, no Vulkan; world space is right-handed, y up, metres.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace shadelab {
+
+struct Vertex {
+  glm::vec3 position{0.0f};
+  glm::vec3 normal{0.0f, 0.0f, 1.0f};
+  glm::vec4 tangent{1.0f, 0.0f, 0.0f, 1.0f};  // xyz tangent, w bitangent sign (glTF convention)
+  glm::vec2 uv{0.0f};
+  glm::vec4 color{1.0f};  // COLOR_0, multiplied into the base colour
+};
+
+// An indexed triangle list; every loader converts strips and fans to lists.
+struct Mesh {
+  std::string name;
+  std::vector<Vertex> vertices;
+  std::vector<uint32_t> indices;  // size is a multiple of 3
+  uint32_t material = 0;          // index into Scene::materials
+  bool hasTangents = false;       // false: tangents were generated (or are arbitrary)
+};
+
+// Decoded 8-bit RGBA texels; colour spaces are decided by the material slot that uses it.
+struct Texture {
+  std::string name;
+  uint32_t width = 0, height = 0;
+  std::vector<uint8_t> rgba8;
+  // glTF sampler: filter/wrap as Vulkan-independent enums.
+  enum class Filter { Nearest, Linear } magFilter = Filter::Linear, minFilter = Filter::Linear;
+  bool mipmaps = true;
+  enum class Wrap { Repeat, MirroredRepeat, ClampToEdge } wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
+};
+
+struct TextureRef {
+  int32_t texture = -1;  // index into Scene::textures, -1 for none
+  uint32_t texCoord = 0;
+  float scale = 1.0f;    // normalTexture.scale
+};
+
+// glTF metallic-roughness material; every BRDF maps it onto its own parameters (docs/brdfs.md).
+struct Material {
+  std::string name;
+  glm::vec4 baseColor{0.8f, 0.8f, 0.8f, 1.0f};  // linear
+  float metallic = 0.0f;
+  float roughness = 0.5f;                        // perceptual roughness, alpha = roughness^2
+  glm::vec3 emissive{0.0f};                      // linear, emissive_strength already applied
+  glm::vec3 ambient{0.0f};                       // k_a (the lecture's ambient reflectance)
+  TextureRef baseColorTexture, metallicRoughnessTexture, normalTexture, emissiveTexture;
+  bool doubleSided = false;
+  enum class AlphaMode { Opaque, Mask, Blend } alphaMode = AlphaMode::Opaque;
+  float alphaCutoff = 0.5f;
+};
+
+// One placement of a mesh in the world.
+struct Instance {
+  uint32_t mesh = 0;
+  glm::mat4 transform{1.0f};  // object to world
+  std::string node;           // the glTF node name, for messages
+  int32_t material = -1;      // >= 0: replaces the mesh's material (built-in scenes, sweeps)
+};
+
+struct Camera {
+  std::string name;
+  enum class Type { Perspective, Orthographic } type = Type::Perspective;
+  glm::mat4 cameraToWorld{1.0f};  // camera looks down -z, y up (glTF convention)
+  float yfov = glm::radians(45.0f);  // perspective, radians
+  std::optional<float> aspect;       // from the file; the renderer uses the output size
+  float xmag = 1.0f, ymag = 1.0f;    // orthographic half extents
+  float znear = 0.05f;
+  std::optional<float> zfar;         // none: infinite (perspective)
+};
+
+// KHR_lights_punctual units: directional in lux (W/m^2 here), point and spot in candela (W/sr).
+struct Light {
+  std::string name;
+  enum class Type { Directional, Point, Spot } type = Type::Point;
+  glm::vec3 color{1.0f};
+  float intensity = 1.0f;
+  glm::vec3 position{0.0f};            // world, point and spot
+  glm::vec3 direction{0.0f, 0.0f, -1.0f};  // world, the direction the light travels
+  std::optional<float> range;          // none: infinite
+  float innerConeAngle = 0.0f;         // spot, radians
+  float outerConeAngle = glm::radians(45.0f);
+};
+
+struct Bounds {
+  glm::vec3 min{0.0f}, max{0.0f};
+  bool empty() const { return min.x > max.x; }
+};
+
+struct Scene {
+  std::string name;  // file name or built-in name, for messages and EXR headers
+  std::vector<Mesh> meshes;
+  std::vector<Material> materials;
+  std::vector<Texture> textures;
+  std::vector<Instance> instances;
+  std::vector<Camera> cameras;
+  std::vector<Light> lights;
+  glm::vec3 ambientLight{0.0f};  // I_a, the lecture's ambient ("fake global") light, radiance
+  std::vector<std::string> warnings;  // non-fatal notes from the loader, printed by the CLI
+
+  Bounds worldBounds() const;
+  // The material an instance is drawn with, or nullptr when its index is out of range.
+  const Material* materialOf(const Instance& instance) const;
+};
+
+}  // namespace shadelab

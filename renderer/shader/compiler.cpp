@@ -1,0 +1,228 @@
+#include "shader/compiler.h"
+
+#include <fstream>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <glslang/Public/ResourceLimits.h>
+#include <glslang/Public/ShaderLang.h>
+#include <glslang/SPIRV/GlslangToSpv.h>
+#include <spirv-tools/libspirv.hpp>
+
+#include "error.h"
+#include "shader/embedded.h"
+
+namespace shadelab {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::optional<std::string> readFile(const fs::path& p)
+{
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec))
+    return std::nullopt;
+  std::ifstream in(p, std::ios::binary);
+  if (!in)
+    return std::nullopt;
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Resolves #include: the includer's folder, then the user's folders, then the embedded tree.
+class Includer final : public glslang::TShader::Includer {
+public:
+  Includer(const CompileOptions& options, bool rootIsEmbedded, std::string rootName)
+    : dirs_(options.includeDirs), virtualFiles_(options.virtualFiles)
+  {
+    if (rootIsEmbedded)
+      embeddedNames_.insert(rootName);
+  }
+
+  IncludeResult* includeLocal(const char* header, const char* includer, size_t) override
+  {
+    return resolve(header, includer, true);
+  }
+  IncludeResult* includeSystem(const char* header, const char* includer, size_t) override
+  {
+    return resolve(header, includer, false);
+  }
+  void releaseInclude(IncludeResult* r) override
+  {
+    if (r) {
+      delete static_cast<std::string*>(r->userData);
+      delete r;
+    }
+  }
+
+private:
+  IncludeResult* found(std::string name, std::string text)
+  {
+    auto* owned = new std::string(std::move(text));
+    return new IncludeResult(std::move(name), owned->data(), owned->size(), owned);
+  }
+
+  IncludeResult* resolve(const char* header, const char* includer, bool local)
+  {
+    const fs::path h(header);
+    const std::string includerName = includer ? includer : "";
+    const bool includerEmbedded = embeddedNames_.count(includerName) > 0;
+    for (const auto& [name, text] : virtualFiles_) {
+      if (name == header) {
+        embeddedNames_.insert(name);
+        return found(name, text);
+      }
+    }
+    if (local && !includerName.empty() && !includerEmbedded) {
+      const fs::path p = fs::path(includerName).parent_path() / h;
+      if (auto text = readFile(p))
+        return found(p.lexically_normal().string(), std::move(*text));
+    }
+    for (const fs::path& dir : dirs_) {
+      if (auto text = readFile(dir / h))
+        return found((dir / h).lexically_normal().string(), std::move(*text));
+    }
+    std::vector<std::string> candidates;
+    if (local && includerEmbedded)
+      candidates.push_back((fs::path(includerName).parent_path() / h).lexically_normal().generic_string());
+    candidates.push_back(h.lexically_normal().generic_string());
+    for (const std::string& c : candidates) {
+      if (auto text = findEmbedded(c)) {
+        embeddedNames_.insert(c);
+        return found(c, std::string(*text));
+      }
+    }
+    return nullptr;  // glslang reports it at the including file's line
+  }
+
+  const std::vector<fs::path>& dirs_;
+  const std::vector<std::pair<std::string, std::string>>& virtualFiles_;
+  std::set<std::string> embeddedNames_;
+};
+
+EShLanguage toGlslang(ShaderStage s)
+{
+  switch (s) {
+  case ShaderStage::Vertex: return EShLangVertex;
+  case ShaderStage::Fragment: return EShLangFragment;
+  case ShaderStage::Compute: return EShLangCompute;
+  }
+  return EShLangCompute;
+}
+
+// glslang logs "ERROR: name:line: text"; keep the name and line, drop the summary lines.
+void parseLog(const std::string& log, const std::string& fallbackName, std::vector<CompileMessage>& out)
+{
+  static const std::regex located(R"(^(ERROR|WARNING): (.+?):(\d+): (.*)$)");
+  std::istringstream in(log);
+  std::string line;
+  std::smatch m;
+  while (std::getline(in, line)) {
+    if (line.empty())
+      continue;
+    if (std::regex_match(line, m, located)) {
+      out.push_back({m[2].str(), std::stoi(m[3].str()), m[4].str(), m[1].str() == "ERROR"});
+    } else if (line.rfind("ERROR: ", 0) == 0) {
+      if (line.find("compilation errors") != std::string::npos || line.find("No code generated") != std::string::npos)
+        continue;
+      out.push_back({fallbackName, 0, line.substr(7), true});
+    }
+  }
+}
+
+}  // namespace
+
+std::optional<std::string_view> findEmbedded(std::string_view path)
+{
+  for (const EmbeddedFile& f : embeddedFiles())
+    if (f.path == path)
+      return f.text;
+  return std::nullopt;
+}
+
+std::string CompileMessage::toString() const
+{
+  return file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + (error ? "error: " : "warning: ") + text;
+}
+
+std::string CompileResult::errorText() const
+{
+  std::string s;
+  for (const CompileMessage& m : messages)
+    s += m.toString() + "\n";
+  return s;
+}
+
+CompileResult compileGlsl(const ShaderSource& source, ShaderStage stage, const CompileOptions& options)
+{
+  static std::once_flag once;
+  std::call_once(once, [] { glslang::InitializeProcess(); });
+
+  CompileResult result;
+  const EShLanguage lang = toGlslang(stage);
+  glslang::TShader shader(lang);
+  const char* text = source.text.c_str();
+  const int length = int(source.text.size());
+  const char* name = source.name.c_str();
+  shader.setStringsWithLengthsAndNames(&text, &length, &name, 1);
+
+  std::string preamble = "#extension GL_GOOGLE_include_directive : require\n";
+  for (const auto& [key, value] : options.defines)
+    preamble += "#define " + key + " " + value + "\n";
+  shader.setPreamble(preamble.c_str());
+  shader.setEnvInput(glslang::EShSourceGlsl, lang, glslang::EShClientVulkan, 100);
+  shader.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_3);
+  shader.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_6);
+
+  const bool embedded = findEmbedded(source.name).has_value();
+  Includer includer(options, embedded, source.name);
+  const auto messages = EShMessages(EShMsgSpvRules | EShMsgVulkanRules);
+  if (!shader.parse(GetDefaultResources(), 460, ECoreProfile, false, false, messages, includer)) {
+    parseLog(shader.getInfoLog(), source.name, result.messages);
+    if (result.messages.empty())
+      result.messages.push_back({source.name, 0, "glslang failed to parse the shader", true});
+    return result;
+  }
+  parseLog(shader.getInfoLog(), source.name, result.messages);  // warnings
+
+  glslang::TProgram program;
+  program.addShader(&shader);
+  if (!program.link(messages)) {
+    parseLog(program.getInfoLog(), source.name, result.messages);
+    if (std::none_of(result.messages.begin(), result.messages.end(), [](const CompileMessage& m) { return m.error; }))
+      result.messages.push_back({source.name, 0, std::string("link failed: ") + program.getInfoLog(), true});
+    return result;
+  }
+  glslang::SpvOptions spvOptions;
+  spvOptions.validate = false;
+  spv::SpvBuildLogger logger;
+  glslang::GlslangToSpv(*program.getIntermediate(lang), result.spirv, &logger, &spvOptions);
+  if (const std::string msg = logger.getAllMessages(); !msg.empty() && result.spirv.empty())
+    result.messages.push_back({source.name, 0, msg, true});
+  return result;
+}
+
+CompileResult compileEmbedded(std::string_view path, ShaderStage stage, const CompileOptions& options)
+{
+  const auto text = findEmbedded(path);
+  if (!text)
+    throw Error("shader " + std::string(path) + " is not embedded in this binary");
+  return compileGlsl(ShaderSource{std::string(path), std::string(*text)}, stage, options);
+}
+
+std::string validateSpirv(const std::vector<uint32_t>& spirv)
+{
+  spvtools::SpirvTools tools(SPV_ENV_VULKAN_1_3);
+  std::string messages;
+  tools.SetMessageConsumer([&](spv_message_level_t, const char*, const spv_position_t& pos, const char* msg) {
+    messages += "word " + std::to_string(pos.index) + ": " + msg + "\n";
+  });
+  if (tools.Validate(spirv))
+    return "";
+  return messages.empty() ? "invalid SPIR-V" : messages;
+}
+
+}  // namespace shadelab

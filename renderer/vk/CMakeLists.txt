@@ -1,0 +1,1 @@
+target_sources(shadelab_renderer PRIVATE context.cpp resources.cpp)

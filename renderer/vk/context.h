@@ -1,0 +1,100 @@
+// The headless Vulkan context: instance (validation optional), one physical device chosen by type or
+// by the user's --device, one queue that does graphics, compute and transfer. No window system.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan_raii.hpp>
+
+namespace shadelab {
+
+struct DeviceInfo {
+  uint32_t index = 0;
+  std::string name;
+  vk::PhysicalDeviceType type{};
+  uint32_t vendorId = 0;
+  uint32_t deviceId = 0;
+  uint32_t driverVersion = 0;  // vendor-encoded; see driverVersionString
+  uint32_t apiVersion = 0;
+  std::string driverName, driverInfo;  // VkPhysicalDeviceDriverProperties
+  std::string uuid;                    // pipelineCacheUUID-style hex of deviceUUID
+  std::string typeString() const;
+  std::string apiVersionString() const;
+  std::string driverVersionString() const;  // decoded the way the vendor encodes it
+};
+
+struct ContextOptions {
+  bool validation = false;       // enable VK_LAYER_KHRONOS_validation and a debug messenger
+  std::string device;            // "" (best by type), an index, or a substring of the name
+  std::string applicationName = "shadelab";
+};
+
+// What the debug messenger saw: warnings and errors, counted and kept for the tests to assert on.
+struct ValidationLog {
+  std::mutex mutex;
+  std::vector<std::string> messages;
+  std::atomic<uint32_t> count{0};
+  bool echo = true;  // also print each message to stderr
+};
+
+class Context {
+public:
+  // Creates the instance and device. Throws Error: validation requested but the layer missing, no
+  // Vulkan device, no device matching options.device, or the chosen device below Vulkan 1.3.
+  explicit Context(const ContextOptions& options = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const DeviceInfo& deviceInfo() const { return info_; }
+  const vk::PhysicalDeviceLimits& limits() const { return limits_; }
+  bool validationEnabled() const { return validation_; }
+  ValidationLog& validationLog() { return *log_; }
+  // Nanoseconds per timestamp tick, or nullopt when the queue has no timestamps.
+  std::optional<double> timestampPeriod() const { return timestampPeriod_; }
+  // Whether vertex and fragment shaders may write storage buffers (used to count non-finite values).
+  bool storesAndAtomics() const { return storesAndAtomics_; }
+
+  const vk::raii::Instance& instance() const { return instance_; }
+  const vk::raii::PhysicalDevice& physicalDevice() const { return physicalDevice_; }
+  const vk::raii::Device& device() const { return device_; }
+  const vk::raii::Queue& queue() const { return queue_; }
+  uint32_t queueFamily() const { return queueFamily_; }
+
+  // Index of a memory type allowed by typeBits with all of `required`; prefers also `preferred`.
+  // Throws Error when none fits.
+  uint32_t findMemoryType(uint32_t typeBits, vk::MemoryPropertyFlags required,
+                          vk::MemoryPropertyFlags preferred = {}) const;
+
+  // Records `record` into a fresh command buffer, submits it and waits for it to finish.
+  void submitAndWait(const std::function<void(vk::CommandBuffer)>& record) const;
+
+private:
+  std::unique_ptr<ValidationLog> log_;  // outlives the messenger that writes into it
+  bool validation_ = false;
+  vk::raii::Context context_;
+  vk::raii::Instance instance_{nullptr};
+  vk::raii::DebugUtilsMessengerEXT messenger_{nullptr};
+  vk::raii::PhysicalDevice physicalDevice_{nullptr};
+  DeviceInfo info_;
+  vk::PhysicalDeviceLimits limits_{};
+  std::optional<double> timestampPeriod_;
+  bool storesAndAtomics_ = false;
+  uint32_t queueFamily_ = 0;
+  vk::raii::Device device_{nullptr};
+  vk::raii::Queue queue_{nullptr};
+  vk::raii::CommandPool commandPool_{nullptr};
+  vk::raii::Fence fence_{nullptr};
+};
+
+// Lists every physical device the loader sees, in enumeration order (the indices --device takes).
+std::vector<DeviceInfo> listDevices();
+
+}  // namespace shadelab

@@ -1,0 +1,100 @@
+#include "vk/resources.h"
+
+#include "error.h"
+
+namespace shadelab {
+
+Buffer createBuffer(const Context& ctx, vk::DeviceSize size, vk::BufferUsageFlags usage, MemoryUse use)
+{
+  Buffer b;
+  b.size = size;
+  b.buffer = vk::raii::Buffer(ctx.device(), vk::BufferCreateInfo{.size = size, .usage = usage,
+                                                                 .sharingMode = vk::SharingMode::eExclusive});
+  const auto req = b.buffer.getMemoryRequirements();
+  using M = vk::MemoryPropertyFlagBits;
+  uint32_t type = 0;
+  switch (use) {
+  case MemoryUse::Device: type = ctx.findMemoryType(req.memoryTypeBits, M::eDeviceLocal); break;
+  case MemoryUse::Upload: type = ctx.findMemoryType(req.memoryTypeBits, M::eHostVisible | M::eHostCoherent, M::eDeviceLocal); break;
+  case MemoryUse::Readback: type = ctx.findMemoryType(req.memoryTypeBits, M::eHostVisible, M::eHostCached); break;
+  }
+  b.memory = vk::raii::DeviceMemory(ctx.device(), vk::MemoryAllocateInfo{.allocationSize = req.size, .memoryTypeIndex = type});
+  b.buffer.bindMemory(*b.memory, 0);
+  if (use != MemoryUse::Device)
+    b.mapped = b.memory.mapMemory(0, VK_WHOLE_SIZE);
+  return b;
+}
+
+void uploadBuffer(const Context& ctx, const Buffer& dst, const void* data, vk::DeviceSize size, vk::DeviceSize offset)
+{
+  if (offset + size > dst.size)
+    throw Error("uploadBuffer: " + std::to_string(size) + " bytes at " + std::to_string(offset) +
+                " overflow a buffer of " + std::to_string(dst.size));
+  if (dst.mapped) {
+    std::memcpy(static_cast<char*>(dst.mapped) + offset, data, size);
+    return;
+  }
+  Buffer staging = createBuffer(ctx, size, vk::BufferUsageFlagBits::eTransferSrc, MemoryUse::Upload);
+  std::memcpy(staging.mapped, data, size);
+  ctx.submitAndWait([&](vk::CommandBuffer cmd) {
+    cmd.copyBuffer(*staging.buffer, *dst.buffer, vk::BufferCopy{.srcOffset = 0, .dstOffset = offset, .size = size});
+  });
+}
+
+void invalidateForHost(const Context& ctx, const Buffer& b)
+{
+  ctx.device().invalidateMappedMemoryRanges(vk::MappedMemoryRange{.memory = *b.memory, .offset = 0, .size = VK_WHOLE_SIZE});
+}
+
+Image createImage(const Context& ctx, vk::Extent2D extent, vk::Format format, vk::ImageUsageFlags usage,
+                  vk::ImageAspectFlags aspect, uint32_t mipLevels, vk::SampleCountFlagBits samples)
+{
+  const uint32_t maxDim = ctx.limits().maxImageDimension2D;
+  if (extent.width == 0 || extent.height == 0 || extent.width > maxDim || extent.height > maxDim)
+    throw Error("image size " + std::to_string(extent.width) + "x" + std::to_string(extent.height) +
+                " is outside 1.." + std::to_string(maxDim) + " (maxImageDimension2D of " + ctx.deviceInfo().name + ")");
+  Image img;
+  img.format = format;
+  img.extent = extent;
+  img.mipLevels = mipLevels;
+  img.image = vk::raii::Image(ctx.device(), vk::ImageCreateInfo{
+    .imageType = vk::ImageType::e2D, .format = format, .extent = {extent.width, extent.height, 1},
+    .mipLevels = mipLevels, .arrayLayers = 1, .samples = samples, .tiling = vk::ImageTiling::eOptimal,
+    .usage = usage, .sharingMode = vk::SharingMode::eExclusive, .initialLayout = vk::ImageLayout::eUndefined});
+  const auto req = img.image.getMemoryRequirements();
+  img.memory = vk::raii::DeviceMemory(ctx.device(), vk::MemoryAllocateInfo{
+    .allocationSize = req.size,
+    .memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, vk::MemoryPropertyFlagBits::eDeviceLocal)});
+  img.image.bindMemory(*img.memory, 0);
+  img.view = vk::raii::ImageView(ctx.device(), vk::ImageViewCreateInfo{
+    .image = *img.image, .viewType = vk::ImageViewType::e2D, .format = format,
+    .subresourceRange = {.aspectMask = aspect, .baseMipLevel = 0, .levelCount = mipLevels, .baseArrayLayer = 0, .layerCount = 1}});
+  return img;
+}
+
+void transitionImage(vk::CommandBuffer cmd, vk::Image image, vk::ImageLayout from, vk::ImageLayout to,
+                     vk::PipelineStageFlags2 srcStage, vk::AccessFlags2 srcAccess,
+                     vk::PipelineStageFlags2 dstStage, vk::AccessFlags2 dstAccess, vk::ImageAspectFlags aspect)
+{
+  const vk::ImageMemoryBarrier2 barrier{
+    .srcStageMask = srcStage, .srcAccessMask = srcAccess, .dstStageMask = dstStage, .dstAccessMask = dstAccess,
+    .oldLayout = from, .newLayout = to, .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+    .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .image = image,
+    .subresourceRange = {.aspectMask = aspect, .baseMipLevel = 0, .levelCount = VK_REMAINING_MIP_LEVELS,
+                         .baseArrayLayer = 0, .layerCount = VK_REMAINING_ARRAY_LAYERS}};
+  cmd.pipelineBarrier2(vk::DependencyInfo{.imageMemoryBarrierCount = 1, .pImageMemoryBarriers = &barrier});
+}
+
+uint32_t texelSize(vk::Format format)
+{
+  switch (format) {
+  case vk::Format::eR32G32B32A32Sfloat: return 16;
+  case vk::Format::eR16G16B16A16Sfloat: return 8;
+  case vk::Format::eR8G8B8A8Unorm:
+  case vk::Format::eR8G8B8A8Srgb:
+  case vk::Format::eR32Sfloat: return 4;
+  default: throw Error("texelSize: unsupported format " + vk::to_string(format));
+  }
+}
+
+}  // namespace shadelab

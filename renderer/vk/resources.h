@@ -1,0 +1,67 @@
+// Buffers and images with their memory, plus staging upload and readback.
+#pragma once
+
+#include <cstring>
+#include <span>
+
+#include "vk/context.h"
+
+namespace shadelab {
+
+struct Buffer {
+  vk::raii::Buffer buffer{nullptr};
+  vk::raii::DeviceMemory memory{nullptr};
+  vk::DeviceSize size = 0;
+  void* mapped = nullptr;  // non-null when the memory is host visible (persistently mapped)
+};
+
+enum class MemoryUse {
+  Device,    // device local; filled through staging
+  Upload,    // host visible and coherent, written by the CPU
+  Readback,  // host visible, cached where possible, read by the CPU
+};
+
+// Creates a buffer; Upload and Readback memory stays mapped. Throws Error on failure.
+Buffer createBuffer(const Context& ctx, vk::DeviceSize size, vk::BufferUsageFlags usage, MemoryUse use);
+
+// Copies bytes into a buffer: directly when mapped, else through a temporary staging buffer.
+void uploadBuffer(const Context& ctx, const Buffer& dst, const void* data, vk::DeviceSize size, vk::DeviceSize offset = 0);
+
+// A device-local buffer holding `data`, usable as `usage` (transfer-dst is added).
+template <typename T>
+Buffer createBufferWith(const Context& ctx, std::span<const T> data, vk::BufferUsageFlags usage)
+{
+  const vk::DeviceSize bytes = std::max<vk::DeviceSize>(data.size_bytes(), 16);
+  Buffer b = createBuffer(ctx, bytes, usage | vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Device);
+  if (!data.empty())
+    uploadBuffer(ctx, b, data.data(), data.size_bytes());
+  return b;
+}
+
+// Makes the host see a Readback buffer's contents (invalidates when not coherent).
+void invalidateForHost(const Context& ctx, const Buffer& b);
+
+struct Image {
+  vk::raii::Image image{nullptr};
+  vk::raii::DeviceMemory memory{nullptr};
+  vk::raii::ImageView view{nullptr};
+  vk::Format format{};
+  vk::Extent2D extent{};
+  uint32_t mipLevels = 1;
+};
+
+// A device-local 2D image with a view over all mip levels. Throws Error on failure.
+Image createImage(const Context& ctx, vk::Extent2D extent, vk::Format format, vk::ImageUsageFlags usage,
+                  vk::ImageAspectFlags aspect = vk::ImageAspectFlagBits::eColor, uint32_t mipLevels = 1,
+                  vk::SampleCountFlagBits samples = vk::SampleCountFlagBits::e1);
+
+// A synchronization2 layout transition of every mip level of `image`.
+void transitionImage(vk::CommandBuffer cmd, vk::Image image, vk::ImageLayout from, vk::ImageLayout to,
+                     vk::PipelineStageFlags2 srcStage, vk::AccessFlags2 srcAccess,
+                     vk::PipelineStageFlags2 dstStage, vk::AccessFlags2 dstAccess,
+                     vk::ImageAspectFlags aspect = vk::ImageAspectFlagBits::eColor);
+
+// Size in bytes of one texel of the colour formats shadelab reads back.
+uint32_t texelSize(vk::Format format);
+
+}  // namespace shadelab

@@ -1,0 +1,72 @@
+// GPU data layouts shared by C++ and GLSL: written once, included by both (std430 / std140 rules;
+// every member is a vec4 or mat4 so no language pads differently).
+#ifndef SHADELAB_SHARED_LAYOUT_H
+#define SHADELAB_SHARED_LAYOUT_H
+
+#ifdef __cplusplus
+#include <glm/glm.hpp>
+namespace shadelab::gpu {
+using vec4 = glm::vec4;
+using mat4 = glm::mat4;
+using uvec4 = glm::uvec4;
+#define SHADELAB_STRUCT(name) struct name
+#else
+#define SHADELAB_STRUCT(name) struct name
+#endif
+
+// Light types in GpuLight.positionType.w.
+#define LIGHT_DIRECTIONAL 0
+#define LIGHT_POINT 1
+#define LIGHT_SPOT 2
+
+// Descriptor bindings of the raster and evaluation pipelines (set 0).
+#define BINDING_FRAME 0
+#define BINDING_INSTANCES 1
+#define BINDING_LIGHTS 2
+#define BINDING_BRDF_PARAMS 3
+#define BINDING_STATS 4
+#define BINDING_FACES 5
+#define BINDING_EVAL_INPUT 6
+#define BINDING_EVAL_OUTPUT 7
+#define BINDING_INDICES 8
+#define BINDING_VERTICES 9
+
+// Floats per vertex in the vertex buffer: position 3, normal 3, tangent 4, uv 2, colour 4.
+#define SL_VERTEX_FLOATS 16u
+
+SHADELAB_STRUCT(GpuLight) {
+  vec4 positionType;    // xyz world position (point, spot), w type
+  vec4 directionRange;  // xyz direction the light travels (directional, spot), w range (0: infinite)
+  vec4 radiance;        // rgb colour * intensity (W/m^2 directional, W/sr point and spot)
+  vec4 cone;            // x cos(outer), y 1 / max(cos(inner) - cos(outer), 1e-4)
+};
+
+SHADELAB_STRUCT(GpuFrame) {
+  mat4 worldToClip;
+  mat4 worldToCamera;
+  vec4 cameraPosition;  // xyz world, w 1 for perspective, 0 for orthographic
+  vec4 cameraForward;   // xyz world direction the orthographic camera looks
+  vec4 ambientLight;    // rgb I_a
+  uvec4 counts;         // x light count, y sanitize flag (1: replace non-finite by 0 and count)
+};
+
+SHADELAB_STRUCT(GpuInstance) {
+  mat4 objectToWorld;
+  mat4 normalToWorld;   // inverse transpose of objectToWorld's upper 3x3, in a mat4
+  vec4 baseColor;       // linear rgba (for alpha and COLOR_0 only; BRDF colours live in params)
+  vec4 emissive;        // rgb emitted radiance, added after lighting
+  vec4 ambient;         // rgb k_a
+  uvec4 indices;        // x first BRDF parameter slot, y first face of the mesh (flat shading)
+};
+
+// One flat-shading face: the lighting point and the geometric normal, in object space.
+SHADELAB_STRUCT(GpuFace) {
+  vec4 center;   // the centroid
+  vec4 normal;
+};
+
+#ifdef __cplusplus
+}  // namespace shadelab::gpu
+#endif
+#undef SHADELAB_STRUCT
+#endif

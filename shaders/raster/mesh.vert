@@ -1,0 +1,78 @@
+#version 460
+// The one vertex shader of every raster variant (raster/variants.glsl). Phong: pass the surface
+// frame on. Gouraud: light the vertex. Flat: light the face's centroid with its geometric normal,
+// identically in all three vertices (vertex pulling with gl_VertexIndex / 3 as the face).
+#include "raster/variants.glsl"
+#include "common/shared_layout.h"
+#include "sl_brdf_model.glsl"
+#include "common/lighting.glsl"
+
+layout(push_constant) uniform SlPush { uint instance; uint firstIndex; int vertexOffset; } slPush;
+layout(std430, set = 0, binding = BINDING_INSTANCES) readonly buffer SlInstanceBlock { GpuInstance slInstances[]; };
+
+#if SHADING == SHADING_FLAT
+layout(std430, set = 0, binding = BINDING_FACES) readonly buffer SlFaceBlock { GpuFace slFaces[]; };
+layout(std430, set = 0, binding = BINDING_INDICES) readonly buffer SlIndexBlock { uint slIndices[]; };
+layout(std430, set = 0, binding = BINDING_VERTICES) readonly buffer SlVertexBlock { float slVertexFloats[]; };
+
+// Object-space position of the draw's v-th vertex, pulled through the index buffer.
+vec3 slFlatPosition(uint v)
+{
+  uint base = (slIndices[slPush.firstIndex + v] + uint(slPush.vertexOffset)) * SL_VERTEX_FLOATS;
+  return vec3(slVertexFloats[base], slVertexFloats[base + 1u], slVertexFloats[base + 2u]);
+}
+#else
+layout(location = 0) in vec3 inPosition;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec4 inTangent;
+layout(location = 3) in vec2 inUv;
+layout(location = 4) in vec4 inColor;
+#endif
+
+#if SHADING == SHADING_PHONG
+layout(location = 0) SL_VARYING out vec3 vWorldPosition;
+layout(location = 1) SL_VARYING out vec3 vNormal;
+layout(location = 2) SL_VARYING out vec4 vTangent;
+layout(location = 3) SL_VARYING out vec2 vUv;
+layout(location = 4) SL_VARYING out vec4 vColor;
+#else
+layout(location = 0) SL_VARYING out vec3 vRadiance;
+layout(location = 3) SL_VARYING out vec2 vUv;
+#endif
+
+void main()
+{
+  GpuInstance inst = slInstances[slPush.instance];
+  slLoadBrdfParams(inst.indices.x);
+  mat3 normalToWorld = mat3(inst.normalToWorld);
+
+#if SHADING == SHADING_FLAT
+  uint face = inst.indices.y + uint(gl_VertexIndex) / 3u;
+  vec3 position = slFlatPosition(uint(gl_VertexIndex));
+  vec3 centroid = vec3(inst.objectToWorld * vec4(slFaces[face].center.xyz, 1.0));
+  vec3 N = slNormalizeOr(normalToWorld * slFaces[face].normal.xyz, vec3(0.0, 0.0, 1.0));
+  // Any tangent frame around the face normal: a flat face has no preferred direction.
+  vec3 X = slNormalizeOr(cross(abs(N.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0), N), vec3(1.0, 0.0, 0.0));
+  vec3 Y = cross(N, X);
+  vRadiance = slShade(centroid, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
+  vUv = vec2(0.0);
+  gl_Position = slFrame.worldToClip * (inst.objectToWorld * vec4(position, 1.0));
+#else
+  vec3 worldPosition = vec3(inst.objectToWorld * vec4(inPosition, 1.0));
+  vec3 N = slNormalizeOr(normalToWorld * inNormal, vec3(0.0, 0.0, 1.0));
+  vec3 T = mat3(inst.objectToWorld) * inTangent.xyz;
+  gl_Position = slFrame.worldToClip * vec4(worldPosition, 1.0);
+#if SHADING == SHADING_PHONG
+  vWorldPosition = worldPosition;
+  vNormal = N;
+  vTangent = vec4(T, inTangent.w);
+  vUv = inUv;
+  vColor = inColor;
+#else
+  vec3 X = slNormalizeOr(T - N * dot(N, T), vec3(1.0, 0.0, 0.0));
+  vec3 Y = cross(N, X) * (inTangent.w < 0.0 ? -1.0 : 1.0);
+  vRadiance = slShade(worldPosition, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
+  vUv = inUv;
+#endif
+#endif
+}

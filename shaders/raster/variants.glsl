@@ -1,0 +1,32 @@
+// Shading-frequency and interpolation variants of the raster pipeline, chosen by defines:
+//   SHADING = SHADING_FLAT | SHADING_GOURAUD | SHADING_PHONG
+//   INTERPOLATION = INTERP_PERSPECTIVE | INTERP_AFFINE
+#ifndef SHADELAB_VARIANTS_GLSL
+#define SHADELAB_VARIANTS_GLSL
+
+#define SHADING_FLAT 0
+#define SHADING_GOURAUD 1
+#define SHADING_PHONG 2
+#define INTERP_PERSPECTIVE 0
+#define INTERP_AFFINE 1
+
+#ifndef SHADING
+#define SHADING SHADING_PHONG
+#endif
+#ifndef INTERPOLATION
+#define INTERPOLATION INTERP_PERSPECTIVE
+#endif
+#ifndef SL_COUNT_NONFINITE
+#define SL_COUNT_NONFINITE 0
+#endif
+
+// The qualifier every interpolated varying carries.
+#if SHADING == SHADING_FLAT
+#define SL_VARYING flat
+#elif INTERPOLATION == INTERP_AFFINE
+#define SL_VARYING noperspective
+#else
+#define SL_VARYING smooth
+#endif
+
+#endif

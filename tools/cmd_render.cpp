@@ -1,0 +1,138 @@
+#include <chrono>
+#include <cstdio>
+
+#include "brdf/model.h"
+#include "commands.h"
+#include "error.h"
+#include "image/atomic_file.h"
+#include "image/exr.h"
+#include "image/png.h"
+#include "render/raster.h"
+#include "scene/builtin.h"
+#include "shadelab/version.h"
+#include "vk/context.h"
+
+namespace shadelab {
+namespace {
+
+struct RenderArgs {
+  std::string scene;
+  std::string output;
+  std::string png;
+  int64_t width = 1920, height = 1080;
+  std::string device;
+  bool validate = false;
+  bool verbose = false;
+  std::string brdf;
+  std::vector<std::string> params;
+  std::string shading = "phong";
+  std::string interpolation = "perspective";
+  int64_t tessellation = 32;
+  std::string exrType = "half";
+  float exposure = 0.0f;
+};
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+void runRender(const RenderArgs& a)
+{
+  const auto start = Clock::now();
+  if (a.width < 1 || a.height < 1)
+    throw UsageError("-W/-H: the image size must be positive, got " + std::to_string(a.width) + "x" + std::to_string(a.height));
+  const auto shading = parseShading(a.shading);
+  if (!shading)
+    throw UsageError("--shading " + a.shading + ": expected flat, gouraud or phong");
+  const auto interpolation = parseInterpolation(a.interpolation);
+  if (!interpolation)
+    throw UsageError("--interpolation " + a.interpolation + ": expected perspective or affine");
+  if (a.exrType != "half" && a.exrType != "float")
+    throw UsageError("--exr-type " + a.exrType + ": expected half or float");
+  if (a.tessellation < 2 || a.tessellation > 4096)
+    throw UsageError("--tessellation " + std::to_string(a.tessellation) + ": expected 2 to 4096 rings");
+  if (!a.scene.empty())
+    throw UsageError(a.scene + ": scene files are not supported by this build yet; omit SCENE for the default scene");
+
+  // Fail before any work when the outputs cannot be written.
+  checkWritable(a.output);
+  if (!a.png.empty())
+    checkWritable(a.png);
+
+  const BrdfModel model = resolveModel(a.brdf.empty() ? "blinn-phong" : a.brdf);
+  if (a.verbose)
+    for (const std::string& note : model.notes)
+      std::fprintf(stderr, "shadelab: %s\n", note.c_str());
+
+  Context ctx(ContextOptions{.validation = a.validate, .device = a.device});
+  const uint32_t maxDim = ctx.limits().maxImageDimension2D;
+  if (a.width > maxDim || a.height > maxDim)
+    throw UsageError("-W/-H: " + std::to_string(a.width) + "x" + std::to_string(a.height) + " exceeds " +
+                     ctx.deviceInfo().name + "'s maxImageDimension2D of " + std::to_string(maxDim));
+
+  const Scene scene = makeDefaultScene({.tessellation = uint32_t(a.tessellation)});
+  const auto params = instanceParams(scene, model, a.params);
+  const bool floatOut = a.exrType == "float";
+
+  RasterRenderer renderer(ctx);
+  renderer.setScene(scene, model, params);
+  const auto renderStart = Clock::now();
+  const RenderedImage image = renderer.render(scene.cameras.at(0), RenderOptions{
+    .width = uint32_t(a.width), .height = uint32_t(a.height), .shading = *shading, .interpolation = *interpolation,
+    .colorFormat = floatOut ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat});
+  const double renderSeconds = secondsSince(renderStart);
+  if (image.nonFiniteCount > 0)
+    std::fprintf(stderr, "shadelab: warning: model '%s' returned NaN or Inf in %u lighting evaluations; those were replaced by 0\n",
+                 model.name.c_str(), image.nonFiniteCount);
+
+  const CameraMatrices cam = cameraMatrices(scene.cameras.at(0), float(a.width) / float(a.height));
+  const ExrAttributes attributes = {
+    {"shadelabVersion", std::string(SHADELAB_VERSION) + " (" + SHADELAB_GIT_HASH + ")"},
+    {"device", ctx.deviceInfo().name},
+    {"driverVersion", ctx.deviceInfo().driverName + " " + ctx.deviceInfo().driverVersionString() + " (" + ctx.deviceInfo().driverInfo + ")"},
+    {"brdf", model.name},
+    {"shading", std::string(toString(*shading))},
+    {"interpolation", std::string(toString(*interpolation))},
+    {"scene", scene.name},
+    {"worldToCamera", cam.worldToCamera},
+    {"projection", cam.projection},
+    {"worldToNDC", cam.worldToClip},
+    {"renderTimeSeconds", renderSeconds},
+  };
+  writeExr(a.output, {ExrLayer{"", image.width, image.height, image.rgba.data()}},
+           floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes);
+  if (!a.png.empty())
+    writePngPreview(a.png, image.width, image.height, image.rgba.data(), ToneMap{.exposure = a.exposure});
+
+  const uint32_t messages = ctx.validationLog().count;
+  std::printf("shadelab: wrote %s%s%s (%ux%u, %s, %s shading) in %.3f s (render %.3f s) on %s\n", a.output.c_str(),
+              a.png.empty() ? "" : " and ", a.png.c_str(), image.width, image.height, model.name.c_str(),
+              std::string(toString(*shading)).c_str(), secondsSince(start), renderSeconds, ctx.deviceInfo().name.c_str());
+  if (messages > 0)
+    throw Error("the validation layer reported " + std::to_string(messages) + " messages (see above)");
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app)
+{
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* cmd = app.add_subcommand("render", "Render a scene (the built-in default scene without SCENE) to an HDR EXR");
+  cmd->add_option("SCENE", args->scene, "Scene file; omitted: the default 5x5 sphere grid");
+  cmd->add_option("-o,--output", args->output, "Output EXR file")->required();
+  cmd->add_option("--png", args->png, "Also write a tone-mapped PNG preview here");
+  cmd->add_option("-W,--width", args->width, "Image width in pixels")->capture_default_str();
+  cmd->add_option("-H,--height", args->height, "Image height in pixels")->capture_default_str();
+  cmd->add_option("--brdf", args->brdf, "Lighting model: a name from 'shadelab brdfs' or a .brdf file (default blinn-phong)");
+  cmd->add_option("--param", args->params, "Set a model parameter, NAME=VALUE (repeatable); overrides every material");
+  cmd->add_option("--shading", args->shading, "Shading frequency: flat, gouraud or phong")->capture_default_str();
+  cmd->add_option("--interpolation", args->interpolation, "Varying interpolation: perspective or affine")->capture_default_str();
+  cmd->add_option("--tessellation", args->tessellation, "Latitude rings of the built-in spheres")->capture_default_str();
+  cmd->add_option("--exr-type", args->exrType, "EXR channel type: half or float")->capture_default_str();
+  cmd->add_option("--exposure", args->exposure, "PNG preview exposure in stops")->capture_default_str();
+  cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
+  cmd->add_flag("--validate", args->validate, "Enable the Khronos validation layer; any message fails the run");
+  cmd->add_flag("-v,--verbose", args->verbose, "Print notes while working");
+  cmd->callback([args] { runRender(*args); });
+}
+
+}  // namespace shadelab

@@ -1,0 +1,12 @@
+// The subcommands of the shadelab CLI; each file adds one to the app.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace shadelab {
+
+void addRenderCommand(CLI::App& app);
+void addDevicesCommand(CLI::App& app);
+void addBrdfsCommand(CLI::App& app);
+
+}  // namespace shadelab

@@ -1,0 +1,49 @@
+// shadelab: render, compare, evaluate and benchmark lighting models on any Vulkan device.
+// Exit codes: 0 success, 1 runtime failure, 2 usage error.
+#include <malloc.h>
+
+#include <cstdio>
+
+#include "commands.h"
+#include "error.h"
+#include "shadelab/version.h"
+
+int main(int argc, char** argv)
+{
+  // lavapipe allocates large per-frame buffers; glibc handing them back to the kernel and faulting
+  // them in again costs more than the rendering (measured: about 2x frame time).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+
+  CLI::App app{"shadelab: flat, Gouraud and Phong shading of every lighting model, on any Vulkan device", "shadelab"};
+  app.set_version_flag("--version", std::string("shadelab ") + SHADELAB_VERSION + " (" + SHADELAB_GIT_HASH + ")");
+  app.require_subcommand(1);
+  shadelab::addRenderCommand(app);
+  shadelab::addDevicesCommand(app);
+  shadelab::addBrdfsCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "shadelab: %s\nRun with --help for usage.\n", e.what());
+    return 2;
+  } catch (const shadelab::UsageError& e) {
+    std::fprintf(stderr, "shadelab: %s\n", e.what());
+    return 2;
+  } catch (const shadelab::Error& e) {
+    std::fprintf(stderr, "shadelab: %s\n", e.what());
+    return 1;
+  } catch (const vk::SystemError& e) {
+    std::fprintf(stderr, "shadelab: Vulkan error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "shadelab: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
