@@ -1,0 +1,724 @@
+// The glTF loader: container and JSON checks, validation (gltf_validate.cpp), tinygltf for buffers,
+// images and parsing behind filesystem callbacks that only read files the validation approved,
+// then the conversion into shadelab::Scene.
+#include "scene/gltf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numeric>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <stb_image.h>
+
+#include "error.h"
+#include "scene/gltf_internal.h"
+#include "scene/gltf_tinygltf.h"
+#include "scene/tangents.h"
+
+namespace shadelab {
+namespace gltf {
+namespace fs = std::filesystem;
+
+void Context::fail(const std::string& path, const std::string& what) const
+{
+  throw Error(path.empty() ? cat(file, ": ", what) : cat(file, ": ", path, ": ", what));
+}
+
+void Context::warn(const std::string& path, const std::string& what)
+{
+  if (warnings.size() < 100) warnings.push_back(path.empty() ? cat(file, ": ", what) : cat(file, ": ", path, ": ", what));
+}
+
+std::string at(const std::string& path, const std::string& member)
+{
+  return path.empty() ? member : path + "." + member;
+}
+
+std::string at(const std::string& path, size_t index) { return cat(path, "[", index, "]"); }
+
+std::string hex32(uint32_t v)
+{
+  static const char* digits = "0123456789abcdef";
+  std::string s(8, '0');
+  for (int i = 7; i >= 0; --i, v >>= 4) s[size_t(i)] = digits[v & 15];
+  return s;
+}
+
+// tinygltf's filesystem: only the files validateJson resolved, each looked up by the exact string
+// tinygltf builds (base dir + "/" + its own decoding of the URI).
+struct FsHooks {
+  static const AllowedFile* lookup(const std::string& abs, void* user)
+  {
+    const FsState& state = *static_cast<const FsState*>(user);
+    std::string key = abs;
+    if (!state.baseDir.empty()) {
+      const std::string prefix = state.baseDir.ends_with('/') ? state.baseDir : state.baseDir + "/";
+      if (!abs.starts_with(prefix)) return nullptr;
+      key = abs.substr(prefix.size());
+    }
+    auto it = state.allowed.find(key);
+    return it == state.allowed.end() ? nullptr : &it->second;
+  }
+  static bool exists(const std::string& abs, void* user) { return lookup(abs, user) != nullptr; }
+  static std::string expand(const std::string& path, void*) { return path; }  // no ~ or $VAR expansion
+  static bool read(std::vector<unsigned char>* out, std::string* err, const std::string& abs, void* user)
+  {
+    const AllowedFile* file = lookup(abs, user);
+    if (!file) {
+      if (err) *err = "refused: not a file inside the scene's directory";
+      return false;
+    }
+    std::error_code ec;
+    uint64_t size = fs::file_size(file->path, ec);
+    if (ec || size > static_cast<const FsState*>(user)->maxFileBytes) {
+      if (err) *err = ec ? ec.message() : "file too large";
+      return false;
+    }
+    if (file->truncate) size = std::min(size, *file->truncate);
+    std::ifstream in(file->path, std::ios::binary);
+    out->resize(size_t(size));
+    if (!in.read(reinterpret_cast<char*>(out->data()), std::streamsize(size))) {
+      if (err) *err = "read failed";
+      return false;
+    }
+    return true;
+  }
+  static bool write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*)
+  {
+    if (err) *err = "shadelab never writes through tinygltf";
+    return false;
+  }
+};
+
+namespace {
+
+struct ImageState {
+  Context* ctx = nullptr;
+  std::string error;  // a fatal problem; tinygltf's own message would lack the path
+};
+
+// tinygltf's image callback: bytes from a data URI, an approved file, or a bufferView whose range
+// validateJson checked. Decodes to RGBA8 within the pixel limit; undecodable data is a warning.
+bool loadImage(tinygltf::Image* image, const int index, std::string*, std::string*, int, int,
+               const unsigned char* bytes, int size, void* user)
+{
+  ImageState& state = *static_cast<ImageState*>(user);
+  const std::string path = at("images", size_t(index));
+  image->image.clear();
+  int w = 0, h = 0, comp = 0;
+  if (size <= 0 || !stbi_info_from_memory(bytes, size, &w, &h, &comp)) {
+    state.ctx->warn(path, cat("cannot decode the image (", stbi_failure_reason() ? stbi_failure_reason() : "no data",
+                              "); textures using it are ignored"));
+    return true;
+  }
+  if (uint64_t(w) * uint64_t(h) > state.ctx->options.limits.maxImagePixels) {
+    state.error = cat(state.ctx->file, ": ", path, ": ", w, " x ", h, " pixels exceed the limit of ",
+                      state.ctx->options.limits.maxImagePixels);
+    return false;
+  }
+  stbi_uc* pixels = stbi_load_from_memory(bytes, size, &w, &h, &comp, 4);
+  if (!pixels) {
+    state.ctx->warn(path, cat("cannot decode the image (", stbi_failure_reason(), "); textures using it are ignored"));
+    return true;
+  }
+  image->image.assign(pixels, pixels + size_t(w) * size_t(h) * 4);
+  stbi_image_free(pixels);
+  image->width = w;
+  image->height = h;
+  image->component = 4;
+  image->bits = 8;
+  image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+  return true;
+}
+
+std::vector<uint8_t> readFile(const Context& ctx, const fs::path& file)
+{
+  std::error_code ec;
+  const fs::file_status status = fs::status(file, ec);
+  if (!fs::exists(status)) ctx.fail("", "no such file");
+  if (!fs::is_regular_file(status)) ctx.fail("", "not a regular file");
+  const uint64_t size = fs::file_size(file, ec);
+  if (ec) ctx.fail("", cat("cannot read: ", ec.message()));
+  if (size > ctx.options.limits.maxFileBytes)
+    ctx.fail("", cat(size, " bytes exceed the limit of ", ctx.options.limits.maxFileBytes));
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  std::ifstream in(file, std::ios::binary);
+  if (!in || !in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size))) ctx.fail("", "cannot read the file");
+  return bytes;
+}
+
+// ---- conversion ----
+
+class Converter {
+public:
+  Converter(Context& ctx, const tinygltf::Model& model, const Json& doc, const Prepass& pre)
+      : ctx_(ctx), model_(model), doc_(doc), pre_(pre)
+  {
+  }
+
+  Scene run()
+  {
+    Scene scene;
+    scene.name = fs::path(ctx_.file).filename().string();
+    convertTextures(scene);
+    convertMaterials(scene);
+    for (size_t m = 0; m < model_.meshes.size(); ++m) {
+      meshPrimitives_.emplace_back();
+      for (size_t p = 0; p < model_.meshes[m].primitives.size(); ++p) {
+        if (pre_.skippedPrimitives.contains({m, p})) continue;
+        std::optional<Mesh> mesh = convertPrimitive(m, p, scene);
+        if (!mesh) continue;
+        meshPrimitives_.back().push_back(uint32_t(scene.meshes.size()));
+        scene.meshes.push_back(std::move(*mesh));
+      }
+    }
+    convertNodes(scene);
+    return scene;
+  }
+
+private:
+  void convertTextures(Scene& scene)
+  {
+    for (size_t t = 0; t < model_.textures.size(); ++t) {
+      const tinygltf::Texture& src = model_.textures[t];
+      if (src.source < 0 || model_.images[size_t(src.source)].image.empty()) {
+        if (src.source < 0) ctx_.warn(at("textures", t), "no image source shadelab can read; ignored");
+        textureMap_.push_back(-1);
+        continue;
+      }
+      const tinygltf::Image& img = model_.images[size_t(src.source)];
+      Texture tex;
+      tex.name = !src.name.empty() ? src.name : !img.name.empty() ? img.name : at("textures", t);
+      tex.width = uint32_t(img.width);
+      tex.height = uint32_t(img.height);
+      tex.rgba8 = img.image;
+      if (src.sampler >= 0) {
+        const tinygltf::Sampler& s = model_.samplers[size_t(src.sampler)];
+        if (s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST) tex.magFilter = Texture::Filter::Nearest;
+        switch (s.minFilter) {
+          case TINYGLTF_TEXTURE_FILTER_NEAREST: tex.minFilter = Texture::Filter::Nearest; tex.mipmaps = false; break;
+          case TINYGLTF_TEXTURE_FILTER_LINEAR: tex.mipmaps = false; break;
+          case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST:
+          case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR: tex.minFilter = Texture::Filter::Nearest; break;
+          default: break;  // LINEAR_MIPMAP_*, or undefined: trilinear
+        }
+        auto wrap = [](int w) {
+          return w == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE     ? Texture::Wrap::ClampToEdge
+                 : w == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? Texture::Wrap::MirroredRepeat
+                                                              : Texture::Wrap::Repeat;
+        };
+        tex.wrapS = wrap(s.wrapS);
+        tex.wrapT = wrap(s.wrapT);
+      }
+      textureMap_.push_back(int32_t(scene.textures.size()));
+      scene.textures.push_back(std::move(tex));
+    }
+  }
+
+  TextureRef textureRef(int index, int texCoord, double scale, const std::string& path)
+  {
+    TextureRef ref;
+    if (index < 0) return ref;
+    ref.texture = textureMap_[size_t(index)];
+    ref.texCoord = uint32_t(texCoord);
+    ref.scale = float(scale);
+    if (texCoord > 0) ctx_.warn(at(path, "texCoord"), cat(texCoord, ": only TEXCOORD_0 is loaded; it is used instead"));
+    return ref;
+  }
+
+  void convertMaterials(Scene& scene)
+  {
+    const Json* list = doc_.contains("materials") ? &doc_["materials"] : nullptr;
+    for (size_t i = 0; i < model_.materials.size(); ++i) {
+      const tinygltf::Material& src = model_.materials[i];
+      const std::string path = at("materials", i);
+      Material m;
+      m.name = src.name.empty() ? path : src.name;
+      const auto& pbr = src.pbrMetallicRoughness;
+      for (int c = 0; c < 4 && size_t(c) < pbr.baseColorFactor.size(); ++c)
+        m.baseColor[c] = std::clamp(float(pbr.baseColorFactor[size_t(c)]), 0.0f, 1.0f);
+      m.metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
+      m.roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
+      float strength = 1.0f;
+      if (list) {
+        const Json& ext = (*list)[i].value("extensions", Json::object());
+        if (ext.contains("KHR_materials_emissive_strength"))
+          strength = ext["KHR_materials_emissive_strength"].value("emissiveStrength", 1.0f);
+      }
+      for (int c = 0; c < 3 && size_t(c) < src.emissiveFactor.size(); ++c)
+        m.emissive[c] = std::max(float(src.emissiveFactor[size_t(c)]), 0.0f) * strength;
+      m.ambient = glm::vec3(0.0f);  // glTF has no ambient term
+      const std::string pp = at(path, "pbrMetallicRoughness");
+      m.baseColorTexture = textureRef(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord, 1.0, at(pp, "baseColorTexture"));
+      m.metallicRoughnessTexture = textureRef(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+                                              1.0, at(pp, "metallicRoughnessTexture"));
+      m.normalTexture = textureRef(src.normalTexture.index, src.normalTexture.texCoord, src.normalTexture.scale,
+                                   at(path, "normalTexture"));
+      m.emissiveTexture = textureRef(src.emissiveTexture.index, src.emissiveTexture.texCoord, 1.0, at(path, "emissiveTexture"));
+      m.doubleSided = src.doubleSided;
+      if (src.alphaMode == "MASK") {
+        m.alphaMode = Material::AlphaMode::Mask;
+      } else if (src.alphaMode == "BLEND") {
+        m.alphaMode = Material::AlphaMode::Blend;
+        ctx_.warn(at(path, "alphaMode"), "BLEND is rendered opaque");
+      }
+      m.alphaCutoff = float(src.alphaCutoff);
+      scene.materials.push_back(std::move(m));
+    }
+  }
+
+  uint32_t defaultMaterial(Scene& scene)
+  {
+    if (!defaultMaterial_) {
+      // The spec's default material (3.9.6): white, metallic 1, roughness 1.
+      Material m;
+      m.name = "glTF default";
+      m.baseColor = glm::vec4(1.0f);
+      m.metallic = 1.0f;
+      m.roughness = 1.0f;
+      defaultMaterial_ = uint32_t(scene.materials.size());
+      scene.materials.push_back(m);
+    }
+    return *defaultMaterial_;
+  }
+
+  // Reads an attribute as floats, every value finite.
+  std::vector<float> attribute(const tinygltf::Primitive& prim, const char* semantic, const std::string& path)
+  {
+    auto it = prim.attributes.find(semantic);
+    if (it == prim.attributes.end()) return {};
+    const std::string ap = at(at(path, "attributes"), semantic);
+    std::vector<float> values = readAccessorFloats(ctx_, model_, it->second, ap);
+    const uint32_t comps = componentCount(model_.accessors[size_t(it->second)].type);
+    for (size_t i = 0; i < values.size(); ++i)
+      if (!std::isfinite(values[i]))
+        ctx_.fail(ap, cat("element ", i / comps, " of accessors[", it->second, "] is ", std::isnan(values[i]) ? "NaN" : "infinite"));
+    return values;
+  }
+
+  std::optional<Mesh> convertPrimitive(size_t m, size_t p, Scene& scene)
+  {
+    const tinygltf::Primitive& prim = model_.meshes[m].primitives[p];
+    const std::string path = at(at(at("meshes", m), "primitives"), p);
+    const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    if (mode < TINYGLTF_MODE_TRIANGLES) {
+      static const char* names[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
+      ctx_.warn(at(path, "mode"), cat(names[mode], " primitives are not rendered; skipped"));
+      return std::nullopt;
+    }
+    if (!prim.attributes.contains("POSITION")) {
+      ctx_.warn(path, "no POSITION attribute; skipped");
+      return std::nullopt;
+    }
+    const std::vector<float> positions = attribute(prim, "POSITION", path);
+    const size_t vertexCount = positions.size() / 3;
+
+    std::vector<uint32_t> corners;
+    if (prim.indices >= 0) {
+      corners = readAccessorIndices(ctx_, model_, prim.indices, at(path, "indices"));
+      for (size_t k = 0; k < corners.size(); ++k)
+        if (corners[k] >= vertexCount)
+          ctx_.fail(at(path, "indices"), cat("element ", k, " of accessors[", prim.indices, "] is ", corners[k],
+                                              ", not below the vertex count ", vertexCount));
+    } else {
+      corners.resize(vertexCount);
+      std::iota(corners.begin(), corners.end(), 0u);
+    }
+    const size_t c = corners.size();
+    size_t triangles = 0;
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+      triangles = c / 3;
+      if (c % 3) ctx_.warn(path, cat(c, " vertices are not a multiple of 3 for TRIANGLES; the last ", c % 3, " are ignored"));
+    } else {
+      triangles = c >= 3 ? c - 2 : 0;
+    }
+    if (triangles == 0) {
+      ctx_.warn(path, "no triangles; skipped");
+      return std::nullopt;
+    }
+
+    const std::vector<float> normals = attribute(prim, "NORMAL", path);
+    const std::vector<float> uvs = attribute(prim, "TEXCOORD_0", path);
+    const std::vector<float> colors = attribute(prim, "COLOR_0", path);
+    const std::vector<float> tangents = attribute(prim, "TANGENT", path);
+    const uint32_t colorComps = colors.empty() ? 0 : uint32_t(colors.size() / vertexCount);
+    const bool flat = normals.empty();
+
+    const uint64_t outVertices = flat ? uint64_t(triangles) * 3 : vertexCount;
+    const uint64_t bytes = outVertices * sizeof(Vertex) + uint64_t(triangles) * 3 * sizeof(uint32_t);
+    sceneBytes_ += bytes;
+    if (sceneBytes_ > ctx_.options.limits.maxSceneBytes)
+      ctx_.fail(path, cat("the meshes need ", sceneBytes_ >> 20, " MiB of vertices and indices, over the limit of ",
+                          ctx_.options.limits.maxSceneBytes >> 20, " MiB"));
+
+    // Triangle corners as vertex indices, strips and fans unrolled (spec 3.7.2.1).
+    std::vector<uint32_t> tri(triangles * 3);
+    for (size_t t = 0; t < triangles; ++t) {
+      size_t a = 3 * t, b = 3 * t + 1, d = 3 * t + 2;
+      if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        a = t;
+        b = t + 1 + t % 2;
+        d = t + 2 - t % 2;
+      } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+        a = t + 1;
+        b = t + 2;
+        d = 0;
+      }
+      tri[3 * t] = corners[a];
+      tri[3 * t + 1] = corners[b];
+      tri[3 * t + 2] = corners[d];
+    }
+
+    Mesh mesh;
+    mesh.name = model_.meshes[m].name.empty() ? path : cat(model_.meshes[m].name, "/", p);
+    mesh.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial(scene);
+    auto vertexFrom = [&](uint32_t i) {
+      Vertex v;
+      v.position = glm::vec3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+      if (!flat) {
+        const glm::vec3 n(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
+        const float len = glm::length(n);
+        v.normal = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+      }
+      if (!uvs.empty()) v.uv = glm::vec2(uvs[2 * i], uvs[2 * i + 1]);
+      if (colorComps) {
+        const float* col = &colors[size_t(colorComps) * i];
+        v.color = glm::vec4(col[0], col[1], col[2], colorComps == 4 ? col[3] : 1.0f);
+      }
+      if (!tangents.empty()) {
+        const glm::vec3 t(tangents[4 * i], tangents[4 * i + 1], tangents[4 * i + 2]);
+        const float len = glm::length(t);
+        v.tangent = glm::vec4(len > 0.0f ? t / len : glm::vec3(1.0f, 0.0f, 0.0f), tangents[4 * i + 3] < 0.0f ? -1.0f : 1.0f);
+      }
+      return v;
+    };
+    if (!flat) {
+      mesh.vertices.reserve(vertexCount);
+      for (uint32_t i = 0; i < vertexCount; ++i) mesh.vertices.push_back(vertexFrom(i));
+      mesh.indices = std::move(tri);
+    } else {
+      // No normals: flat shading, so every triangle gets its own three vertices (spec 3.7.2.1).
+      mesh.vertices.reserve(tri.size());
+      for (size_t t = 0; t < triangles; ++t) {
+        Vertex v[3] = {vertexFrom(tri[3 * t]), vertexFrom(tri[3 * t + 1]), vertexFrom(tri[3 * t + 2])};
+        const glm::vec3 n = glm::cross(v[1].position - v[0].position, v[2].position - v[0].position);
+        const float len = glm::length(n);
+        const glm::vec3 normal = len > 0.0f && std::isfinite(len) ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+        for (Vertex& vv : v) {
+          vv.normal = normal;
+          mesh.vertices.push_back(vv);
+        }
+      }
+      mesh.indices.resize(tri.size());
+      std::iota(mesh.indices.begin(), mesh.indices.end(), 0u);
+    }
+    if (!tangents.empty()) {
+      mesh.hasTangents = true;
+    } else if (ctx_.options.generateTangents) {
+      generateTangents(mesh);
+    }
+    return mesh;
+  }
+
+  static glm::mat4 localTransform(const tinygltf::Node& node)
+  {
+    if (node.matrix.size() == 16) {
+      glm::mat4 m;
+      for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = float(node.matrix[size_t(i)]);  // column-major, as glTF
+      return m;
+    }
+    glm::mat4 m(1.0f);
+    if (node.translation.size() == 3)
+      m = glm::translate(m, glm::vec3(float(node.translation[0]), float(node.translation[1]), float(node.translation[2])));
+    if (node.rotation.size() == 4) {
+      glm::quat q(float(node.rotation[3]), float(node.rotation[0]), float(node.rotation[1]), float(node.rotation[2]));
+      const float len = glm::length(q);
+      m = m * glm::mat4_cast(len > 0.0f ? q / len : glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+    }
+    if (node.scale.size() == 3) m = glm::scale(m, glm::vec3(float(node.scale[0]), float(node.scale[1]), float(node.scale[2])));
+    return m;
+  }
+
+  void convertNodes(Scene& scene)
+  {
+    const size_t nodeCount = model_.nodes.size();
+    std::vector<bool> isChild(nodeCount, false);
+    for (const tinygltf::Node& n : model_.nodes)
+      for (int c : n.children) isChild[size_t(c)] = true;
+
+    std::vector<int> roots;
+    int sceneIndex = -1;
+    if (ctx_.options.scene) {
+      if (*ctx_.options.scene < 0 || size_t(*ctx_.options.scene) >= model_.scenes.size())
+        throw UsageError(cat(ctx_.file, ": --scene ", *ctx_.options.scene, ": the file has ", model_.scenes.size(),
+                             " scene", model_.scenes.size() == 1 ? "" : "s"));
+      sceneIndex = *ctx_.options.scene;
+    } else if (model_.defaultScene >= 0) {
+      sceneIndex = model_.defaultScene;
+    } else if (!model_.scenes.empty()) {
+      sceneIndex = 0;
+    }
+    if (sceneIndex >= 0) {
+      roots = model_.scenes[size_t(sceneIndex)].nodes;
+      if (!model_.scenes[size_t(sceneIndex)].name.empty()) scene.name += " (" + model_.scenes[size_t(sceneIndex)].name + ")";
+    } else {
+      for (size_t n = 0; n < nodeCount; ++n)
+        if (!isChild[n]) roots.push_back(int(n));
+      if (!roots.empty()) ctx_.warn("scenes", "the file defines no scene; every root node is shown");
+    }
+
+    // World transforms of the nodes in the scene (validateJson guaranteed a forest).
+    std::vector<std::optional<glm::mat4>> world(nodeCount);
+    std::vector<std::pair<int, glm::mat4>> stack;
+    for (int r : roots) stack.emplace_back(r, glm::mat4(1.0f));
+    while (!stack.empty()) {
+      const auto [n, parent] = stack.back();
+      stack.pop_back();
+      if (world[size_t(n)]) continue;  // a root listed twice
+      const glm::mat4 w = parent * localTransform(model_.nodes[size_t(n)]);
+      for (int i = 0; i < 16; ++i)
+        if (!std::isfinite(glm::value_ptr(w)[i])) ctx_.fail(at("nodes", size_t(n)), "the world transform is not finite");
+      world[size_t(n)] = w;
+      for (int c : model_.nodes[size_t(n)].children) stack.emplace_back(c, w);
+    }
+
+    const Json* docNodes = doc_.contains("nodes") ? &doc_["nodes"] : nullptr;
+    const Json* docLights = nullptr;
+    if (doc_.contains("extensions") && doc_["extensions"].contains("KHR_lights_punctual") &&
+        doc_["extensions"]["KHR_lights_punctual"].contains("lights"))
+      docLights = &doc_["extensions"]["KHR_lights_punctual"]["lights"];
+
+    // Everything in node index order, so --camera N and the tests see a stable order.
+    for (size_t n = 0; n < nodeCount; ++n) {
+      if (!world[n]) continue;
+      const tinygltf::Node& node = model_.nodes[n];
+      const glm::mat4& w = *world[n];
+      const std::string name = node.name.empty() ? at("nodes", n) : node.name;
+      if (node.mesh >= 0)
+        for (uint32_t mesh : meshPrimitives_[size_t(node.mesh)]) scene.instances.push_back(Instance{mesh, w, name});
+      if (node.camera >= 0) scene.cameras.push_back(camera(model_.cameras[size_t(node.camera)], w, name));
+      if (docNodes && docLights) {
+        const Json& ext = (*docNodes)[n].value("extensions", Json::object());
+        if (ext.contains("KHR_lights_punctual"))
+          scene.lights.push_back(light((*docLights)[ext["KHR_lights_punctual"]["light"].get<size_t>()], w, name));
+      }
+    }
+  }
+
+  static Camera camera(const tinygltf::Camera& src, const glm::mat4& world, const std::string& nodeName)
+  {
+    Camera c;
+    c.name = src.name.empty() ? nodeName : src.name;
+    // Cameras ignore scale: keep the rotation and position of the node.
+    c.cameraToWorld = world;
+    for (int i = 0; i < 3; ++i) {
+      const float len = glm::length(glm::vec3(world[i]));
+      if (len > 0.0f) c.cameraToWorld[i] = world[i] / len;
+    }
+    if (src.type == "orthographic") {
+      c.type = Camera::Type::Orthographic;
+      c.xmag = float(src.orthographic.xmag);
+      c.ymag = float(src.orthographic.ymag);
+      c.znear = float(src.orthographic.znear);
+      c.zfar = float(src.orthographic.zfar);
+    } else {
+      c.type = Camera::Type::Perspective;
+      c.yfov = float(src.perspective.yfov);
+      if (src.perspective.aspectRatio > 0.0) c.aspect = float(src.perspective.aspectRatio);
+      c.znear = float(src.perspective.znear);
+      if (src.perspective.zfar > 0.0) c.zfar = float(src.perspective.zfar);
+    }
+    return c;
+  }
+
+  static Light light(const Json& src, const glm::mat4& world, const std::string& nodeName)
+  {
+    Light l;
+    l.name = src.value("name", nodeName);
+    const std::string type = src.value("type", "point");
+    l.type = type == "directional" ? Light::Type::Directional : type == "spot" ? Light::Type::Spot : Light::Type::Point;
+    if (src.contains("color"))
+      l.color = glm::vec3(src["color"][0].get<float>(), src["color"][1].get<float>(), src["color"][2].get<float>());
+    l.intensity = src.value("intensity", 1.0f);
+    if (src.contains("range") && l.type != Light::Type::Directional) l.range = src["range"].get<float>();
+    l.position = glm::vec3(world[3]);
+    const glm::vec3 dir = -glm::vec3(world[2]);  // lights shine down their node's -z
+    l.direction = glm::length(dir) > 0.0f ? glm::normalize(dir) : glm::vec3(0.0f, 0.0f, -1.0f);
+    if (l.type == Light::Type::Spot) {
+      const Json& spot = src["spot"];
+      l.innerConeAngle = spot.value("innerConeAngle", 0.0f);
+      l.outerConeAngle = spot.value("outerConeAngle", 0.7853981633974483f);
+    }
+    return l;
+  }
+
+  Context& ctx_;
+  const tinygltf::Model& model_;
+  const Json& doc_;
+  const Prepass& pre_;
+  std::vector<int32_t> textureMap_;                   // glTF texture -> Scene::textures or -1
+  std::vector<std::vector<uint32_t>> meshPrimitives_;  // glTF mesh -> Scene::meshes
+  std::optional<uint32_t> defaultMaterial_;
+  uint64_t sceneBytes_ = 0;
+};
+
+struct DepthExceeded {};
+
+Scene load(std::span<const uint8_t> bytes, Context& ctx)
+{
+  const std::string ext = [&] {
+    std::string e = fs::path(ctx.file).extension().string();
+    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return e;
+  }();
+  std::optional<GlbChunks> glb;
+  std::span<const uint8_t> jsonBytes = bytes;
+  if (looksLikeGlb(bytes) || ext == ".glb") {
+    glb = parseGlb(ctx, bytes);
+    jsonBytes = glb->json;
+  }
+  if (jsonBytes.size() >= 3 && jsonBytes[0] == 0xEF && jsonBytes[1] == 0xBB && jsonBytes[2] == 0xBF)
+    ctx.fail("JSON", "starts with a UTF-8 byte order mark, which glTF forbids");
+
+  // nlohmann's parser is iterative, but tinygltf converts extras recursively: cap the nesting.
+  Json doc;
+  try {
+    doc = Json::parse(jsonBytes.begin(), jsonBytes.end(), [](int depth, Json::parse_event_t, Json&) {
+      if (depth > 64) throw DepthExceeded{};
+      return true;
+    });
+  } catch (const Json::parse_error& e) {
+    std::string what = e.what();
+    if (const size_t close = what.find("] "); what.starts_with("[json.exception") && close != std::string::npos)
+      what = what.substr(close + 2);
+    ctx.fail("JSON", what);
+  } catch (const DepthExceeded&) {
+    ctx.fail("JSON", "nested more than 64 levels deep");
+  }
+  if (!doc.is_object()) ctx.fail("JSON", "the top level is not an object");
+
+  Prepass pre = validateJson(ctx, doc, glb);
+
+  FsState fsState;
+  fsState.baseDir = ctx.baseDir.empty() ? std::string() : fs::canonical(ctx.baseDir).string();
+  fsState.allowed = pre.allowedFiles;
+  fsState.maxFileBytes = ctx.options.limits.maxFileBytes;
+  ImageState imageState{&ctx, {}};
+  tinygltf::TinyGLTF loader;
+  loader.SetFsCallbacks(tinygltf::FsCallbacks{&FsHooks::exists, &FsHooks::expand, &FsHooks::read, &FsHooks::write, &fsState});
+  loader.SetImageLoader(&loadImage, &imageState);
+
+  tinygltf::Model model;
+  std::string err, warn;
+  bool ok = false;
+  if (glb) {
+    if (pre.patched || !glb->canonical) {
+      const std::vector<uint8_t> rebuilt =
+          buildGlb(pre.patched ? doc.dump() : std::string(jsonBytes.begin(), jsonBytes.end()), glb->bin);
+      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, rebuilt.data(), unsigned(rebuilt.size()), fsState.baseDir);
+    } else {
+      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), glb->length, fsState.baseDir);
+    }
+  } else {
+    const std::string patched = pre.patched ? doc.dump() : std::string();
+    ok = pre.patched ? loader.LoadASCIIFromString(&model, &err, &warn, patched.data(), unsigned(patched.size()), fsState.baseDir)
+                     : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(jsonBytes.data()),
+                                                  unsigned(jsonBytes.size()), fsState.baseDir);
+  }
+  if (!imageState.error.empty()) throw Error(imageState.error);
+  if (!ok) {
+    while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+    ctx.fail("tinygltf", err.empty() ? "failed to load" : err);
+  }
+  for (size_t b = 0; b < model.buffers.size() && b < pre.bufferBytes.size(); ++b)
+    if (!pre.placeholderBuffer[b] && model.buffers[b].data.size() < pre.bufferBytes[b])
+      ctx.fail(at("buffers", b), cat("holds ", model.buffers[b].data.size(), " bytes, not the declared ", pre.bufferBytes[b]));
+  if (model.buffers.size() != pre.bufferBytes.size() || model.accessors.size() != pre.unknownAccessorType.size())
+    ctx.fail("tinygltf", "the parsed model does not match the validated JSON");
+
+  Scene scene = Converter(ctx, model, doc, pre).run();
+  scene.warnings = std::move(ctx.warnings);
+  return scene;
+}
+
+}  // namespace
+}  // namespace gltf
+
+Scene loadGltf(const std::filesystem::path& file, const GltfOptions& options)
+{
+  gltf::Context ctx;
+  ctx.file = file.string();
+  ctx.options = options;
+  const std::filesystem::path parent = file.parent_path();
+  ctx.baseDir = parent.empty() ? std::filesystem::path(".") : parent;
+  const std::vector<uint8_t> bytes = gltf::readFile(ctx, file);
+  return gltf::load(bytes, ctx);
+}
+
+Scene loadGltfFromMemory(std::span<const uint8_t> bytes, const std::filesystem::path& name,
+                         const std::filesystem::path& baseDir, const GltfOptions& options)
+{
+  gltf::Context ctx;
+  ctx.file = name.string();
+  ctx.options = options;
+  ctx.baseDir = baseDir;
+  if (bytes.size() > options.limits.maxFileBytes)
+    ctx.fail("", gltf::cat(bytes.size(), " bytes exceed the limit of ", options.limits.maxFileBytes));
+  return gltf::load(bytes, ctx);
+}
+
+Camera defaultCameraFor(const Bounds& bounds, float aspect)
+{
+  glm::vec3 center(0.0f);
+  float radius = 1.0f;
+  if (!bounds.empty()) {
+    center = 0.5f * (bounds.min + bounds.max);
+    radius = std::max(0.5f * glm::length(bounds.max - bounds.min), 1e-3f);
+  }
+  if (!(aspect > 0.0f) || !std::isfinite(aspect)) aspect = 1.0f;
+  Camera c;
+  c.name = "default";
+  c.type = Camera::Type::Perspective;
+  c.yfov = glm::radians(45.0f);
+  const float halfX = std::atan(std::tan(0.5f * c.yfov) * aspect);
+  const float half = std::min(0.5f * c.yfov, halfX);
+  const float distance = radius / std::sin(half);
+  c.cameraToWorld = glm::translate(glm::mat4(1.0f), center + glm::vec3(0.0f, 0.0f, distance));
+  c.znear = std::max(0.5f * (distance - radius), 1e-4f * distance);
+  c.zfar = 2.0f * (distance + radius);
+  return c;
+}
+
+std::vector<Light> defaultLightRig(const Bounds& bounds)
+{
+  glm::vec3 center(0.0f);
+  float radius = 1.0f;
+  if (!bounds.empty()) {
+    center = 0.5f * (bounds.min + bounds.max);
+    radius = std::max(0.5f * glm::length(bounds.max - bounds.min), 1e-3f);
+  }
+  std::vector<Light> rig(3);
+  // Key: a point light up-left-front at 4 radii, 3 lux at the centre (I = E d^2).
+  const float d = 4.0f * radius;
+  rig[0].name = "default key";
+  rig[0].type = Light::Type::Point;
+  rig[0].position = center + d * glm::normalize(glm::vec3(-1.0f, 1.0f, 1.0f));
+  rig[0].direction = glm::normalize(center - rig[0].position);
+  rig[0].intensity = 3.0f * d * d;
+  // Fill: directional from the right, 1 lux.
+  rig[1].name = "default fill";
+  rig[1].type = Light::Type::Directional;
+  rig[1].direction = glm::normalize(glm::vec3(-1.0f, -0.5f, -1.0f));
+  rig[1].intensity = 1.0f;
+  // Rim: directional from behind and above, 2 lux, to separate silhouettes from the background.
+  rig[2].name = "default rim";
+  rig[2].type = Light::Type::Directional;
+  rig[2].direction = glm::normalize(glm::vec3(0.0f, -1.0f, 1.0f));
+  rig[2].intensity = 2.0f;
+  return rig;
+}
+
+}  // namespace shadelab
