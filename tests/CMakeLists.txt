@@ -5,7 +5,7 @@ include(GoogleTest)
 set(SHADELAB_CORPUS_DIR "${PROJECT_SOURCE_DIR}/../shared/corpus" CACHE PATH "Shared test corpus")
 
 # Helpers every test links: the headless Vulkan fixture with validation on, corpus lookup.
-add_library(shadelab_testing STATIC testing/gpu_fixture.cpp testing/corpus.cpp)
+add_library(shadelab_testing STATIC testing/gpu_fixture.cpp testing/corpus.cpp testing/run.cpp)
 target_include_directories(shadelab_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shadelab_testing PUBLIC shadelab::renderer GTest::gtest shadelab::warnings)
 target_compile_definitions(shadelab_testing PUBLIC SHADELAB_CORPUS_DEFAULT="${SHADELAB_CORPUS_DIR}"
@@ -17,7 +17,7 @@ function(shadelab_add_gtest name)
   target_link_libraries(${name} PRIVATE shadelab_testing GTest::gtest_main shadelab::warnings)
   add_dependencies(${name} shadelab)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
-    ENVIRONMENT "VK_LOADER_LAYERS_ENABLE=*validation;MESA_SHADER_CACHE_DIR=${PROJECT_BINARY_DIR}/mesa-shader-cache")
+    ENVIRONMENT "MESA_SHADER_CACHE_DIR=${PROJECT_BINARY_DIR}/mesa-shader-cache")
 endfunction()
 
 add_subdirectory(vk)

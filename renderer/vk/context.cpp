@@ -134,11 +134,27 @@ std::string DeviceInfo::driverVersionString() const
          std::to_string(VK_API_VERSION_PATCH(v));
 }
 
+std::optional<std::string> unsupportedReason(const DeviceInfo& device, bool dynamicRendering, bool synchronization2)
+{
+  if (device.apiVersion < VK_API_VERSION_1_3)
+    return "device " + device.name + " supports Vulkan " + device.apiVersionString() +
+           "; shadelab needs Vulkan 1.3 (dynamic rendering, synchronization2)";
+  if (!dynamicRendering || !synchronization2)
+    return "device " + device.name + " lacks " + (dynamicRendering ? "synchronization2" : "dynamicRendering") +
+           ", which shadelab needs";
+  return std::nullopt;
+}
+
 std::vector<DeviceInfo> listDevices()
 {
   vk::raii::Context context;
   vk::ApplicationInfo app{.pApplicationName = "shadelab", .apiVersion = VK_API_VERSION_1_3};
-  vk::raii::Instance instance(context, vk::InstanceCreateInfo{.pApplicationInfo = &app});
+  vk::raii::Instance instance{nullptr};
+  try {
+    instance = vk::raii::Instance(context, vk::InstanceCreateInfo{.pApplicationInfo = &app});
+  } catch (const vk::IncompatibleDriverError&) {
+    return {};
+  }
   std::vector<DeviceInfo> devices;
   uint32_t i = 0;
   for (const auto& pd : instance.enumeratePhysicalDevices())
@@ -173,12 +189,16 @@ Context::Context(const ContextOptions& options) : log_(std::make_unique<Validati
   const vk::ApplicationInfo app{.pApplicationName = options.applicationName.c_str(), .applicationVersion = 1,
                                 .pEngineName = "shadelab", .engineVersion = 1, .apiVersion = VK_API_VERSION_1_3};
   // Chaining the messenger info also reports problems during vkCreateInstance itself.
-  instance_ = vk::raii::Instance(context_, vk::InstanceCreateInfo{
-    .pNext = validation_ ? &messengerInfo : nullptr,
-    .pApplicationInfo = &app,
-    .enabledLayerCount = uint32_t(layers.size()), .ppEnabledLayerNames = layers.data(),
-    .enabledExtensionCount = uint32_t(extensions.size()), .ppEnabledExtensionNames = extensions.data(),
-  });
+  try {
+    instance_ = vk::raii::Instance(context_, vk::InstanceCreateInfo{
+      .pNext = validation_ ? &messengerInfo : nullptr,
+      .pApplicationInfo = &app,
+      .enabledLayerCount = uint32_t(layers.size()), .ppEnabledLayerNames = layers.data(),
+      .enabledExtensionCount = uint32_t(extensions.size()), .ppEnabledExtensionNames = extensions.data(),
+    });
+  } catch (const vk::IncompatibleDriverError&) {
+    throw Error("no Vulkan device found: the loader found no driver (for a CPU device on Debian: apt-get install mesa-vulkan-drivers)");
+  }
   if (validation_)
     messenger_ = vk::raii::DebugUtilsMessengerEXT(instance_, messengerInfo);
 
@@ -193,9 +213,6 @@ Context::Context(const ContextOptions& options) : log_(std::make_unique<Validati
     throw Error("--device " + options.device + ": no such device; available:" + deviceList(devices));
   physicalDevice_ = std::move(physicalDevices[*chosen]);
   info_ = devices[*chosen];
-  if (info_.apiVersion < VK_API_VERSION_1_3)
-    throw Error("device " + info_.name + " supports Vulkan " + info_.apiVersionString() +
-                "; shadelab needs Vulkan 1.3 (dynamic rendering, synchronization2)");
   limits_ = physicalDevice_.getProperties().limits;
 
   const auto families = physicalDevice_.getQueueFamilyProperties();
@@ -209,8 +226,8 @@ Context::Context(const ContextOptions& options) : log_(std::make_unique<Validati
 
   const auto features = physicalDevice_.getFeatures2<vk::PhysicalDeviceFeatures2, vk::PhysicalDeviceVulkan13Features>();
   const auto& f13 = features.get<vk::PhysicalDeviceVulkan13Features>();
-  if (!f13.dynamicRendering || !f13.synchronization2)
-    throw Error("device " + info_.name + " lacks dynamicRendering or synchronization2, which shadelab needs");
+  if (auto reason = unsupportedReason(info_, f13.dynamicRendering, f13.synchronization2))
+    throw Error(*reason);
 
   const float priority = 1.0f;
   const vk::DeviceQueueCreateInfo queueInfo{.queueFamilyIndex = queueFamily_, .queueCount = 1, .pQueuePriorities = &priority};

@@ -94,6 +94,9 @@ private:
   vk::raii::Fence fence_{nullptr};
 };
 
+// Why shadelab cannot use a device (below Vulkan 1.3 or lacking a required 1.3 feature), or nullopt.
+std::optional<std::string> unsupportedReason(const DeviceInfo& device, bool dynamicRendering, bool synchronization2);
+
 // Lists every physical device the loader sees, in enumeration order (the indices --device takes).
 std::vector<DeviceInfo> listDevices();
 

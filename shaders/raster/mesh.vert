@@ -49,12 +49,12 @@ void main()
 #if SHADING == SHADING_FLAT
   uint face = inst.indices.y + uint(gl_VertexIndex) / 3u;
   vec3 position = slFlatPosition(uint(gl_VertexIndex));
-  vec3 centroid = vec3(inst.objectToWorld * vec4(slFaces[face].center.xyz, 1.0));
+  vec3 center = vec3(inst.objectToWorld * vec4(slFaces[face].center.xyz, 1.0));
   vec3 N = slNormalizeOr(normalToWorld * slFaces[face].normal.xyz, vec3(0.0, 0.0, 1.0));
   // Any tangent frame around the face normal: a flat face has no preferred direction.
   vec3 X = slNormalizeOr(cross(abs(N.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0), N), vec3(1.0, 0.0, 0.0));
   vec3 Y = cross(N, X);
-  vRadiance = slShade(centroid, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
+  vRadiance = slShade(center, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
   vUv = vec2(0.0);
   gl_Position = slFrame.worldToClip * (inst.objectToWorld * vec4(position, 1.0));
 #else

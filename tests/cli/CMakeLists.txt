@@ -1,0 +1,1 @@
+shadelab_add_gtest(test_cli test_cli.cpp)

@@ -1,0 +1,135 @@
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <Imath/half.h>
+
+#include "error.h"
+#include "image/exr.h"
+#include "image/png.h"
+
+using namespace shadelab;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("shadelab-exr-" + std::to_string(::getpid()) + "-" +
+                                               ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+  size_t fileCount() const { return size_t(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
+};
+
+std::vector<float> gradient(uint32_t w, uint32_t h)
+{
+  std::vector<float> px(size_t(w) * h * 4);
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x) {
+      float* p = &px[(size_t(y) * w + x) * 4];
+      p[0] = float(x) / float(w) * 10.0f;  // HDR values above 1
+      p[1] = float(y) / float(h);
+      p[2] = 0.001f * float(x + y);
+      p[3] = 1.0f;
+    }
+  return px;
+}
+
+std::string slurp(const fs::path& p)
+{
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+TEST(Exr, FloatFileReadsBackExactly)
+{
+  TempDir dir;
+  const auto px = gradient(37, 21);
+  writeExr(dir.path / "f.exr", {{"", 37, 21, px.data()}}, ExrPixelType::Float, {});
+  const ExrImage img = readExr(dir.path / "f.exr");
+  EXPECT_EQ(img.width, 37u);
+  EXPECT_EQ(img.height, 21u);
+  EXPECT_EQ(img.type, ExrPixelType::Float);
+  ASSERT_EQ(img.layers.count(""), 1u);
+  EXPECT_EQ(img.layers.at(""), px);
+}
+
+TEST(Exr, HalfFileReadsBackAtHalfPrecision)
+{
+  TempDir dir;
+  const auto px = gradient(16, 16);
+  writeExr(dir.path / "h.exr", {{"", 16, 16, px.data()}}, ExrPixelType::Half, {});
+  const ExrImage img = readExr(dir.path / "h.exr");
+  EXPECT_EQ(img.type, ExrPixelType::Half);
+  const auto& back = img.layers.at("");
+  for (size_t i = 0; i < px.size(); ++i)
+    EXPECT_EQ(back[i], float(half(px[i]))) << i;
+}
+
+TEST(Exr, NonFiniteAndOutOfRangeValuesNeverReachTheFile)
+{
+  TempDir dir;
+  std::vector<float> px = {std::nanf(""), INFINITY, 1e9f, 1.0f};
+  writeExr(dir.path / "n.exr", {{"", 1, 1, px.data()}}, ExrPixelType::Half, {});
+  for (float v : readExr(dir.path / "n.exr").layers.at(""))
+    EXPECT_TRUE(std::isfinite(v)) << v;
+}
+
+TEST(Exr, AttributesAndLayersArePresent)
+{
+  TempDir dir;
+  const auto px = gradient(8, 8);
+  glm::mat4 m(1.0f);
+  m[3] = glm::vec4(1.0f, 2.0f, 3.0f, 1.0f);
+  writeExr(dir.path / "a.exr", {{"", 8, 8, px.data()}, {"flat", 8, 8, px.data()}}, ExrPixelType::Float,
+           {{"brdf", std::string("ggx")}, {"renderTimeSeconds", 0.25}, {"worldToCamera", m}});
+  const ExrImage img = readExr(dir.path / "a.exr");
+  EXPECT_EQ(std::get<std::string>(img.attributes.at("brdf")), "ggx");
+  EXPECT_EQ(std::get<double>(img.attributes.at("renderTimeSeconds")), 0.25);
+  EXPECT_EQ(std::get<glm::mat4>(img.attributes.at("worldToCamera")), m);
+  EXPECT_EQ(img.layers.count("flat"), 1u);
+}
+
+TEST(Exr, FailedWriteLeavesTheOlderFileIntact)
+{
+  TempDir dir;
+  const auto px = gradient(8, 8);
+  const fs::path file = dir.path / "keep.exr";
+  writeExr(file, {{"", 8, 8, px.data()}}, ExrPixelType::Half, {});
+  const std::string before = slurp(file);
+  // Layers of different sizes fail in the middle of the write.
+  const auto small = gradient(4, 4);
+  EXPECT_THROW(writeExr(file, {{"", 8, 8, px.data()}, {"bad", 4, 4, small.data()}}, ExrPixelType::Half, {}), Error);
+  EXPECT_EQ(slurp(file), before);
+  EXPECT_EQ(dir.fileCount(), 1u) << "no temporary file is left behind";
+}
+
+TEST(Exr, UnwritablePlacesAreErrorsNamingThePath)
+{
+  TempDir dir;
+  const auto px = gradient(2, 2);
+  try {
+    writeExr(dir.path / "missing" / "x.exr", {{"", 2, 2, px.data()}}, ExrPixelType::Half, {});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(writeExr(dir.path, {{"", 2, 2, px.data()}}, ExrPixelType::Half, {}), Error);
+}
+
+TEST(Png, PreviewIsToneMappedAndWrittenAtomically)
+{
+  TempDir dir;
+  EXPECT_NEAR(linearToSrgb(0.0f), 0.0f, 1e-6f);
+  EXPECT_NEAR(linearToSrgb(1.0f), 1.0f, 1e-6f);
+  EXPECT_NEAR(linearToSrgb(0.5f), 0.7354f, 1e-3f);
+  EXPECT_EQ(linearToSrgb(std::nanf("")), 0.0f);
+  const auto px = gradient(8, 8);
+  writePngPreview(dir.path / "p.png", 8, 8, px.data());
+  const std::string png = slurp(dir.path / "p.png");
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_EQ(dir.fileCount(), 1u);
+}

@@ -1,0 +1,1 @@
+shadelab_add_gtest(test_shader test_compiler.cpp)
