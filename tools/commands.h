@@ -8,5 +8,6 @@ namespace shadelab {
 void addRenderCommand(CLI::App& app);
 void addDevicesCommand(CLI::App& app);
 void addBrdfsCommand(CLI::App& app);
+void addInfoCommand(CLI::App& app);
 
 }  // namespace shadelab

@@ -21,6 +21,7 @@ int main(int argc, char** argv)
   shadelab::addRenderCommand(app);
   shadelab::addDevicesCommand(app);
   shadelab::addBrdfsCommand(app);
+  shadelab::addInfoCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
