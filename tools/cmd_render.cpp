@@ -30,7 +30,57 @@ struct RenderArgs {
   int64_t tessellation = 32;
   std::string exrType = "half";
   float exposure = 0.0f;
+  std::string show = "radiance";
+  bool compare = false;
+  std::string sweep;
 };
+
+// --compare: flat | gouraud | phong side by side, and each panel's signed difference from phong
+// in the layer "difference" (phong's panel there is zero).
+struct Comparison {
+  uint32_t width = 0, height = 0;
+  std::vector<float> sideBySide, difference;
+};
+
+Comparison compose(const RenderedImage (&panels)[3])
+{
+  Comparison c;
+  const uint32_t w = panels[0].width, h = panels[0].height;
+  c.width = 3 * w;
+  c.height = h;
+  c.sideBySide.assign(size_t(c.width) * h * 4, 0.0f);
+  c.difference.assign(size_t(c.width) * h * 4, 0.0f);
+  for (uint32_t p = 0; p < 3; ++p) {
+    for (uint32_t y = 0; y < h; ++y) {
+      for (uint32_t x = 0; x < w; ++x) {
+        const size_t src = (size_t(y) * w + x) * 4, dst = (size_t(y) * c.width + p * w + x) * 4;
+        for (int k = 0; k < 4; ++k) {
+          c.sideBySide[dst + size_t(k)] = panels[p].rgba[src + size_t(k)];
+          c.difference[dst + size_t(k)] = k == 3 ? 1.0f : panels[p].rgba[src + size_t(k)] - panels[2].rgba[src + size_t(k)];
+        }
+      }
+    }
+  }
+  return c;
+}
+
+// --sweep NAME=A:B: the parameter runs from A (left column) to B (right column) of the sphere grid.
+void applySweep(const BrdfModel& model, const Scene& scene, const std::string& sweep, std::vector<ParamValues>& params)
+{
+  const auto eq = sweep.find('='), colon = sweep.find(':');
+  if (eq == std::string::npos || colon == std::string::npos || colon < eq)
+    throw UsageError("--sweep " + sweep + ": expected NAME=FROM:TO");
+  const std::string name = sweep.substr(0, eq);
+  const std::string from = sweep.substr(eq + 1, colon - eq - 1), to = sweep.substr(colon + 1);
+  ParamValues a = defaultValues(model), b = a;
+  setParam(model, a, name, from);
+  setParam(model, b, name, to);
+  const size_t slot = size_t(model.find(name));
+  for (size_t i = 0; i < scene.instances.size() && i < 25; ++i) {
+    const float t = float(i % 5) / 4.0f;  // column
+    params[i][slot] = glm::mix(a[slot], b[slot], t);
+  }
+}
 
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -50,6 +100,9 @@ void runRender(const RenderArgs& a)
     throw UsageError("--exr-type " + a.exrType + ": expected half or float");
   if (a.tessellation < 2 || a.tessellation > 4096)
     throw UsageError("--tessellation " + std::to_string(a.tessellation) + ": expected 2 to 4096 rings");
+  const auto output = parseOutput(a.show);
+  if (!output)
+    throw UsageError("--show " + a.show + ": expected radiance, uv or normal");
   if (!a.scene.empty())
     throw UsageError(a.scene + ": scene files are not supported by this build yet; omit SCENE for the default scene");
 
@@ -70,19 +123,40 @@ void runRender(const RenderArgs& a)
                      ctx.deviceInfo().name + "'s maxImageDimension2D of " + std::to_string(maxDim));
 
   const Scene scene = makeDefaultScene({.tessellation = uint32_t(a.tessellation)});
-  const auto params = instanceParams(scene, model, a.params);
+  auto params = instanceParams(scene, model, a.params);
+  if (!a.sweep.empty())
+    applySweep(model, scene, a.sweep, params);
   const bool floatOut = a.exrType == "float";
 
   RasterRenderer renderer(ctx);
   renderer.setScene(scene, model, params);
   const auto renderStart = Clock::now();
-  const RenderedImage image = renderer.render(scene.cameras.at(0), RenderOptions{
-    .width = uint32_t(a.width), .height = uint32_t(a.height), .shading = *shading, .interpolation = *interpolation,
-    .colorFormat = floatOut ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat});
+  RenderOptions options{.width = uint32_t(a.width), .height = uint32_t(a.height), .shading = *shading,
+                        .interpolation = *interpolation, .output = *output,
+                        .colorFormat = floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat};
+  std::vector<ExrLayer> layers;
+  RenderedImage image;
+  Comparison comparison;
+  uint32_t nonFinite = 0;
+  if (a.compare) {
+    RenderedImage panels[3];
+    for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+      options.shading = s;
+      panels[int(s)] = renderer.render(scene.cameras.at(0), options);
+      nonFinite += panels[int(s)].nonFiniteCount;
+    }
+    comparison = compose(panels);
+    layers = {ExrLayer{"", comparison.width, comparison.height, comparison.sideBySide.data()},
+              ExrLayer{"difference", comparison.width, comparison.height, comparison.difference.data()}};
+  } else {
+    image = renderer.render(scene.cameras.at(0), options);
+    nonFinite = image.nonFiniteCount;
+    layers = {ExrLayer{"", image.width, image.height, image.rgba.data()}};
+  }
   const double renderSeconds = secondsSince(renderStart);
-  if (image.nonFiniteCount > 0)
+  if (nonFinite > 0)
     std::fprintf(stderr, "shadelab: warning: model '%s' returned NaN or Inf in %u lighting evaluations; those were replaced by 0\n",
-                 model.name.c_str(), image.nonFiniteCount);
+                 model.name.c_str(), nonFinite);
 
   const CameraMatrices cam = cameraMatrices(scene.cameras.at(0), float(a.width) / float(a.height));
   const ExrAttributes attributes = {
@@ -90,7 +164,8 @@ void runRender(const RenderArgs& a)
     {"device", ctx.deviceInfo().name},
     {"driverVersion", ctx.deviceInfo().driverName + " " + ctx.deviceInfo().driverVersionString() + " (" + ctx.deviceInfo().driverInfo + ")"},
     {"brdf", model.name},
-    {"shading", std::string(toString(*shading))},
+    {"shading", a.compare ? std::string("flat|gouraud|phong") : std::string(toString(*shading))},
+    {"output", std::string(toString(*output))},
     {"interpolation", std::string(toString(*interpolation))},
     {"scene", scene.name},
     {"worldToCamera", cam.worldToCamera},
@@ -98,15 +173,15 @@ void runRender(const RenderArgs& a)
     {"worldToNDC", cam.worldToClip},
     {"renderTimeSeconds", renderSeconds},
   };
-  writeExr(a.output, {ExrLayer{"", image.width, image.height, image.rgba.data()}},
-           floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes);
+  writeExr(a.output, layers, floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes);
   if (!a.png.empty())
-    writePngPreview(a.png, image.width, image.height, image.rgba.data(), ToneMap{.exposure = a.exposure});
+    writePngPreview(a.png, layers[0].width, layers[0].height, layers[0].rgba, ToneMap{.exposure = a.exposure});
 
   const uint32_t messages = ctx.validationLog().count;
   std::printf("shadelab: wrote %s%s%s (%ux%u, %s, %s shading) in %.3f s (render %.3f s) on %s\n", a.output.c_str(),
-              a.png.empty() ? "" : " and ", a.png.c_str(), image.width, image.height, model.name.c_str(),
-              std::string(toString(*shading)).c_str(), secondsSince(start), renderSeconds, ctx.deviceInfo().name.c_str());
+              a.png.empty() ? "" : " and ", a.png.c_str(), layers[0].width, layers[0].height, model.name.c_str(),
+              a.compare ? "flat|gouraud|phong" : std::string(toString(*shading)).c_str(), secondsSince(start), renderSeconds,
+              ctx.deviceInfo().name.c_str());
   if (messages > 0)
     throw Error("the validation layer reported " + std::to_string(messages) + " messages (see above)");
 }
@@ -126,6 +201,11 @@ void addRenderCommand(CLI::App& app)
   cmd->add_option("--param", args->params, "Set a model parameter, NAME=VALUE (repeatable); overrides every material");
   cmd->add_option("--shading", args->shading, "Shading frequency: flat, gouraud or phong")->capture_default_str();
   cmd->add_option("--interpolation", args->interpolation, "Varying interpolation: perspective or affine")->capture_default_str();
+  cmd->add_option("--show", args->show, "What to write: radiance, or uv / normal to inspect the interpolated varyings")
+    ->capture_default_str();
+  cmd->add_flag("--compare", args->compare,
+                "Flat, Gouraud and Phong side by side (3W x H), with each one's difference from Phong in the EXR layer 'difference'");
+  cmd->add_option("--sweep", args->sweep, "NAME=FROM:TO: vary one parameter across the sphere grid's columns (default scene)");
   cmd->add_option("--tessellation", args->tessellation, "Latitude rings of the built-in spheres")->capture_default_str();
   cmd->add_option("--exr-type", args->exrType, "EXR channel type: half or float")->capture_default_str();
   cmd->add_option("--exposure", args->exposure, "PNG preview exposure in stops")->capture_default_str();

@@ -28,11 +28,10 @@ struct PushConstants {
 };
 }  // namespace
 
-CompileResult compileRasterStage(const BrdfModel& model, bool fragment, Shading shading, Interpolation interpolation,
-                                 bool countNonFinite)
+CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant, bool countNonFinite)
 {
   CompileOptions options;
-  options.defines = variantDefines(shading, interpolation);
+  options.defines = variantDefines(variant);
   options.defines.emplace_back("SL_COUNT_NONFINITE", countNonFinite ? "1" : "0");
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model));
   return compileEmbedded(fragment ? "raster/mesh.frag" : "raster/mesh.vert",
@@ -90,26 +89,26 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   ctx_.device().updateDescriptorSets(writes, {});
 }
 
-double RasterRenderer::preparePipeline(Shading shading, Interpolation interpolation, vk::Format colorFormat)
+double RasterRenderer::preparePipeline(const Variant& variant, vk::Format colorFormat)
 {
   const auto start = std::chrono::steady_clock::now();
-  pipeline(shading, interpolation, colorFormat);
+  pipeline(variant, colorFormat);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-const vk::raii::Pipeline& RasterRenderer::pipeline(Shading shading, Interpolation interpolation, vk::Format colorFormat)
+const vk::raii::Pipeline& RasterRenderer::pipeline(const Variant& variant, vk::Format colorFormat)
 {
   if (!model_)
     throw Error("RasterRenderer: no scene set");
-  const Key key{shading, interpolation, colorFormat};
+  const Key key{variant, colorFormat};
   if (auto it = pipelines_.find(key); it != pipelines_.end())
     return it->second;
 
   vk::raii::ShaderModule modules[2] = {nullptr, nullptr};
   for (int stage = 0; stage < 2; ++stage) {
-    const CompileResult r = compileRasterStage(*model_, stage == 1, shading, interpolation, ctx_.storesAndAtomics());
+    const CompileResult r = compileRasterStage(*model_, stage == 1, variant, ctx_.storesAndAtomics());
     if (!r.ok())
-      throw Error("model '" + model_->name + "' does not compile (" + std::string(toString(shading)) + " shading):\n" + r.errorText());
+      throw Error("model '" + model_->name + "' does not compile (" + std::string(toString(variant.shading)) + " shading):\n" + r.errorText());
     modules[stage] = vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo{
       .codeSize = r.spirv.size() * sizeof(uint32_t), .pCode = r.spirv.data()});
   }
@@ -125,7 +124,7 @@ const vk::raii::Pipeline& RasterRenderer::pipeline(Shading shading, Interpolatio
     {.location = 3, .binding = 0, .format = vk::Format::eR32G32Sfloat, .offset = offsetof(Vertex, uv)},
     {.location = 4, .binding = 0, .format = vk::Format::eR32G32B32A32Sfloat, .offset = offsetof(Vertex, color)}};
   // Flat shading pulls its vertices from storage buffers (one invocation per face corner).
-  const bool pulled = shading == Shading::Flat;
+  const bool pulled = variant.shading == Shading::Flat;
   const vk::PipelineVertexInputStateCreateInfo vertexInput{
     .vertexBindingDescriptionCount = pulled ? 0u : 1u, .pVertexBindingDescriptions = &binding,
     .vertexAttributeDescriptionCount = pulled ? 0u : uint32_t(std::size(attributes)), .pVertexAttributeDescriptions = attributes};
@@ -175,7 +174,7 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
 {
   if (!scene_)
     throw Error("RasterRenderer: no scene set");
-  const vk::raii::Pipeline& pipe = pipeline(options.shading, options.interpolation, options.colorFormat);
+  const vk::raii::Pipeline& pipe = pipeline(Variant{options.shading, options.interpolation, options.output}, options.colorFormat);
   ensureTargets(options.width, options.height, options.colorFormat);
   Targets& t = *targets_;
 

@@ -18,6 +18,7 @@ struct RenderOptions {
   uint32_t width = 1920, height = 1080;
   Shading shading = Shading::Phong;
   Interpolation interpolation = Interpolation::Perspective;
+  Output output = Output::Radiance;
   // RGBA32F keeps full float precision (tests, --exr-type float); RGBA16F halves the memory.
   vk::Format colorFormat = vk::Format::eR32G32B32A32Sfloat;
 };
@@ -49,15 +50,15 @@ public:
   RenderedImage render(const Camera& camera, const RenderOptions& options);
 
   // Builds (or finds) the pipeline of a variant without drawing; returns the seconds it took.
-  double preparePipeline(Shading shading, Interpolation interpolation, vk::Format colorFormat);
+  double preparePipeline(const Variant& variant, vk::Format colorFormat);
 
   const GpuScene& gpuScene() const { return *scene_; }
   uint32_t pipelinesBuilt() const { return pipelinesBuilt_; }
 
 private:
   struct Targets;
-  using Key = std::tuple<Shading, Interpolation, vk::Format>;
-  const vk::raii::Pipeline& pipeline(Shading shading, Interpolation interpolation, vk::Format colorFormat);
+  using Key = std::pair<Variant, vk::Format>;
+  const vk::raii::Pipeline& pipeline(const Variant& variant, vk::Format colorFormat);
   void ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat);
 
   const Context& ctx_;
@@ -76,7 +77,6 @@ private:
 };
 
 // The raster pipelines' shader stage for a variant: mesh.vert or mesh.frag with the model included.
-CompileResult compileRasterStage(const BrdfModel& model, bool fragment, Shading shading, Interpolation interpolation,
-                                 bool countNonFinite);
+CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant, bool countNonFinite);
 
 }  // namespace shadelab

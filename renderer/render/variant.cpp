@@ -33,10 +33,31 @@ std::optional<Interpolation> parseInterpolation(std::string_view s)
   return std::nullopt;
 }
 
-std::vector<std::pair<std::string, std::string>> variantDefines(Shading s, Interpolation i)
+std::string_view toString(Output o)
 {
-  const char* shading = s == Shading::Flat ? "SHADING_FLAT" : s == Shading::Gouraud ? "SHADING_GOURAUD" : "SHADING_PHONG";
-  return {{"SHADING", shading}, {"INTERPOLATION", i == Interpolation::Affine ? "INTERP_AFFINE" : "INTERP_PERSPECTIVE"}};
+  switch (o) {
+  case Output::Radiance: return "radiance";
+  case Output::Uv: return "uv";
+  case Output::Normal: return "normal";
+  }
+  return "?";
+}
+
+std::optional<Output> parseOutput(std::string_view s)
+{
+  for (Output v : {Output::Radiance, Output::Uv, Output::Normal})
+    if (toString(v) == s)
+      return v;
+  return std::nullopt;
+}
+
+std::vector<std::pair<std::string, std::string>> variantDefines(const Variant& v)
+{
+  const char* shading = v.shading == Shading::Flat ? "SHADING_FLAT" : v.shading == Shading::Gouraud ? "SHADING_GOURAUD" : "SHADING_PHONG";
+  const char* output = v.output == Output::Uv ? "SL_OUTPUT_UV" : v.output == Output::Normal ? "SL_OUTPUT_NORMAL" : "SL_OUTPUT_RADIANCE";
+  return {{"SHADING", shading},
+          {"INTERPOLATION", v.interpolation == Interpolation::Affine ? "INTERP_AFFINE" : "INTERP_PERSPECTIVE"},
+          {"SL_OUTPUT", output}};
 }
 
 }  // namespace shadelab

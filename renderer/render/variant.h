@@ -12,13 +12,25 @@ namespace shadelab {
 
 enum class Shading { Flat, Gouraud, Phong };
 enum class Interpolation { Perspective, Affine };
+// What the fragment shader writes: the lit radiance, or an interpolated attribute for inspection
+// (texture coordinates in rg, or the shading normal remapped to [0, 1]).
+enum class Output { Radiance, Uv, Normal };
+
+struct Variant {
+  Shading shading = Shading::Phong;
+  Interpolation interpolation = Interpolation::Perspective;
+  Output output = Output::Radiance;
+  auto operator<=>(const Variant&) const = default;
+};
 
 std::string_view toString(Shading s);
 std::string_view toString(Interpolation i);
 std::optional<Shading> parseShading(std::string_view s);
 std::optional<Interpolation> parseInterpolation(std::string_view s);
+std::string_view toString(Output o);
+std::optional<Output> parseOutput(std::string_view s);
 
 // The defines that select the variant in mesh.vert and mesh.frag.
-std::vector<std::pair<std::string, std::string>> variantDefines(Shading s, Interpolation i);
+std::vector<std::pair<std::string, std::string>> variantDefines(const Variant& v);
 
 }  // namespace shadelab

@@ -18,6 +18,7 @@ layout(location = 3) SL_VARYING in vec2 vUv;
 layout(location = 4) SL_VARYING in vec4 vColor;
 #else
 layout(location = 0) SL_VARYING in vec3 vRadiance;
+layout(location = 1) SL_VARYING in vec3 vNormal;
 layout(location = 3) SL_VARYING in vec2 vUv;
 #endif
 
@@ -25,7 +26,11 @@ layout(location = 0) out vec4 outRadiance;
 
 void main()
 {
-#if SHADING == SHADING_PHONG
+#if SL_OUTPUT == SL_OUTPUT_UV
+  outRadiance = vec4(vUv, 0.0, 1.0);
+#elif SL_OUTPUT == SL_OUTPUT_NORMAL
+  outRadiance = vec4(slNormalizeOr(vNormal, vec3(0.0)) * 0.5 + 0.5, 1.0);
+#elif SHADING == SHADING_PHONG
   GpuInstance inst = slInstances[slPush.instance];
   slLoadBrdfParams(inst.indices.x);
   vec3 N = slNormalizeOr(vNormal, vec3(0.0, 0.0, 1.0));

@@ -37,6 +37,7 @@ layout(location = 3) SL_VARYING out vec2 vUv;
 layout(location = 4) SL_VARYING out vec4 vColor;
 #else
 layout(location = 0) SL_VARYING out vec3 vRadiance;
+layout(location = 1) SL_VARYING out vec3 vNormal;
 layout(location = 3) SL_VARYING out vec2 vUv;
 #endif
 
@@ -55,6 +56,7 @@ void main()
   vec3 X = slNormalizeOr(cross(abs(N.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0), N), vec3(1.0, 0.0, 0.0));
   vec3 Y = cross(N, X);
   vRadiance = slShade(center, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
+  vNormal = N;
   vUv = vec2(0.0);
   gl_Position = slFrame.worldToClip * (inst.objectToWorld * vec4(position, 1.0));
 #else
@@ -72,6 +74,7 @@ void main()
   vec3 X = slNormalizeOr(T - N * dot(N, T), vec3(1.0, 0.0, 0.0));
   vec3 Y = cross(N, X) * (inTangent.w < 0.0 ? -1.0 : 1.0);
   vRadiance = slShade(worldPosition, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
+  vNormal = N;
   vUv = inUv;
 #endif
 #endif

@@ -1,6 +1,7 @@
 // Shading-frequency and interpolation variants of the raster pipeline, chosen by defines:
 //   SHADING = SHADING_FLAT | SHADING_GOURAUD | SHADING_PHONG
 //   INTERPOLATION = INTERP_PERSPECTIVE | INTERP_AFFINE
+//   SL_OUTPUT = SL_OUTPUT_RADIANCE | SL_OUTPUT_UV | SL_OUTPUT_NORMAL (inspection of the varyings)
 #ifndef SHADELAB_VARIANTS_GLSL
 #define SHADELAB_VARIANTS_GLSL
 
@@ -9,12 +10,18 @@
 #define SHADING_PHONG 2
 #define INTERP_PERSPECTIVE 0
 #define INTERP_AFFINE 1
+#define SL_OUTPUT_RADIANCE 0
+#define SL_OUTPUT_UV 1
+#define SL_OUTPUT_NORMAL 2
 
 #ifndef SHADING
 #define SHADING SHADING_PHONG
 #endif
 #ifndef INTERPOLATION
 #define INTERPOLATION INTERP_PERSPECTIVE
+#endif
+#ifndef SL_OUTPUT
+#define SL_OUTPUT SL_OUTPUT_RADIANCE
 #endif
 #ifndef SL_COUNT_NONFINITE
 #define SL_COUNT_NONFINITE 0
