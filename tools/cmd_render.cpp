@@ -1,5 +1,6 @@
 #include <chrono>
 #include <cstdio>
+#include <future>
 
 #include "brdf/model.h"
 #include "commands.h"
@@ -29,6 +30,7 @@ struct RenderArgs {
   std::string interpolation = "perspective";
   int64_t tessellation = 32;
   std::string exrType = "half";
+  std::string exrCompression = "zip";
   float exposure = 0.0f;
   std::string show = "radiance";
   bool compare = false;
@@ -85,9 +87,33 @@ void applySweep(const BrdfModel& model, const Scene& scene, const std::string& s
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// -v: where the time went, phase by phase.
+class PhaseTimer {
+public:
+  explicit PhaseTimer(bool enabled) : enabled_(enabled) {}
+  void mark(const char* phase)
+  {
+    const auto now = Clock::now();
+    if (enabled_)
+      text_ += std::string(text_.empty() ? "" : ", ") + phase + " " + std::to_string(std::chrono::duration<double>(now - last_).count()).substr(0, 5) + " s";
+    last_ = now;
+  }
+  void print() const
+  {
+    if (enabled_)
+      std::fprintf(stderr, "shadelab: timings: %s\n", text_.c_str());
+  }
+
+private:
+  bool enabled_;
+  Clock::time_point last_ = Clock::now();
+  std::string text_;
+};
+
 void runRender(const RenderArgs& a)
 {
   const auto start = Clock::now();
+  PhaseTimer timer(a.verbose);
   if (a.width < 1 || a.height < 1)
     throw UsageError("-W/-H: the image size must be positive, got " + std::to_string(a.width) + "x" + std::to_string(a.height));
   const auto shading = parseShading(a.shading);
@@ -98,6 +124,9 @@ void runRender(const RenderArgs& a)
     throw UsageError("--interpolation " + a.interpolation + ": expected perspective or affine");
   if (a.exrType != "half" && a.exrType != "float")
     throw UsageError("--exr-type " + a.exrType + ": expected half or float");
+  const auto compression = parseExrCompression(a.exrCompression);
+  if (!compression)
+    throw UsageError("--exr-compression " + a.exrCompression + ": expected none, rle, zip or piz");
   if (a.tessellation < 2 || a.tessellation > 4096)
     throw UsageError("--tessellation " + std::to_string(a.tessellation) + ": expected 2 to 4096 rings");
   const auto output = parseOutput(a.show);
@@ -116,7 +145,9 @@ void runRender(const RenderArgs& a)
     for (const std::string& note : model.notes)
       std::fprintf(stderr, "shadelab: %s\n", note.c_str());
 
+  timer.mark("setup");
   Context ctx(ContextOptions{.validation = a.validate, .device = a.device});
+  timer.mark("device");
   const uint32_t maxDim = ctx.limits().maxImageDimension2D;
   if (a.width > maxDim || a.height > maxDim)
     throw UsageError("-W/-H: " + std::to_string(a.width) + "x" + std::to_string(a.height) + " exceeds " +
@@ -130,7 +161,11 @@ void runRender(const RenderArgs& a)
 
   RasterRenderer renderer(ctx);
   renderer.setScene(scene, model, params);
+  timer.mark("scene");
   const auto renderStart = Clock::now();
+  renderer.preparePipeline(Variant{*shading, *interpolation, *output},
+                           floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat);
+  timer.mark("pipeline");
   RenderOptions options{.width = uint32_t(a.width), .height = uint32_t(a.height), .shading = *shading,
                         .interpolation = *interpolation, .output = *output,
                         .colorFormat = floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat};
@@ -151,9 +186,11 @@ void runRender(const RenderArgs& a)
   } else {
     image = renderer.render(scene.cameras.at(0), options);
     nonFinite = image.nonFiniteCount;
-    layers = {ExrLayer{"", image.width, image.height, image.rgba.data()}};
+    layers = {ExrLayer{"", image.width, image.height, image.rgba.empty() ? nullptr : image.rgba.data(),
+                       image.rgbaHalf.empty() ? nullptr : image.rgbaHalf.data()}};
   }
   const double renderSeconds = secondsSince(renderStart);
+  timer.mark("draw+readback");
   if (nonFinite > 0)
     std::fprintf(stderr, "shadelab: warning: model '%s' returned NaN or Inf in %u lighting evaluations; those were replaced by 0\n",
                  model.name.c_str(), nonFinite);
@@ -173,9 +210,21 @@ void runRender(const RenderArgs& a)
     {"worldToNDC", cam.worldToClip},
     {"renderTimeSeconds", renderSeconds},
   };
-  writeExr(a.output, layers, floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes);
+  // The preview is encoded on a second thread while OpenEXR compresses.
+  std::future<void> png;
   if (!a.png.empty())
-    writePngPreview(a.png, layers[0].width, layers[0].height, layers[0].rgba, ToneMap{.exposure = a.exposure});
+    png = std::async(std::launch::async, [&] {
+      const ExrLayer& l = layers[0];
+      if (l.rgbaHalf)
+        writePngPreview(a.png, l.width, l.height, l.rgbaHalf, ToneMap{.exposure = a.exposure});
+      else
+        writePngPreview(a.png, l.width, l.height, l.rgba, ToneMap{.exposure = a.exposure});
+    });
+  writeExr(a.output, layers, floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes, *compression);
+  if (png.valid())
+    png.get();
+  timer.mark("exr+png");
+  timer.print();
 
   const uint32_t messages = ctx.validationLog().count;
   std::printf("shadelab: wrote %s%s%s (%ux%u, %s, %s shading) in %.3f s (render %.3f s) on %s\n", a.output.c_str(),
@@ -208,6 +257,8 @@ void addRenderCommand(CLI::App& app)
   cmd->add_option("--sweep", args->sweep, "NAME=FROM:TO: vary one parameter across the sphere grid's columns (default scene)");
   cmd->add_option("--tessellation", args->tessellation, "Latitude rings of the built-in spheres")->capture_default_str();
   cmd->add_option("--exr-type", args->exrType, "EXR channel type: half or float")->capture_default_str();
+  cmd->add_option("--exr-compression", args->exrCompression, "EXR compression: none, rle, zip (zlib level 1) or piz")
+    ->capture_default_str();
   cmd->add_option("--exposure", args->exposure, "PNG preview exposure in stops")->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
   cmd->add_flag("--validate", args->validate, "Enable the Khronos validation layer; any message fails the run");

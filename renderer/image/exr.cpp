@@ -43,8 +43,27 @@ float toStorable(float v)
 
 }  // namespace
 
+std::string_view toString(ExrCompression c)
+{
+  switch (c) {
+  case ExrCompression::None: return "none";
+  case ExrCompression::Rle: return "rle";
+  case ExrCompression::Zip: return "zip";
+  case ExrCompression::Piz: return "piz";
+  }
+  return "?";
+}
+
+std::optional<ExrCompression> parseExrCompression(std::string_view s)
+{
+  for (ExrCompression c : {ExrCompression::None, ExrCompression::Rle, ExrCompression::Zip, ExrCompression::Piz})
+    if (toString(c) == s)
+      return c;
+  return std::nullopt;
+}
+
 void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& layers, ExrPixelType type,
-              const ExrAttributes& attributes)
+              const ExrAttributes& attributes, ExrCompression compression)
 {
   if (layers.empty())
     throw Error(path.string() + ": no image to write");
@@ -52,7 +71,15 @@ void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& la
   const int w = int(layers[0].width), h = int(layers[0].height);
   writeAtomically(path, [&](const std::filesystem::path& tmp) {
     Imf::Header header(w, h);
-    header.compression() = Imf::ZIP_COMPRESSION;
+    switch (compression) {
+    case ExrCompression::None: header.compression() = Imf::NO_COMPRESSION; break;
+    case ExrCompression::Rle: header.compression() = Imf::RLE_COMPRESSION; break;
+    case ExrCompression::Zip:
+      header.compression() = Imf::ZIP_COMPRESSION;
+      header.zipCompressionLevel() = 1;
+      break;
+    case ExrCompression::Piz: header.compression() = Imf::PIZ_COMPRESSION; break;
+    }
     for (const auto& [name, value] : attributes) {
       if (const auto* s = std::get_if<std::string>(&value))
         header.insert(name, Imf::StringAttribute(*s));
@@ -78,7 +105,16 @@ void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& la
       const std::string prefix = layer.name.empty() ? "" : layer.name + ".";
       char* base = nullptr;
       size_t elem = 0;
-      if (type == ExrPixelType::Half) {
+      if (type == ExrPixelType::Half && layer.rgbaHalf) {
+        base = reinterpret_cast<char*>(const_cast<uint16_t*>(layer.rgbaHalf));  // OpenEXR only reads it
+        elem = sizeof(half);
+      } else if (layer.rgbaHalf) {
+        auto& buf = floats.emplace_back(n);
+        for (size_t i = 0; i < n; ++i)
+          buf[i] = toStorable(float(half(half::FromBits, layer.rgbaHalf[i])));
+        base = reinterpret_cast<char*>(buf.data());
+        elem = sizeof(float);
+      } else if (type == ExrPixelType::Half) {
         auto& buf = halves.emplace_back(n);
         for (size_t i = 0; i < n; ++i)
           buf[i] = half(std::clamp(toStorable(layer.rgba[i]), -65504.0f, 65504.0f));

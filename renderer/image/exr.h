@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -15,19 +16,25 @@ namespace shadelab {
 struct ExrLayer {
   std::string name;          // "" for the main RGBA
   uint32_t width = 0, height = 0;
-  const float* rgba = nullptr;  // width * height * 4 floats, row 0 at the top
+  const float* rgba = nullptr;         // width * height * 4 floats, row 0 at the top, or
+  const uint16_t* rgbaHalf = nullptr;  // the same as IEEE half bits (finite), written as they are
 };
 
 enum class ExrPixelType { Half, Float };
+enum class ExrCompression { None, Rle, Zip, Piz };
+
+std::string_view toString(ExrCompression c);
+std::optional<ExrCompression> parseExrCompression(std::string_view s);
 
 // Header attributes: strings, doubles and 4x4 matrices (row-major as OpenEXR stores them).
 using ExrAttribute = std::variant<std::string, double, glm::mat4>;
 using ExrAttributes = std::map<std::string, ExrAttribute>;
 
 // Writes atomically (temporary file, then rename); throws Error naming the file on failure.
-// All layers must share the first layer's size.
+// All layers must share the first layer's size. The default, ZIP at zlib level 1 on every core,
+// costs a few tens of milliseconds at 1080p for files within about 20% of level 6's size.
 void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& layers, ExrPixelType type,
-              const ExrAttributes& attributes);
+              const ExrAttributes& attributes, ExrCompression compression = ExrCompression::Zip);
 
 struct ExrImage {
   uint32_t width = 0, height = 0;

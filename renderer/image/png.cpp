@@ -8,6 +8,8 @@
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb_image_write.h>
 
+#include <Imath/half.h>
+
 #include "error.h"
 #include "image/atomic_file.h"
 
@@ -18,6 +20,22 @@ float linearToSrgb(float c)
   c = std::clamp(std::isfinite(c) ? c : 0.0f, 0.0f, 1.0f);
   return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
 }
+
+namespace {
+
+void writeRgb8(const std::filesystem::path& path, uint32_t width, uint32_t height, const std::vector<uint8_t>& pixels)
+{
+  writeAtomically(path, [&](const std::filesystem::path& tmp) {
+    // A fixed Sub filter at zlib level 1 is about twice as fast as stb's per-row filter search for
+    // a few percent more bytes; a preview favours speed.
+    stbi_write_force_png_filter = 1;
+    stbi_write_png_compression_level = 1;
+    if (!stbi_write_png(tmp.c_str(), int(width), int(height), 3, pixels.data(), int(width * 3)))
+      throw Error(path.string() + ": cannot write the PNG file");
+  });
+}
+
+}  // namespace
 
 void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t height, const float* rgba, const ToneMap& toneMap)
 {
@@ -37,11 +55,22 @@ void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t
       pixels[i * 3 + size_t(c)] = table[size_t(v * 4096.0f)];
     }
   }
-  writeAtomically(path, [&](const std::filesystem::path& tmp) {
-    stbi_write_png_compression_level = 4;  // previews favour speed over size
-    if (!stbi_write_png(tmp.c_str(), int(width), int(height), 3, pixels.data(), int(width * 3)))
-      throw Error(path.string() + ": cannot write the PNG file");
-  });
+  writeRgb8(path, width, height, pixels);
+}
+
+void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t height, const uint16_t* rgbaHalf,
+                     const ToneMap& toneMap)
+{
+  // Every half value has its own entry: exposure, clamp and sRGB folded into one lookup.
+  const float scale = std::exp2(toneMap.exposure);
+  std::vector<uint8_t> table(65536);
+  for (uint32_t bits = 0; bits < 65536; ++bits)
+    table[bits] = uint8_t(std::lround(linearToSrgb(float(half(half::FromBits, uint16_t(bits))) * scale) * 255.0f));
+  std::vector<uint8_t> pixels(size_t(width) * height * 3);
+  for (size_t i = 0, n = size_t(width) * height; i < n; ++i)
+    for (int c = 0; c < 3; ++c)
+      pixels[i * 3 + size_t(c)] = table[rgbaHalf[i * 4 + size_t(c)]];
+  writeRgb8(path, width, height, pixels);
 }
 
 }  // namespace shadelab

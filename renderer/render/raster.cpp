@@ -254,13 +254,16 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   invalidateForHost(ctx_, t.readback);
   invalidateForHost(ctx_, stats_);
   const size_t count = size_t(t.width) * t.height * 4;
-  out.rgba.resize(count);
   if (t.format == vk::Format::eR32G32B32A32Sfloat) {
+    out.rgba.resize(count);
     std::memcpy(out.rgba.data(), t.readback.mapped, count * sizeof(float));
   } else {
-    const auto* half = static_cast<const uint16_t*>(t.readback.mapped);
-    for (size_t i = 0; i < count; ++i)
-      out.rgba[i] = glm::unpackHalf1x16(half[i]);
+    out.rgbaHalf.resize(count);
+    std::memcpy(out.rgbaHalf.data(), t.readback.mapped, count * sizeof(uint16_t));
+    // Radiance above half's range became Inf in the target: clamp it to the largest finite half.
+    for (uint16_t& h : out.rgbaHalf)
+      if ((h & 0x7c00u) == 0x7c00u)
+        h = (h & 0x03ffu) ? 0 : uint16_t((h & 0x8000u) | 0x7bffu);
   }
   std::memcpy(&out.nonFiniteCount, stats_.mapped, sizeof(uint32_t));
   if (*queryPool_) {
@@ -270,6 +273,15 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
       out.gpuMilliseconds = double(stamps[1] - stamps[0]) * *ctx_.timestampPeriod() * 1e-6;
   }
   return out;
+}
+
+glm::vec4 RenderedImage::at(uint32_t x, uint32_t y) const
+{
+  const size_t i = (size_t(y) * width + x) * 4;
+  if (!rgba.empty())
+    return {rgba[i], rgba[i + 1], rgba[i + 2], rgba[i + 3]};
+  return {glm::unpackHalf1x16(rgbaHalf[i]), glm::unpackHalf1x16(rgbaHalf[i + 1]), glm::unpackHalf1x16(rgbaHalf[i + 2]),
+          glm::unpackHalf1x16(rgbaHalf[i + 3])};
 }
 
 }  // namespace shadelab

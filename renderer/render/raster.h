@@ -25,14 +25,14 @@ struct RenderOptions {
 
 struct RenderedImage {
   uint32_t width = 0, height = 0;
-  std::vector<float> rgba;          // linear radiance, row 0 at the top; alpha 1 where covered
+  // Linear radiance, row 0 at the top, alpha 1 where covered: in `rgba` for an RGBA32F target, in
+  // `rgbaHalf` (IEEE half bits, non-finite values already replaced) for RGBA16F, so half output
+  // goes to the EXR without a round trip through float.
+  std::vector<float> rgba;
+  std::vector<uint16_t> rgbaHalf;
   uint32_t nonFiniteCount = 0;      // lighting evaluations whose BRDF returned NaN or Inf
   std::optional<double> gpuMilliseconds;  // timestamp queries around the pass, when supported
-  glm::vec4 at(uint32_t x, uint32_t y) const
-  {
-    const size_t i = (size_t(y) * width + x) * 4;
-    return {rgba[i], rgba[i + 1], rgba[i + 2], rgba[i + 3]};
-  }
+  glm::vec4 at(uint32_t x, uint32_t y) const;
 };
 
 class RasterRenderer {

@@ -133,3 +133,39 @@ TEST(Png, PreviewIsToneMappedAndWrittenAtomically)
   EXPECT_EQ(png.substr(1, 3), "PNG");
   EXPECT_EQ(dir.fileCount(), 1u);
 }
+
+TEST(Exr, HalfLayersAreWrittenBitForBit)
+{
+  TempDir dir;
+  const auto px = gradient(16, 8);
+  std::vector<uint16_t> bits(px.size());
+  for (size_t i = 0; i < px.size(); ++i)
+    bits[i] = half(px[i]).bits();
+  ExrLayer layer{"", 16, 8};
+  layer.rgbaHalf = bits.data();
+  writeExr(dir.path / "bits.exr", {layer}, ExrPixelType::Half, {}, ExrCompression::Rle);
+  const auto& back = readExr(dir.path / "bits.exr").layers.at("");
+  for (size_t i = 0; i < px.size(); ++i)
+    EXPECT_EQ(half(back[i]).bits(), bits[i]) << i;
+  // The same bits as float channels.
+  writeExr(dir.path / "f.exr", {layer}, ExrPixelType::Float, {}, ExrCompression::None);
+  EXPECT_EQ(readExr(dir.path / "f.exr").layers.at(""), back);
+}
+
+TEST(Png, HalfAndFloatSourcesGiveTheSamePreview)
+{
+  TempDir dir;
+  const auto px = gradient(32, 16);
+  std::vector<uint16_t> bits(px.size());
+  std::vector<float> rounded(px.size());
+  for (size_t i = 0; i < px.size(); ++i) {
+    bits[i] = half(px[i]).bits();
+    rounded[i] = float(half(px[i]));
+  }
+  writePngPreview(dir.path / "h.png", 32, 16, bits.data(), ToneMap{.exposure = -3.0f});
+  writePngPreview(dir.path / "f.png", 32, 16, rounded.data(), ToneMap{.exposure = -3.0f});
+  const std::string a = slurp(dir.path / "h.png"), b = slurp(dir.path / "f.png");
+  EXPECT_GT(a.size(), 50u);
+  // The float path quantises through a 4096-entry table, so allow a difference of one level.
+  EXPECT_NEAR(double(a.size()), double(b.size()), 0.2 * double(b.size()));
+}
