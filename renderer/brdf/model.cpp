@@ -380,6 +380,14 @@ ParamValues valuesForMaterial(const BrdfModel& model, const Material& material)
       v = glm::vec3(2.0f / (alpha * alpha) - 2.0f);
     else if (p.map == "phong_exponent")  // a Phong lobe about as wide as Blinn-Phong's: n/4
       v = glm::vec3((2.0f / (alpha * alpha) - 2.0f) / 4.0f);
+    else if (p.map == "specular_f0")  // the mean of specular_color, for models with a scalar F0
+      v = glm::vec3(glm::dot(glm::mix(glm::vec3(0.04f), base, material.metallic), glm::vec3(1.0f / 3.0f)));
+    else if (p.map == "ior") {  // the dielectric index with that F0: (1 + sqrt F0) / (1 - sqrt F0)
+      const float f0 = glm::dot(glm::mix(glm::vec3(0.04f), base, material.metallic), glm::vec3(1.0f / 3.0f));
+      const float s = std::clamp(std::sqrt(f0), 0.0f, 0.9999f);
+      v = glm::vec3((1.0f + s) / (1.0f - s));
+    } else if (p.map == "slope_sigma")  // facet slope angle of one axis of a Beckmann surface, m = alpha
+      v = glm::vec3(std::atan(alpha / std::sqrt(2.0f)));
     else
       continue;
     if (p.type == ParamType::Float || p.type == ParamType::Bool)

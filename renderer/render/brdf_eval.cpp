@@ -1,0 +1,182 @@
+#include "render/brdf_eval.h"
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "common/shared_layout.h"
+#include "error.h"
+#include "shader/compiler.h"
+
+namespace shadelab {
+
+struct BrdfEvaluator::Pipeline {
+  vk::raii::ShaderModule module{nullptr};
+  vk::raii::Pipeline pipeline{nullptr};
+};
+
+namespace {
+
+struct PushConstants {
+  uint32_t first, count, paramsPerSet, resolution;
+};
+
+constexpr uint32_t kLocalSize = 64;
+constexpr uint32_t kMaxGroupsPerDispatch = 65535;
+
+gpu::GpuEvalSample toGpu(glm::vec3 L, glm::vec3 V, glm::vec3 N, glm::vec3 X, glm::vec3 Y, uint32_t set)
+{
+  return {glm::vec4(L, 0.0f), glm::vec4(V, 0.0f), glm::vec4(N, 0.0f), glm::vec4(X, 0.0f), glm::vec4(Y, 0.0f),
+          glm::uvec4(set, 0u, 0u, 0u)};
+}
+
+}  // namespace
+
+BrdfEvaluator::BrdfEvaluator(const Context& ctx, const BrdfModel& model) : ctx_(ctx), model_(model)
+{
+  using S = vk::ShaderStageFlagBits;
+  std::vector<vk::DescriptorSetLayoutBinding> bindings;
+  for (uint32_t b : {uint32_t(BINDING_BRDF_PARAMS), uint32_t(BINDING_EVAL_INPUT), uint32_t(BINDING_EVAL_OUTPUT)})
+    bindings.push_back({.binding = b, .descriptorType = vk::DescriptorType::eStorageBuffer, .descriptorCount = 1,
+                        .stageFlags = S::eCompute});
+  setLayout_ = vk::raii::DescriptorSetLayout(ctx.device(), vk::DescriptorSetLayoutCreateInfo{
+    .bindingCount = uint32_t(bindings.size()), .pBindings = bindings.data()});
+  const vk::PushConstantRange push{.stageFlags = S::eCompute, .offset = 0, .size = sizeof(PushConstants)};
+  pipelineLayout_ = vk::raii::PipelineLayout(ctx.device(), vk::PipelineLayoutCreateInfo{
+    .setLayoutCount = 1, .pSetLayouts = &*setLayout_, .pushConstantRangeCount = 1, .pPushConstantRanges = &push});
+  const vk::DescriptorPoolSize size{vk::DescriptorType::eStorageBuffer, 3};
+  descriptorPool_ = vk::raii::DescriptorPool(ctx.device(), vk::DescriptorPoolCreateInfo{
+    .flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, .maxSets = 1, .poolSizeCount = 1, .pPoolSizes = &size});
+  descriptorSet_ = std::move(vk::raii::DescriptorSets(ctx.device(), vk::DescriptorSetAllocateInfo{
+    .descriptorPool = *descriptorPool_, .descriptorSetCount = 1, .pSetLayouts = &*setLayout_})[0]);
+
+  CompileOptions options;
+  options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model));
+  auto build = [&](const char* path) {
+    const CompileResult r = compileEmbedded(path, ShaderStage::Compute, options);
+    if (!r.ok())
+      throw Error("model '" + model.name + "' does not compile (" + path + "):\n" + r.errorText());
+    auto p = std::make_unique<Pipeline>();
+    p->module = vk::raii::ShaderModule(ctx.device(), vk::ShaderModuleCreateInfo{
+      .codeSize = r.spirv.size() * sizeof(uint32_t), .pCode = r.spirv.data()});
+    p->pipeline = vk::raii::Pipeline(ctx.device(), nullptr, vk::ComputePipelineCreateInfo{
+      .stage = {.stage = S::eCompute, .module = *p->module, .pName = "main"}, .layout = *pipelineLayout_});
+    return p;
+  };
+  eval_ = build("compute/brdf_eval.comp");
+  albedo_ = build("compute/brdf_albedo.comp");
+}
+
+BrdfEvaluator::~BrdfEvaluator() = default;
+
+std::vector<glm::vec4> BrdfEvaluator::run(const Pipeline& pipeline, std::span<const gpu::GpuEvalSample> input,
+                                          uint32_t invocations, uint32_t resolution, const std::vector<ParamValues>& sets)
+{
+  const size_t perSet = model_.params.size();
+  std::vector<glm::vec4> params;
+  for (size_t s = 0; s < sets.size(); ++s) {
+    if (sets[s].size() != perSet)
+      throw Error("parameter set " + std::to_string(s) + " has " + std::to_string(sets[s].size()) + " values; model '" +
+                  model_.name + "' has " + std::to_string(perSet) + " parameters");
+    params.insert(params.end(), sets[s].begin(), sets[s].end());
+  }
+  for (const gpu::GpuEvalSample& s : input)
+    if (perSet > 0 && s.set.x >= sets.size())
+      throw Error("a sample names parameter set " + std::to_string(s.set.x) + " of " + std::to_string(sets.size()));
+  if (invocations == 0)
+    return {};
+
+  using U = vk::BufferUsageFlagBits;
+  const Buffer paramBuffer = createBufferWith<glm::vec4>(ctx_, params, U::eStorageBuffer);
+  Buffer inputBuffer = createBuffer(ctx_, std::max<vk::DeviceSize>(input.size_bytes(), 16), U::eStorageBuffer, MemoryUse::Upload);
+  std::memcpy(inputBuffer.mapped, input.data(), input.size_bytes());
+  const vk::DeviceSize outBytes = vk::DeviceSize(invocations) * sizeof(glm::vec4);
+  Buffer outputBuffer = createBuffer(ctx_, outBytes, U::eStorageBuffer, MemoryUse::Readback);
+
+  auto info = [](const Buffer& b) { return vk::DescriptorBufferInfo{.buffer = *b.buffer, .offset = 0, .range = VK_WHOLE_SIZE}; };
+  const vk::DescriptorBufferInfo infos[] = {info(paramBuffer), info(inputBuffer), info(outputBuffer)};
+  const uint32_t bindings[] = {BINDING_BRDF_PARAMS, BINDING_EVAL_INPUT, BINDING_EVAL_OUTPUT};
+  std::vector<vk::WriteDescriptorSet> writes;
+  for (size_t i = 0; i < 3; ++i)
+    writes.push_back({.dstSet = *descriptorSet_, .dstBinding = bindings[i], .descriptorCount = 1,
+                      .descriptorType = vk::DescriptorType::eStorageBuffer, .pBufferInfo = &infos[i]});
+  ctx_.device().updateDescriptorSets(writes, {});
+
+  ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
+    cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *pipeline.pipeline);
+    cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout_, 0, *descriptorSet_, {});
+    // Dispatches of at most 65535 groups (the minimum maxComputeWorkGroupCount every device has).
+    for (uint32_t first = 0; first < invocations; first += kLocalSize * kMaxGroupsPerDispatch) {
+      const uint32_t n = std::min(invocations - first, kLocalSize * kMaxGroupsPerDispatch);
+      const PushConstants pc{first, invocations, uint32_t(perSet), resolution};
+      cmd.pushConstants<PushConstants>(*pipelineLayout_, vk::ShaderStageFlagBits::eCompute, 0, pc);
+      cmd.dispatch((n + kLocalSize - 1) / kLocalSize, 1, 1);
+    }
+    const vk::MemoryBarrier2 toHost{.srcStageMask = vk::PipelineStageFlagBits2::eComputeShader,
+                                    .srcAccessMask = vk::AccessFlagBits2::eShaderStorageWrite,
+                                    .dstStageMask = vk::PipelineStageFlagBits2::eHost,
+                                    .dstAccessMask = vk::AccessFlagBits2::eHostRead};
+    cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &toHost});
+  });
+  invalidateForHost(ctx_, outputBuffer);
+  std::vector<glm::vec4> out(invocations);
+  std::memcpy(out.data(), outputBuffer.mapped, outBytes);
+  return out;
+}
+
+std::vector<glm::vec3> BrdfEvaluator::evaluate(std::span<const BrdfSample> samples, const std::vector<ParamValues>& sets)
+{
+  std::vector<gpu::GpuEvalSample> input;
+  input.reserve(samples.size());
+  for (const BrdfSample& s : samples)
+    input.push_back(toGpu(s.L, s.V, s.N, s.X, s.Y, s.set));
+  const std::vector<glm::vec4> out = run(*eval_, input, uint32_t(input.size()), 0, sets);
+  std::vector<glm::vec3> values(out.size());
+  for (size_t i = 0; i < out.size(); ++i)
+    values[i] = glm::vec3(out[i]);
+  return values;
+}
+
+std::vector<AlbedoResult> BrdfEvaluator::albedo(std::span<const AlbedoQuery> queries, const std::vector<ParamValues>& sets,
+                                                const AlbedoOptions& options)
+{
+  if (options.resolution == 0 || options.replicas < 2)
+    throw Error("albedo: the quadrature needs a resolution of at least 1 and at least 2 replicas");
+  // One input entry per (query, replica): the replica's lattice shift travels in L.xy.
+  std::mt19937 rng(options.seed);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::vector<glm::vec2> shifts(options.replicas);
+  for (glm::vec2& s : shifts)
+    s = {std::min(unit(rng), 0.99999994f), std::min(unit(rng), 0.99999994f)};
+  std::vector<gpu::GpuEvalSample> input;
+  for (const AlbedoQuery& q : queries)
+    for (const glm::vec2& s : shifts)
+      input.push_back(toGpu(glm::vec3(s, 0.0f), q.V, q.N, q.X, q.Y, q.set));
+  const uint64_t invocations = uint64_t(input.size()) * options.resolution;
+  if (invocations > UINT32_MAX)
+    throw Error("albedo: too many queries for one call");
+  const std::vector<glm::vec4> rows = run(*albedo_, input, uint32_t(invocations), options.resolution, sets);
+
+  const double cells = double(options.resolution) * options.resolution;
+  std::vector<AlbedoResult> results(queries.size());
+  for (size_t q = 0; q < queries.size(); ++q) {
+    std::vector<glm::dvec3> replica(options.replicas, glm::dvec3(0.0));
+    for (uint32_t r = 0; r < options.replicas; ++r) {
+      const size_t base = (q * options.replicas + r) * options.resolution;
+      for (uint32_t row = 0; row < options.resolution; ++row)
+        replica[r] += glm::dvec3(rows[base + row]);
+      replica[r] /= cells;
+    }
+    glm::dvec3 mean(0.0), var(0.0);
+    for (const glm::dvec3& v : replica)
+      mean += v;
+    mean /= double(options.replicas);
+    for (const glm::dvec3& v : replica)
+      var += (v - mean) * (v - mean);
+    var /= double(options.replicas - 1);
+    results[q] = {mean, glm::sqrt(var / double(options.replicas))};
+  }
+  return results;
+}
+
+}  // namespace shadelab

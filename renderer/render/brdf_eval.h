@@ -1,0 +1,80 @@
+// Evaluating a lighting model on the device: f_r at arrays of directions, and its directional
+// albedo by quadrature. The same generated model code as the raster pass (brdfModelGlsl), in two
+// compute pipelines of their own.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "brdf/model.h"
+#include "common/eval_layout.h"
+#include "vk/resources.h"
+
+namespace shadelab {
+
+// One evaluation of BRDF(L, V, N, X, Y) with parameter set `set` (an index into the sets passed).
+struct BrdfSample {
+  glm::vec3 L{0.0f, 0.0f, 1.0f}, V{0.0f, 0.0f, 1.0f};
+  glm::vec3 N{0.0f, 0.0f, 1.0f}, X{1.0f, 0.0f, 0.0f}, Y{0.0f, 1.0f, 0.0f};
+  uint32_t set = 0;
+};
+
+// A directional albedo a(V) = integral of f_r(L, V) (N.L) dL over the hemisphere of N.
+struct AlbedoQuery {
+  glm::vec3 V{0.0f, 0.0f, 1.0f};
+  glm::vec3 N{0.0f, 0.0f, 1.0f}, X{1.0f, 0.0f, 0.0f}, Y{0.0f, 1.0f, 0.0f};
+  uint32_t set = 0;
+};
+
+// Quadrature: `replicas` independent random shifts of a resolution x resolution lattice in the
+// cosine-weighted square (resolution^2 evaluations each). Each replica is an unbiased estimate;
+// their mean is the result and stdev/sqrt(replicas) its standard error.
+struct AlbedoOptions {
+  uint32_t resolution = 256;
+  uint32_t replicas = 8;
+  uint32_t seed = 1;
+};
+
+struct AlbedoResult {
+  glm::dvec3 mean{0.0};
+  glm::dvec3 standardError{0.0};  // of the mean, from the spread of the replicas
+};
+
+class BrdfEvaluator {
+public:
+  // Compiles the model into the evaluation pipelines. Throws Error with the compiler's messages
+  // (file:line of the model) when the model does not compile.
+  BrdfEvaluator(const Context& ctx, const BrdfModel& model);
+  ~BrdfEvaluator();
+  BrdfEvaluator(const BrdfEvaluator&) = delete;
+  BrdfEvaluator& operator=(const BrdfEvaluator&) = delete;
+
+  // f_r at every sample, as the device computes it (NaN and Inf are passed through). Throws Error
+  // when a sample names a set that does not exist or a set has the wrong number of values.
+  std::vector<glm::vec3> evaluate(std::span<const BrdfSample> samples, const std::vector<ParamValues>& sets);
+
+  // The directional albedo of every query (throws like evaluate).
+  std::vector<AlbedoResult> albedo(std::span<const AlbedoQuery> queries, const std::vector<ParamValues>& sets,
+                                   const AlbedoOptions& options = {});
+
+  const BrdfModel& model() const { return model_; }
+
+private:
+  struct Pipeline;
+  // Runs `pipeline` over `invocations` invocations reading `input`; returns one vec4 per invocation.
+  std::vector<glm::vec4> run(const Pipeline& pipeline, std::span<const gpu::GpuEvalSample> input, uint32_t invocations,
+                             uint32_t resolution, const std::vector<ParamValues>& sets);
+
+  const Context& ctx_;
+  BrdfModel model_;
+  vk::raii::DescriptorSetLayout setLayout_{nullptr};
+  vk::raii::PipelineLayout pipelineLayout_{nullptr};
+  vk::raii::DescriptorPool descriptorPool_{nullptr};
+  vk::raii::DescriptorSet descriptorSet_{nullptr};
+  std::unique_ptr<Pipeline> eval_, albedo_;
+};
+
+}  // namespace shadelab
