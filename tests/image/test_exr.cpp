@@ -144,7 +144,8 @@ TEST(Exr, HalfLayersAreWrittenBitForBit)
   ExrLayer layer{"", 16, 8};
   layer.rgbaHalf = bits.data();
   writeExr(dir.path / "bits.exr", {layer}, ExrPixelType::Half, {}, ExrCompression::Rle);
-  const auto& back = readExr(dir.path / "bits.exr").layers.at("");
+  const ExrImage img = readExr(dir.path / "bits.exr");
+  const auto& back = img.layers.at("");
   for (size_t i = 0; i < px.size(); ++i)
     EXPECT_EQ(half(back[i]).bits(), bits[i]) << i;
   // The same bits as float channels.
