@@ -73,7 +73,8 @@ TEST(Exr, NonFiniteAndOutOfRangeValuesNeverReachTheFile)
   TempDir dir;
   std::vector<float> px = {std::nanf(""), INFINITY, 1e9f, 1.0f};
   writeExr(dir.path / "n.exr", {{"", 1, 1, px.data()}}, ExrPixelType::Half, {});
-  for (float v : readExr(dir.path / "n.exr").layers.at(""))
+  const ExrImage img = readExr(dir.path / "n.exr");
+  for (float v : img.layers.at(""))
     EXPECT_TRUE(std::isfinite(v)) << v;
 }
 
