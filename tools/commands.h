@@ -9,5 +9,6 @@ void addRenderCommand(CLI::App& app);
 void addDevicesCommand(CLI::App& app);
 void addBrdfsCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
+void addTestCommand(CLI::App& app);
 
 }  // namespace shadelab

@@ -22,6 +22,7 @@ int main(int argc, char** argv)
   shadelab::addDevicesCommand(app);
   shadelab::addBrdfsCommand(app);
   shadelab::addInfoCommand(app);
+  shadelab::addTestCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
