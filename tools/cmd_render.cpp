@@ -31,6 +31,7 @@ struct RenderArgs {
   int64_t tessellation = 32;
   std::string exrType = "half";
   std::string exrCompression = "zip";
+  double timeout = 120.0;
   float exposure = 0.0f;
   std::string show = "radiance";
   bool compare = false;
@@ -146,7 +147,7 @@ void runRender(const RenderArgs& a)
       std::fprintf(stderr, "shadelab: %s\n", note.c_str());
 
   timer.mark("setup");
-  Context ctx(ContextOptions{.validation = a.validate, .device = a.device});
+  Context ctx(ContextOptions{.validation = a.validate, .device = a.device, .gpuTimeoutSeconds = a.timeout});
   timer.mark("device");
   const uint32_t maxDim = ctx.limits().maxImageDimension2D;
   if (a.width > maxDim || a.height > maxDim)
@@ -261,6 +262,8 @@ void addRenderCommand(CLI::App& app)
     ->capture_default_str();
   cmd->add_option("--exposure", args->exposure, "PNG preview exposure in stops")->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
+  cmd->add_option("--timeout", args->timeout, "Seconds to wait for the device before giving up (a shader that never ends)")
+    ->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_flag("--validate", args->validate, "Enable the Khronos validation layer; any message fails the run");
   cmd->add_flag("-v,--verbose", args->verbose, "Print notes while working");
   cmd->callback([args] { runRender(*args); });

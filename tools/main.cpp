@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "error.h"
 #include "shadelab/version.h"
+#include "vk/context.h"
 
 int main(int argc, char** argv)
 {
@@ -21,6 +22,7 @@ int main(int argc, char** argv)
   shadelab::addRenderCommand(app);
   shadelab::addDevicesCommand(app);
   shadelab::addBrdfsCommand(app);
+  shadelab::addBrdfCommand(app);
   shadelab::addInfoCommand(app);
   shadelab::addTestCommand(app);
   try {
@@ -34,6 +36,11 @@ int main(int argc, char** argv)
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "shadelab: %s\nRun with --help for usage.\n", e.what());
     return 2;
+  } catch (const shadelab::GpuTimeout& e) {
+    // The device is still running the shader; tearing it down would wait for it forever.
+    std::fprintf(stderr, "shadelab: %s\n", e.what());
+    std::fflush(stderr);
+    std::_Exit(1);
   } catch (const shadelab::UsageError& e) {
     std::fprintf(stderr, "shadelab: %s\n", e.what());
     return 2;

@@ -10,6 +10,12 @@
 
 namespace shadelab {
 
+struct RasterRenderer::FrameLoop {
+  vk::raii::CommandPool pool{nullptr};
+  vk::raii::CommandBuffer commands{nullptr};
+  vk::raii::Fence fence{nullptr};
+};
+
 struct RasterRenderer::Targets {
   Image color, depth;
   Buffer readback;
@@ -68,6 +74,7 @@ RasterRenderer::~RasterRenderer() = default;
 
 void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance)
 {
+  loop_.reset();  // recorded against the old buffers
   scene_.reset();
   scene_ = uploadScene(ctx_, scene, perInstance);
   sceneAmbient_ = scene.ambientLight;
@@ -157,6 +164,7 @@ void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format c
 {
   if (targets_ && targets_->width == width && targets_->height == height && targets_->format == colorFormat)
     return;
+  loop_.reset();  // recorded against the old targets
   targets_.reset();
   auto t = std::make_unique<Targets>();
   using U = vk::ImageUsageFlagBits;
@@ -170,14 +178,8 @@ void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format c
   targets_ = std::move(t);
 }
 
-RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& options)
+void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptions& options)
 {
-  if (!scene_)
-    throw Error("RasterRenderer: no scene set");
-  const vk::raii::Pipeline& pipe = pipeline(Variant{options.shading, options.interpolation, options.output}, options.colorFormat);
-  ensureTargets(options.width, options.height, options.colorFormat);
-  Targets& t = *targets_;
-
   const CameraMatrices cam = cameraMatrices(camera, float(options.width) / float(options.height));
   gpu::GpuFrame frame{};
   frame.worldToClip = cam.worldToClip;
@@ -188,65 +190,95 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   frame.counts = glm::uvec4(scene_->lightCount, 1u, 0u, 0u);
   std::memcpy(frame_.mapped, &frame, sizeof(frame));
   std::memset(stats_.mapped, 0, 16);
+}
 
-  ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
-    using P = vk::PipelineStageFlagBits2;
-    using A = vk::AccessFlagBits2;
-    transitionImage(cmd, *t.color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal,
-                    P::eNone, A::eNone, P::eColorAttachmentOutput, A::eColorAttachmentWrite);
-    transitionImage(cmd, *t.depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal,
-                    P::eNone, A::eNone, P::eEarlyFragmentTests | P::eLateFragmentTests, A::eDepthStencilAttachmentWrite,
-                    vk::ImageAspectFlagBits::eDepth);
-    if (*queryPool_) {
-      cmd.resetQueryPool(*queryPool_, 0, 2);
-      cmd.writeTimestamp2(P::eTopOfPipe, *queryPool_, 0);
-    }
-    const vk::RenderingAttachmentInfo colorAttachment{
-      .imageView = *t.color.view, .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
-      .loadOp = vk::AttachmentLoadOp::eClear, .storeOp = vk::AttachmentStoreOp::eStore,
-      .clearValue = vk::ClearValue{.color = vk::ClearColorValue{std::array<float, 4>{0.0f, 0.0f, 0.0f, 0.0f}}}};
-    const vk::RenderingAttachmentInfo depthAttachment{
-      .imageView = *t.depth.view, .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
-      .loadOp = vk::AttachmentLoadOp::eClear, .storeOp = vk::AttachmentStoreOp::eDontCare,
-      .clearValue = vk::ClearValue{.depthStencil = vk::ClearDepthStencilValue{1.0f, 0}}};
-    cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, {t.width, t.height}}, .layerCount = 1,
-                                         .colorAttachmentCount = 1, .pColorAttachments = &colorAttachment,
-                                         .pDepthAttachment = &depthAttachment});
-    cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
-    cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipe);
-    cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, {});
-    const bool pulled = options.shading == Shading::Flat;
-    if (!pulled) {
-      cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
-      cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
-    }
-    for (uint32_t i = 0; i < scene_->instanceMesh.size(); ++i) {
-      const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
-      if (m.indexCount == 0)
-        continue;
-      cmd.setCullMode(scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack);
-      const PushConstants push{i, m.firstIndex, m.vertexOffset};
-      cmd.pushConstants<PushConstants>(*pipelineLayout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
-      if (pulled)
-        cmd.draw(m.indexCount, 1, 0, 0);
-      else
-        cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
-    }
-    cmd.endRendering();
-    if (*queryPool_)
-      cmd.writeTimestamp2(P::eColorAttachmentOutput, *queryPool_, 1);
+void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, bool readback)
+{
+  Targets& t = *targets_;
+  using P = vk::PipelineStageFlagBits2;
+  using A = vk::AccessFlagBits2;
+  transitionImage(cmd, *t.color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal,
+                  P::eNone, A::eNone, P::eColorAttachmentOutput, A::eColorAttachmentWrite);
+  transitionImage(cmd, *t.depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal,
+                  P::eNone, A::eNone, P::eEarlyFragmentTests | P::eLateFragmentTests, A::eDepthStencilAttachmentWrite,
+                  vk::ImageAspectFlagBits::eDepth);
+  if (*queryPool_) {
+    cmd.resetQueryPool(*queryPool_, 0, 2);
+    cmd.writeTimestamp2(P::eTopOfPipe, *queryPool_, 0);
+  }
+  const vk::RenderingAttachmentInfo colorAttachment{
+    .imageView = *t.color.view, .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
+    .loadOp = vk::AttachmentLoadOp::eClear, .storeOp = vk::AttachmentStoreOp::eStore,
+    .clearValue = vk::ClearValue{.color = vk::ClearColorValue{std::array<float, 4>{0.0f, 0.0f, 0.0f, 0.0f}}}};
+  const vk::RenderingAttachmentInfo depthAttachment{
+    .imageView = *t.depth.view, .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
+    .loadOp = vk::AttachmentLoadOp::eClear, .storeOp = vk::AttachmentStoreOp::eDontCare,
+    .clearValue = vk::ClearValue{.depthStencil = vk::ClearDepthStencilValue{1.0f, 0}}};
+  cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, {t.width, t.height}}, .layerCount = 1,
+                                       .colorAttachmentCount = 1, .pColorAttachments = &colorAttachment,
+                                       .pDepthAttachment = &depthAttachment});
+  cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
+  cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
+  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipe);
+  cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, {});
+  const bool pulled = options.shading == Shading::Flat;
+  if (!pulled) {
+    cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
+    cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
+  }
+  std::optional<vk::CullModeFlags> cull;
+  for (uint32_t i = 0; i < scene_->instanceMesh.size(); ++i) {
+    const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
+    if (m.indexCount == 0)
+      continue;
+    const vk::CullModeFlags want = scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack;
+    if (cull != want)
+      cmd.setCullMode(want);
+    cull = want;
+    const PushConstants push{i, m.firstIndex, m.vertexOffset};
+    cmd.pushConstants<PushConstants>(*pipelineLayout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
+    if (pulled)
+      cmd.draw(m.indexCount, 1, 0, 0);
+    else
+      cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
+  }
+  cmd.endRendering();
+  if (*queryPool_)
+    cmd.writeTimestamp2(P::eColorAttachmentOutput, *queryPool_, 1);
+  if (readback) {
     transitionImage(cmd, *t.color.image, vk::ImageLayout::eColorAttachmentOptimal, vk::ImageLayout::eTransferSrcOptimal,
                     P::eColorAttachmentOutput, A::eColorAttachmentWrite, P::eCopy, A::eTransferRead);
     cmd.copyImageToBuffer(*t.color.image, vk::ImageLayout::eTransferSrcOptimal, *t.readback.buffer,
                           vk::BufferImageCopy{.bufferOffset = 0, .bufferRowLength = 0, .bufferImageHeight = 0,
                                               .imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1},
                                               .imageOffset = {0, 0, 0}, .imageExtent = {t.width, t.height, 1}});
-    const vk::MemoryBarrier2 toHost{.srcStageMask = P::eCopy | P::eVertexShader | P::eFragmentShader,
-                                    .srcAccessMask = A::eTransferWrite | A::eShaderStorageWrite,
-                                    .dstStageMask = P::eHost, .dstAccessMask = A::eHostRead};
-    cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &toHost});
-  });
+  }
+  const vk::MemoryBarrier2 toHost{.srcStageMask = P::eCopy | P::eVertexShader | P::eFragmentShader,
+                                  .srcAccessMask = A::eTransferWrite | A::eShaderStorageWrite,
+                                  .dstStageMask = P::eHost, .dstAccessMask = A::eHostRead};
+  cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &toHost});
+}
+
+std::optional<double> RasterRenderer::readTimestamps() const
+{
+  if (!*queryPool_)
+    return std::nullopt;
+  const auto [result, stamps] = queryPool_.getResults<uint64_t>(0, 2, 2 * sizeof(uint64_t), sizeof(uint64_t),
+                                                                 vk::QueryResultFlagBits::e64 | vk::QueryResultFlagBits::eWait);
+  if (result != vk::Result::eSuccess)
+    return std::nullopt;
+  return double(stamps[1] - stamps[0]) * *ctx_.timestampPeriod() * 1e-6;
+}
+
+RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& options)
+{
+  if (!scene_)
+    throw Error("RasterRenderer: no scene set");
+  const vk::raii::Pipeline& pipe = pipeline(Variant{options.shading, options.interpolation, options.output}, options.colorFormat);
+  ensureTargets(options.width, options.height, options.colorFormat);
+  Targets& t = *targets_;
+  writeFrameConstants(camera, options);
+  ctx_.submitAndWait([&](vk::CommandBuffer cmd) { recordPass(cmd, pipe, options, true); });
 
   RenderedImage out;
   out.width = t.width;
@@ -266,13 +298,42 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
         h = (h & 0x03ffu) ? 0 : uint16_t((h & 0x8000u) | 0x7bffu);
   }
   std::memcpy(&out.nonFiniteCount, stats_.mapped, sizeof(uint32_t));
-  if (*queryPool_) {
-    const auto [result, stamps] = queryPool_.getResults<uint64_t>(0, 2, 2 * sizeof(uint64_t), sizeof(uint64_t),
-                                                                   vk::QueryResultFlagBits::e64 | vk::QueryResultFlagBits::eWait);
-    if (result == vk::Result::eSuccess)
-      out.gpuMilliseconds = double(stamps[1] - stamps[0]) * *ctx_.timestampPeriod() * 1e-6;
-  }
+  out.gpuMilliseconds = readTimestamps();
   return out;
+}
+
+void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions& options)
+{
+  if (!scene_)
+    throw Error("RasterRenderer: no scene set");
+  const vk::raii::Pipeline& pipe = pipeline(Variant{options.shading, options.interpolation, options.output}, options.colorFormat);
+  ensureTargets(options.width, options.height, options.colorFormat);
+  writeFrameConstants(camera, options);
+  loop_.reset();
+  auto loop = std::make_unique<FrameLoop>();
+  loop->pool = vk::raii::CommandPool(ctx_.device(), vk::CommandPoolCreateInfo{.queueFamilyIndex = ctx_.queueFamily()});
+  loop->commands = std::move(vk::raii::CommandBuffers(ctx_.device(), vk::CommandBufferAllocateInfo{
+    .commandPool = *loop->pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
+  loop->fence = vk::raii::Fence(ctx_.device(), vk::FenceCreateInfo{});
+  loop->commands.begin(vk::CommandBufferBeginInfo{});
+  recordPass(*loop->commands, pipe, options, false);
+  loop->commands.end();
+  loop_ = std::move(loop);
+}
+
+FrameTiming RasterRenderer::submitFrame()
+{
+  if (!loop_)
+    throw Error("RasterRenderer::submitFrame before prepareFrameLoop");
+  const auto start = std::chrono::steady_clock::now();
+  const vk::CommandBufferSubmitInfo cmdInfo{.commandBuffer = *loop_->commands};
+  ctx_.queue().submit2(vk::SubmitInfo2{.commandBufferInfoCount = 1, .pCommandBufferInfos = &cmdInfo}, *loop_->fence);
+  ctx_.waitFor(loop_->fence);
+  ctx_.device().resetFences(*loop_->fence);
+  FrameTiming timing;
+  timing.cpuMilliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  timing.gpuMilliseconds = readTimestamps();
+  return timing;
 }
 
 glm::vec4 RenderedImage::at(uint32_t x, uint32_t y) const

@@ -35,6 +35,11 @@ struct RenderedImage {
   glm::vec4 at(uint32_t x, uint32_t y) const;
 };
 
+struct FrameTiming {
+  double cpuMilliseconds = 0.0;           // submit to fence signalled, on the host
+  std::optional<double> gpuMilliseconds;  // timestamp queries around the pass
+};
+
 class RasterRenderer {
 public:
   explicit RasterRenderer(const Context& ctx);
@@ -49,6 +54,11 @@ public:
   // its file:line) or the size exceeds the device's limits.
   RenderedImage render(const Camera& camera, const RenderOptions& options);
 
+  // For benchmarks: records the pass once (no readback), then submitFrame replays it and waits.
+  // Nothing is allocated or recorded per frame.
+  void prepareFrameLoop(const Camera& camera, const RenderOptions& options);
+  FrameTiming submitFrame();
+
   // Builds (or finds) the pipeline of a variant without drawing; returns the seconds it took.
   double preparePipeline(const Variant& variant, vk::Format colorFormat);
 
@@ -57,6 +67,10 @@ public:
 
 private:
   struct Targets;
+  struct FrameLoop;
+  void writeFrameConstants(const Camera& camera, const RenderOptions& options);
+  void recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, bool readback);
+  std::optional<double> readTimestamps() const;
   using Key = std::pair<Variant, vk::Format>;
   const vk::raii::Pipeline& pipeline(const Variant& variant, vk::Format colorFormat);
   void ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat);
@@ -74,6 +88,7 @@ private:
   std::map<Key, vk::raii::Pipeline> pipelines_;
   uint32_t pipelinesBuilt_ = 0;
   std::unique_ptr<Targets> targets_;
+  std::unique_ptr<FrameLoop> loop_;  // recorded against targets_: declared after it, destroyed first
 };
 
 // The raster pipelines' shader stage for a variant: mesh.vert or mesh.frag with the model included.

@@ -162,7 +162,8 @@ std::vector<DeviceInfo> listDevices()
   return devices;
 }
 
-Context::Context(const ContextOptions& options) : log_(std::make_unique<ValidationLog>()), validation_(options.validation)
+Context::Context(const ContextOptions& options)
+  : log_(std::make_unique<ValidationLog>()), validation_(options.validation), gpuTimeoutSeconds_(options.gpuTimeoutSeconds)
 {
   if (context_.enumerateInstanceVersion() < VK_API_VERSION_1_3)
     throw Error("the Vulkan loader supports only Vulkan " + std::to_string(VK_API_VERSION_MINOR(context_.enumerateInstanceVersion())) +
@@ -281,9 +282,19 @@ void Context::submitAndWait(const std::function<void(vk::CommandBuffer)>& record
   cmd.end();
   const vk::CommandBufferSubmitInfo cmdInfo{.commandBuffer = cmd};
   queue_.submit2(vk::SubmitInfo2{.commandBufferInfoCount = 1, .pCommandBufferInfos = &cmdInfo}, *fence_);
-  if (device_.waitForFences(*fence_, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
-    throw Error("vkWaitForFences failed");
+  waitFor(fence_);
   device_.resetFences(*fence_);
+}
+
+void Context::waitFor(const vk::raii::Fence& fence) const
+{
+  const auto timeout = uint64_t(gpuTimeoutSeconds_ * 1e9);
+  const vk::Result r = device_.waitForFences(*fence, VK_TRUE, timeout);
+  if (r == vk::Result::eTimeout)
+    throw GpuTimeout("the device did not finish within " + std::to_string(int(gpuTimeoutSeconds_)) +
+                     " s (a shader that never ends, e.g. an endless loop in a BRDF?)");
+  if (r != vk::Result::eSuccess)
+    throw Error("vkWaitForFences failed: " + vk::to_string(r));
 }
 
 }  // namespace shadelab

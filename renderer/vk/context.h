@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <stdexcept>
 #include <vector>
 
 #include <vulkan/vulkan_raii.hpp>
@@ -34,6 +35,16 @@ struct ContextOptions {
   bool validation = false;       // enable VK_LAYER_KHRONOS_validation and a debug messenger
   std::string device;            // "" (best by type), an index, or a substring of the name
   std::string applicationName = "shadelab";
+  // How long submitAndWait waits for the device. A shader that never ends (an endless loop in a
+  // user's BRDF) cannot be preempted on lavapipe, so past this the wait gives up with GpuTimeout.
+  double gpuTimeoutSeconds = 120.0;
+};
+
+// The device did not finish in time. The device is still busy and cannot be destroyed safely, so
+// whoever catches this reports it and ends the process without running destructors (std::_Exit).
+class GpuTimeout : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
 };
 
 // What the debug messenger saw: warnings and errors, counted and kept for the tests to assert on.
@@ -73,12 +84,16 @@ public:
   uint32_t findMemoryType(uint32_t typeBits, vk::MemoryPropertyFlags required,
                           vk::MemoryPropertyFlags preferred = {}) const;
 
-  // Records `record` into a fresh command buffer, submits it and waits for it to finish.
+  // Records `record` into a fresh command buffer, submits it and waits for it to finish; throws
+  // GpuTimeout when the device takes longer than ContextOptions::gpuTimeoutSeconds.
   void submitAndWait(const std::function<void(vk::CommandBuffer)>& record) const;
+  // Waits for `fence` with the same timeout and error.
+  void waitFor(const vk::raii::Fence& fence) const;
 
 private:
   std::unique_ptr<ValidationLog> log_;  // outlives the messenger that writes into it
   bool validation_ = false;
+  double gpuTimeoutSeconds_ = 120.0;
   vk::raii::Context context_;
   vk::raii::Instance instance_{nullptr};
   vk::raii::DebugUtilsMessengerEXT messenger_{nullptr};

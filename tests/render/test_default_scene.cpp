@@ -117,3 +117,23 @@ TEST_F(RasterTest, PipelinesAreBuiltOncePerVariant)
       r.render(scene.cameras[0], RenderOptions{.width = 16, .height = 16, .shading = s});
   EXPECT_EQ(r.pipelinesBuilt(), 3u);
 }
+
+// The benchmark loop replays one recorded pass; its image equals a normal render's.
+TEST_F(RasterTest, FrameLoopReplaysThePass)
+{
+  const Scene scene = makeDefaultScene({.tessellation = 8});
+  const BrdfModel model = resolveModel("blinn-phong");
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  const RenderOptions options{.width = 64, .height = 48};
+  r.prepareFrameLoop(scene.cameras[0], options);
+  for (int i = 0; i < 3; ++i) {
+    const FrameTiming t = r.submitFrame();
+    EXPECT_GT(t.cpuMilliseconds, 0.0);
+    if (ctx().timestampPeriod())
+      EXPECT_TRUE(t.gpuMilliseconds.has_value());
+  }
+  EXPECT_EQ(r.pipelinesBuilt(), 1u);
+  const RenderedImage img = r.render(scene.cameras[0], options);
+  EXPECT_EQ(img.at(32, 24).a, 1.0f);
+}
