@@ -1,0 +1,350 @@
+// Every built-in model on the device against the CPU reference, its behaviour at degenerate
+// inputs, reciprocity, energy and the closed forms (docs/brdfs.md).
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <gtest/gtest.h>
+
+#include "error.h"
+#include "model_settings.h"
+#include "reference.h"
+#include "render/brdf_eval.h"
+#include "testing/gpu_fixture.h"
+
+using namespace shadelab;
+using shadelab::testing::Assignments;
+using shadelab::testing::valuesFor;
+
+namespace {
+
+constexpr double kRelTolerance = 1e-4;
+// Below this magnitude (1/sr) values are compared absolutely: kRelTolerance * kFloor.
+constexpr double kFloor = 1e-3;
+
+std::vector<std::string> modelNames()
+{
+  std::vector<std::string> names;
+  for (const BrdfModel& m : builtinModels())
+    names.push_back(m.name);
+  return names;
+}
+
+std::string testName(const ::testing::TestParamInfo<std::string>& info)
+{
+  std::string s = info.param;
+  for (char& c : s)
+    if (c == '-')
+      c = '_';
+  return s;
+}
+
+glm::vec3 dir(double theta, double phi)
+{
+  return glm::vec3(float(std::sin(theta) * std::cos(phi)), float(std::sin(theta) * std::sin(phi)), float(std::cos(theta)));
+}
+
+// A unit vector with the given z (= N.L in the canonical frame) and azimuth.
+glm::vec3 dirWithZ(float z, double phi)
+{
+  const double s = std::sqrt(std::max(0.0, 1.0 - double(z) * z));
+  return glm::vec3(float(s * std::cos(phi)), float(s * std::sin(phi)), z);
+}
+
+// Direction pairs in the canonical frame (N = z, X = x, Y = y), where N.L is exactly L.z: uniform on
+// the sphere (half of them below a horizon), and grazing ones with N.L, N.V in 1e-4 .. 0.1, 0, below.
+std::vector<BrdfSample> directionPairs(uint32_t seed)
+{
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto sphere = [&] {
+    const double z = 2.0 * u(rng) - 1.0, phi = 2.0 * glm::pi<double>() * u(rng);
+    return dirWithZ(float(z), phi);
+  };
+  auto hemisphere = [&] { return dirWithZ(float(u(rng)), 2.0 * glm::pi<double>() * u(rng)); };
+  std::vector<BrdfSample> s;
+  for (int i = 0; i < 3000; ++i)
+    s.push_back({.L = sphere(), .V = sphere()});
+  for (int i = 0; i < 3000; ++i)
+    s.push_back({.L = hemisphere(), .V = hemisphere()});
+  const float grazing[] = {1e-4f, 3e-4f, 1e-3f, 1e-2f, 0.1f, 0.0f, -1e-4f};
+  for (float zl : grazing)
+    for (float zv : grazing)
+      for (int k = 0; k < 60; ++k) {
+        const double pl = 2.0 * glm::pi<double>() * u(rng), pv = 2.0 * glm::pi<double>() * u(rng);
+        s.push_back({.L = dirWithZ(zl, pl), .V = dirWithZ(zv, pv)});
+      }
+  // One grazing, the other anywhere above.
+  for (float z : grazing)
+    for (int k = 0; k < 100; ++k) {
+      s.push_back({.L = dirWithZ(z, 2.0 * glm::pi<double>() * u(rng)), .V = hemisphere()});
+      s.push_back({.L = hemisphere(), .V = dirWithZ(z, 2.0 * glm::pi<double>() * u(rng))});
+    }
+  // Near the mirror configuration, where the lobes peak.
+  for (int i = 0; i < 1000; ++i) {
+    const glm::vec3 V = hemisphere();
+    const glm::vec3 mirror(-V.x, -V.y, V.z);
+    const glm::vec3 L = glm::normalize(mirror + 0.05f * (glm::vec3(float(u(rng)), float(u(rng)), float(u(rng))) - 0.5f));
+    s.push_back({.L = L, .V = V});
+  }
+  // Random frames (the models must use N, X, Y, not assume z up), away from grazing so the frame's
+  // rounding does not dominate.
+  for (int i = 0; i < 1000; ++i) {
+    const glm::mat3 R = glm::mat3(glm::rotate(glm::mat4(1.0f), float(2.0 * glm::pi<double>() * u(rng)),
+                                              glm::normalize(glm::vec3(sphere()) + glm::vec3(0.0f, 0.0f, 1e-3f))));
+    const glm::vec3 L = dirWithZ(float(0.05 + 0.95 * u(rng)), 2.0 * glm::pi<double>() * u(rng));
+    const glm::vec3 V = dirWithZ(float(0.05 + 0.95 * u(rng)), 2.0 * glm::pi<double>() * u(rng));
+    s.push_back({.L = R * L, .V = R * V, .N = R[2], .X = R[0], .Y = R[1]});
+  }
+  return s;
+}
+
+glm::dvec3 referenceAt(const BrdfModel& model, const ParamValues& values, const BrdfSample& s)
+{
+  return reference::brdf(model, values, glm::dvec3(s.L), glm::dvec3(s.V), glm::dvec3(s.N), glm::dvec3(s.X), glm::dvec3(s.Y));
+}
+
+bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+class BrdfModelTest : public shadelab::testing::GpuTestWithParam<std::string> {
+protected:
+  const BrdfModel& model() const
+  {
+    for (const BrdfModel& m : builtinModels())
+      if (m.name == GetParam())
+        return m;
+    throw Error("no model " + GetParam());
+  }
+};
+
+}  // namespace
+
+TEST(BrdfLibrary, HasEveryModelOfTheIssue)
+{
+  for (const char* name : {"lambert", "phong", "phong1975", "blinn-phong", "torrance-sparrow", "cook-torrance", "ggx",
+                           "oren-nayar", "ward", "ashikhmin-shirley", "disney"}) {
+    EXPECT_NO_THROW(resolveModel(name)) << name;
+    EXPECT_TRUE(reference::knows(name)) << name;
+    EXPECT_TRUE(shadelab::testing::accuracySettings().count(name)) << name;
+  }
+  EXPECT_EQ(builtinModels().size(), 11u);
+}
+
+TEST_P(BrdfModelTest, MatchesTheCpuReference)
+{
+  const BrdfModel& m = model();
+  const auto& settings = shadelab::testing::accuracySettings().at(m.name);
+  ASSERT_GE(settings.size(), 3u);
+  std::vector<ParamValues> sets;
+  for (const Assignments& a : settings)
+    sets.push_back(valuesFor(m, a));
+  const std::vector<BrdfSample> pairs = directionPairs(7);
+  ASSERT_GE(pairs.size(), 10000u);
+  std::vector<BrdfSample> samples;
+  for (uint32_t set = 0; set < sets.size(); ++set)
+    for (BrdfSample s : pairs) {
+      s.set = set;
+      samples.push_back(s);
+    }
+  BrdfEvaluator eval(ctx(), m);
+  const std::vector<glm::vec3> gpu = eval.evaluate(samples, sets);
+  ASSERT_EQ(gpu.size(), samples.size());
+
+  std::vector<double> worst(sets.size(), 0.0);
+  std::vector<size_t> worstAt(sets.size(), 0);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const BrdfSample& s = samples[i];
+    const glm::dvec3 ref = referenceAt(m, sets[s.set], s);
+    ASSERT_TRUE(finite(gpu[i])) << "sample " << i;
+    for (int c = 0; c < 3; ++c) {
+      const double err = std::abs(double(gpu[i][c]) - ref[c]) / std::max(std::abs(ref[c]), kFloor);
+      if (err > worst[s.set]) {
+        worst[s.set] = err;
+        worstAt[s.set] = i;
+      }
+    }
+  }
+  for (size_t set = 0; set < sets.size(); ++set) {
+    const BrdfSample& s = samples[worstAt[set]];
+    const glm::dvec3 ref = referenceAt(m, sets[set], s);
+    std::string assignments;
+    for (const std::string& a : settings[set])
+      assignments += (assignments.empty() ? "" : " ") + a;
+    std::printf("[ accuracy ] %-18s set %zu %-60s max rel err %.3g over %zu pairs (at N.L %.3g N.V %.3g: gpu %.7g ref %.7g)\n",
+                m.name.c_str(), set, assignments.empty() ? "(defaults)" : assignments.c_str(), worst[set], pairs.size(),
+                double(glm::dot(s.N, s.L)), double(glm::dot(s.N, s.V)), double(gpu[worstAt[set]].x), ref.x);
+    EXPECT_LE(worst[set], kRelTolerance) << m.name << " set " << set << " (" << assignments << ")";
+  }
+}
+
+// Back-facing L or V, L = V, L = -V, N.H = 1, exactly grazing, with every parameter at each end of
+// its range (one at a time, then all at once): no NaN or Inf.
+TEST_P(BrdfModelTest, IsFiniteForDegenerateInputsAndParameterExtremes)
+{
+  const BrdfModel& m = model();
+  std::vector<ParamValues> sets{defaultValues(m)};
+  std::vector<bool> physical{true};  // colours within [0, 1]: the value must also be >= 0
+  ParamValues allMin = defaultValues(m), allMax = defaultValues(m);
+  for (size_t i = 0; i < m.params.size(); ++i) {
+    const BrdfParam& p = m.params[i];
+    glm::vec4 lo, hi;
+    if (p.type == shadelab::ParamType::Float) {
+      lo = glm::vec4(p.min), hi = glm::vec4(p.max);
+    } else if (p.type == shadelab::ParamType::Bool) {
+      lo = glm::vec4(0.0f), hi = glm::vec4(1.0f);
+    } else {
+      lo = glm::vec4(0.0f), hi = glm::vec4(1.0f);  // colours: black and white (and 10 below)
+    }
+    for (glm::vec4 v : {lo, hi}) {
+      ParamValues s = defaultValues(m);
+      s[i] = v;
+      sets.push_back(s);
+      physical.push_back(true);
+    }
+    if (p.type == shadelab::ParamType::Color) {
+      ParamValues s = defaultValues(m);
+      s[i] = glm::vec4(10.0f);
+      sets.push_back(s);
+      physical.push_back(false);
+    }
+    allMin[i] = lo;
+    allMax[i] = hi;
+  }
+  sets.push_back(allMin);
+  sets.push_back(allMax);
+  physical.insert(physical.end(), {true, true});
+
+  const glm::vec3 N(0, 0, 1);
+  std::vector<std::pair<glm::vec3, glm::vec3>> cases = {
+    {N, N},                                         // L = V = N: N.H = 1
+    {dir(0.7, 0.3), dir(0.7, 0.3)},                 // L = V
+    {dir(0.7, 0.3), -dir(0.7, 0.3)},                // L = -V
+    {dir(1.5707963, 0.0), dir(1.5707963, glm::pi<double>())},  // L = -V at the horizon
+    {glm::vec3(1, 0, 0), glm::vec3(-1, 0, 0)},       // both exactly grazing, opposite
+    {glm::vec3(1, 0, 0), glm::vec3(1, 0, 0)},        // both exactly grazing, equal
+    {glm::vec3(1, 0, 0), N},                         // N.L = 0
+    {N, glm::vec3(0, 1, 0)},                         // N.V = 0
+    {dir(2.0, 0.0), N}, {N, dir(2.0, 1.0)},          // back-facing L, back-facing V
+    {-N, -N}, {-N, N}, {N, -N},
+    {dir(0.6, 0.0), dir(0.6, glm::pi<double>())},   // mirror pair: N.H = 1 exactly
+    {dirWithZ(1e-7f, 0.0), dirWithZ(1e-7f, glm::pi<double>())},  // mirror pair at 1e-7 of grazing
+    {dirWithZ(1e-7f, 0.0), dirWithZ(1e-7f, 0.0)},
+    {dirWithZ(1e-30f, 0.0), dirWithZ(1e-30f, 2.0)},  // denormal-adjacent cosines
+    {dirWithZ(1e-4f, 0.0), N}, {N, dirWithZ(1e-4f, 1.0)},
+  };
+  std::vector<BrdfSample> samples;
+  for (uint32_t set = 0; set < sets.size(); ++set)
+    for (const auto& [L, V] : cases)
+      samples.push_back({.L = L, .V = V, .set = set});
+  BrdfEvaluator eval(ctx(), m);
+  const std::vector<glm::vec3> gpu = eval.evaluate(samples, sets);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const BrdfSample& s = samples[i];
+    EXPECT_TRUE(finite(gpu[i])) << m.name << " set " << s.set << " L (" << s.L.x << "," << s.L.y << "," << s.L.z << ") V ("
+                                << s.V.x << "," << s.V.y << "," << s.V.z << ") gives " << gpu[i].x << "," << gpu[i].y << ","
+                                << gpu[i].z;
+    if (physical[s.set]) {
+      EXPECT_GE(std::min({gpu[i].x, gpu[i].y, gpu[i].z}), 0.0f) << m.name << " is negative at sample " << i;
+    }
+    if (glm::dot(s.N, s.L) <= 0.0f || glm::dot(s.N, s.V) <= 0.0f) {
+      EXPECT_EQ(gpu[i], glm::vec3(0.0f)) << m.name << ": nonzero below the horizon at sample " << i;
+    }
+  }
+}
+
+// Models whose f_r(L, V) = f_r(V, L) at every setting of accuracySettings() except the ones named.
+TEST_P(BrdfModelTest, IsReciprocalOrDiffersWhereTheorySays)
+{
+  const BrdfModel& m = model();
+  std::vector<ParamValues> sets;
+  std::vector<bool> reciprocal;
+  for (const Assignments& a : shadelab::testing::accuracySettings().at(m.name)) {
+    sets.push_back(valuesFor(m, a));
+    // Non-reciprocal by construction: Phong 1975's W(i), and the lecture's intensity form (1 / N.L).
+    const int intensity = m.find("intensity_form");
+    reciprocal.push_back(m.name != "phong1975" && (intensity < 0 || sets.back()[size_t(intensity)].x == 0.0f));
+  }
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<BrdfSample> samples;
+  for (uint32_t set = 0; set < sets.size(); ++set)
+    for (int i = 0; i < 2000; ++i) {
+      const glm::vec3 L = dirWithZ(float(0.02 + 0.98 * u(rng)), 2.0 * glm::pi<double>() * u(rng));
+      const glm::vec3 V = dirWithZ(float(0.02 + 0.98 * u(rng)), 2.0 * glm::pi<double>() * u(rng));
+      samples.push_back({.L = L, .V = V, .set = set});
+      samples.push_back({.L = V, .V = L, .set = set});
+    }
+  BrdfEvaluator eval(ctx(), m);
+  const std::vector<glm::vec3> f = eval.evaluate(samples, sets);
+  for (uint32_t set = 0; set < sets.size(); ++set) {
+    double worst = 0.0;
+    size_t differing = 0;
+    for (size_t i = 0; i < samples.size(); i += 2) {
+      if (samples[i].set != set)
+        continue;
+      const double a = f[i].x, b = f[i + 1].x;
+      const double rel = std::abs(a - b) / std::max({std::abs(a), std::abs(b), kFloor});
+      worst = std::max(worst, rel);
+      differing += rel > 1e-2;
+    }
+    if (reciprocal[set]) {
+      EXPECT_LE(worst, 1e-5) << m.name << " set " << set << " is not reciprocal";
+    } else {
+      // Theory: they differ by W(theta_L) / W(theta_V) and (N.V)/(N.L); most random pairs differ.
+      EXPECT_GT(differing, 1000u) << m.name << " set " << set << " should not be reciprocal";
+    }
+    std::printf("[ reciprocity ] %-18s set %u %s: max |f(L,V) - f(V,L)| / f = %.3g\n", m.name.c_str(), set,
+                reciprocal[set] ? "reciprocal" : "non-reciprocal", worst);
+  }
+}
+
+// Directional albedo on the device over a grid of view angles: at most 1 + 1e-3 for the models
+// that conserve energy (at their worst-case settings); printed for every model at its defaults.
+TEST_P(BrdfModelTest, DirectionalAlbedo)
+{
+  const BrdfModel& m = model();
+  const auto& energy = shadelab::testing::energySettings();
+  const bool conserving = energy.count(m.name) > 0;
+  std::vector<Assignments> settings{{}};
+  if (conserving)
+    settings.insert(settings.end(), energy.at(m.name).begin(), energy.at(m.name).end());
+  std::vector<ParamValues> sets;
+  for (const Assignments& a : settings)
+    sets.push_back(valuesFor(m, a));
+  const double angles[] = {0, 15, 30, 45, 60, 75, 85, 89};
+  std::vector<AlbedoQuery> queries;
+  for (uint32_t set = 0; set < sets.size(); ++set)
+    for (double deg : angles)
+      queries.push_back({.V = dir(glm::radians(deg), 0.4), .set = set});
+  BrdfEvaluator eval(ctx(), m);
+  const AlbedoOptions options{.resolution = 128, .replicas = 6};
+  const std::vector<AlbedoResult> a = eval.albedo(queries, sets, options);
+  for (uint32_t set = 0; set < sets.size(); ++set) {
+    std::string assignments;
+    for (const std::string& s : settings[set])
+      assignments += (assignments.empty() ? "" : " ") + s;
+    std::string line;
+    double maxAlbedo = 0.0, maxError = 0.0;
+    for (size_t k = 0; k < std::size(angles); ++k) {
+      const AlbedoResult& r = a[set * std::size(angles) + k];
+      const double v = std::max({r.mean.x, r.mean.y, r.mean.z});
+      const double e = std::max({r.standardError.x, r.standardError.y, r.standardError.z});
+      maxAlbedo = std::max(maxAlbedo, v);
+      maxError = std::max(maxError, e);
+      char buf[64];
+      std::snprintf(buf, sizeof buf, " %g:%.4f", angles[k], v);
+      line += buf;
+      if (set > 0) {  // the worst cases of an energy-conserving model
+        EXPECT_LE(v, 1.0 + 1e-3) << m.name << " (" << assignments << ") at view " << angles[k] << " deg";
+        EXPECT_LE(e, 2.5e-4) << m.name << " (" << assignments << "): the quadrature is too coarse to tell";
+      }
+    }
+    std::printf("[ albedo ] %-18s %-44s max %.4f +- %.1e | theta_v:albedo%s\n", m.name.c_str(),
+                assignments.empty() ? "(defaults)" : assignments.c_str(), maxAlbedo, maxError, line.c_str());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllModels, BrdfModelTest, ::testing::ValuesIn(modelNames()), testName);

@@ -1,0 +1,119 @@
+// shadelab brdf eval: a model's f_r on the device over angles (or ranges of them), as CSV.
+#include <cmath>
+#include <cstdio>
+
+#include <glm/gtc/constants.hpp>
+
+#include "brdf/model.h"
+#include "commands.h"
+#include "error.h"
+#include "render/brdf_eval.h"
+
+namespace shadelab {
+namespace {
+
+struct EvalArgs {
+  std::string model;
+  std::vector<std::string> params;
+  std::string thetaIn, phiIn = "0", thetaOut, phiOut;
+  std::string device;
+};
+
+// "DEG" or "A:B:STEP" (A to B inclusive, STEP > 0) in degrees; UsageError naming the option.
+std::vector<double> parseAngles(const std::string& option, const std::string& text)
+{
+  auto number = [&](const std::string& s) {
+    size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != s.size() || !std::isfinite(v))
+      throw UsageError(option + " " + text + ": '" + s + "' is not a number of degrees (expected DEG or A:B:STEP)");
+    return v;
+  };
+  std::vector<std::string> parts;
+  size_t start = 0;
+  for (size_t colon; (colon = text.find(':', start)) != std::string::npos; start = colon + 1)
+    parts.push_back(text.substr(start, colon - start));
+  parts.push_back(text.substr(start));
+  if (parts.size() == 1)
+    return {number(parts[0])};
+  if (parts.size() != 3)
+    throw UsageError(option + " " + text + ": expected DEG or A:B:STEP");
+  const double a = number(parts[0]), b = number(parts[1]), step = number(parts[2]);
+  if (step <= 0.0)
+    throw UsageError(option + " " + text + ": the step must be positive");
+  if (b < a)
+    throw UsageError(option + " " + text + ": the end is below the start");
+  if ((b - a) / step > 1e6)
+    throw UsageError(option + " " + text + ": more than a million angles");
+  std::vector<double> v;
+  for (int64_t i = 0; a + double(i) * step <= b + 1e-9 * step; ++i)
+    v.push_back(a + double(i) * step);
+  return v;
+}
+
+glm::vec3 direction(double thetaDeg, double phiDeg)
+{
+  const double t = glm::radians(thetaDeg), p = glm::radians(phiDeg);
+  return glm::vec3(float(std::sin(t) * std::cos(p)), float(std::sin(t) * std::sin(p)), float(std::cos(t)));
+}
+
+void runEval(const EvalArgs& a)
+{
+  const BrdfModel model = resolveModel(a.model);
+  ParamValues values = defaultValues(model);
+  for (const std::string& p : a.params)
+    applyParamAssignment(model, values, p);
+  const auto thetaIn = parseAngles("--theta-in", a.thetaIn), phiIn = parseAngles("--phi-in", a.phiIn);
+  const auto thetaOut = parseAngles("--theta-out", a.thetaOut), phiOut = parseAngles("--phi-out", a.phiOut);
+  const double total = double(thetaIn.size()) * phiIn.size() * thetaOut.size() * phiOut.size();
+  if (total > 16e6)
+    throw UsageError("--theta-in/--phi-in/--theta-out/--phi-out: " + std::to_string(int64_t(total)) +
+                     " combinations; at most 16 million");
+  std::vector<BrdfSample> samples;
+  samples.reserve(size_t(total));
+  for (double ti : thetaIn)
+    for (double pi : phiIn)
+      for (double to : thetaOut)
+        for (double po : phiOut)
+          samples.push_back({.L = direction(ti, pi), .V = direction(to, po)});
+
+  Context ctx(ContextOptions{.device = a.device});
+  BrdfEvaluator eval(ctx, model);
+  const std::vector<glm::vec3> f = eval.evaluate(samples, {values});
+  std::printf("theta_in,phi_in,theta_out,phi_out,r,g,b\n");
+  size_t i = 0;
+  for (double ti : thetaIn)
+    for (double pi : phiIn)
+      for (double to : thetaOut)
+        for (double po : phiOut) {
+          const glm::vec3 v = f[i++];
+          std::printf("%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", ti, pi, to, po, double(v.r), double(v.g), double(v.b));
+        }
+}
+
+}  // namespace
+
+void addBrdfCommand(CLI::App& app)
+{
+  CLI::App* brdf = app.add_subcommand("brdf", "Work with one lighting model");
+  brdf->require_subcommand(1);
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* eval = brdf->add_subcommand(
+    "eval", "Evaluate f_r on the device and print CSV (theta_in,phi_in,theta_out,phi_out,r,g,b), angles in degrees "
+            "from the normal, azimuths from the tangent; each angle takes DEG or a range A:B:STEP");
+  eval->add_option("model", args->model, "A built-in model name or a .brdf file")->required();
+  eval->add_option("--param", args->params, "NAME=VALUE, repeatable (see 'shadelab brdfs')");
+  eval->add_option("--theta-in", args->thetaIn, "Polar angle of L, degrees (DEG or A:B:STEP)")->required();
+  eval->add_option("--phi-in", args->phiIn, "Azimuth of L, degrees (default 0)");
+  eval->add_option("--theta-out", args->thetaOut, "Polar angle of V, degrees")->required();
+  eval->add_option("--phi-out", args->phiOut, "Azimuth of V, degrees")->required();
+  eval->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
+  eval->callback([args] { runEval(*args); });
+}
+
+}  // namespace shadelab
