@@ -100,6 +100,44 @@ struct ImageState {
   std::string error;  // a fatal problem; tinygltf's own message would lack the path
 };
 
+// stb_image 2.27 (Debian 12) writes past its Huffman size table when a JPEG's DHT segment declares
+// more than 256 codes (fixed upstream in 2.28). Walk the markers, including those between
+// progressive scans, and refuse such files before stb sees them.
+bool jpegHuffmanTablesSane(const unsigned char* p, size_t n)
+{
+  size_t i = 2;  // after SOI
+  while (i + 4 <= n) {
+    if (p[i] != 0xFF) return false;
+    const unsigned char marker = p[i + 1];
+    if (marker == 0xFF) {  // fill byte
+      ++i;
+      continue;
+    }
+    if (marker == 0xD9) return true;  // EOI
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {
+      i += 2;
+      continue;
+    }
+    const size_t length = size_t(p[i + 2]) << 8 | p[i + 3];
+    if (length < 2 || i + 2 + length > n) return true;  // truncated: stb reports it safely
+    const size_t end = i + 2 + length;
+    if (marker == 0xC4) {
+      for (size_t t = i + 4; t < end;) {
+        if (t + 17 > end) return false;
+        size_t codes = 0;
+        for (size_t k = 1; k <= 16; ++k) codes += p[t + k];
+        if (codes > 256) return false;
+        t += 17 + codes;
+      }
+    }
+    i = end;
+    if (marker == 0xDA) {  // entropy-coded data up to the next marker that is not a restart
+      while (i + 1 < n && !(p[i] == 0xFF && p[i + 1] != 0x00 && !(p[i + 1] >= 0xD0 && p[i + 1] <= 0xD7))) ++i;
+    }
+  }
+  return true;
+}
+
 // tinygltf's image callback: bytes from a data URI, an approved file, or a bufferView whose range
 // validateJson checked. Decodes to RGBA8 within the pixel limit; undecodable data is a warning.
 bool loadImage(tinygltf::Image* image, const int index, std::string*, std::string*, int, int,
@@ -108,6 +146,11 @@ bool loadImage(tinygltf::Image* image, const int index, std::string*, std::strin
   ImageState& state = *static_cast<ImageState*>(user);
   const std::string path = at("images", size_t(index));
   image->image.clear();
+  // Before any stb call: stbi_info already parses the Huffman tables.
+  if (size >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8 && !jpegHuffmanTablesSane(bytes, size_t(size))) {
+    state.ctx->warn(path, "invalid JPEG (a Huffman table with more than 256 codes); textures using it are ignored");
+    return true;
+  }
   int w = 0, h = 0, comp = 0;
   if (size <= 0 || !stbi_info_from_memory(bytes, size, &w, &h, &comp)) {
     state.ctx->warn(path, cat("cannot decode the image (", stbi_failure_reason() ? stbi_failure_reason() : "no data",

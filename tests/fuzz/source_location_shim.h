@@ -1,0 +1,16 @@
+// Clang 14 cannot compile libstdc++ 12's <source_location> (no __builtin_source_location), which
+// renderer/error.h includes. The fuzz target only needs Error to exist, so give old clang a
+// placeholder; force-included into the fuzz target only, and only for clang < 15.
+#pragma once
+#include <version>
+#if defined(__clang__) && __clang_major__ < 15 && !defined(__cpp_lib_source_location)
+namespace std {
+struct source_location {
+  static constexpr source_location current() noexcept { return {}; }
+  constexpr const char* file_name() const noexcept { return ""; }
+  constexpr const char* function_name() const noexcept { return ""; }
+  constexpr unsigned line() const noexcept { return 0; }
+  constexpr unsigned column() const noexcept { return 0; }
+};
+}  // namespace std
+#endif
