@@ -70,6 +70,7 @@ TEST(GltfLarge, MillionTriangleGridLoads)
               s.meshes[0].indices.size() / 3, s.meshes[0].vertices.size(), double(fileBytes) / 1048576.0, seconds,
               double(rssAfter) / 1024.0, double(rssBefore) / 1024.0);
   EXPECT_LT(seconds, 30.0);
+  std::filesystem::remove_all(file.parent_path());  // 27 MiB; do not leave it in the temp dir
 }
 
 }  // namespace
