@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <future>
@@ -10,6 +11,7 @@
 #include "image/png.h"
 #include "render/raster.h"
 #include "scene/builtin.h"
+#include "scene/gltf.h"
 #include "shadelab/version.h"
 #include "vk/context.h"
 
@@ -36,7 +38,30 @@ struct RenderArgs {
   std::string show = "radiance";
   bool compare = false;
   std::string sweep;
+  std::string camera;
+  std::optional<int> sceneIndex;
 };
+
+// --camera: an index into the file's cameras or a camera's name; without it the first camera, and
+// for a file without cameras one that frames the scene's bounds.
+Camera chooseCamera(const Scene& scene, const std::string& selector, float aspect)
+{
+  if (selector.empty())
+    return scene.cameras.empty() ? defaultCameraFor(scene.worldBounds(), aspect) : scene.cameras[0];
+  if (std::all_of(selector.begin(), selector.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    const unsigned long i = std::stoul(selector);
+    if (i < scene.cameras.size())
+      return scene.cameras[i];
+  }
+  for (const Camera& c : scene.cameras)
+    if (c.name == selector)
+      return c;
+  std::string known;
+  for (size_t i = 0; i < scene.cameras.size(); ++i)
+    known += (known.empty() ? "" : ", ") + std::to_string(i) + (scene.cameras[i].name.empty() ? "" : " (" + scene.cameras[i].name + ")");
+  throw UsageError("--camera " + selector + ": " + scene.name + " has no such camera" +
+                   (known.empty() ? std::string(" (it has none)") : "; its cameras: " + known));
+}
 
 // --compare: flat | gouraud | phong side by side, and each panel's signed difference from phong
 // in the layer "difference" (phong's panel there is zero).
@@ -133,19 +158,33 @@ void runRender(const RenderArgs& a)
   const auto output = parseOutput(a.show);
   if (!output)
     throw UsageError("--show " + a.show + ": expected radiance, uv or normal");
-  if (!a.scene.empty())
-    throw UsageError(a.scene + ": scene files are not supported by this build yet; omit SCENE for the default scene");
 
   // Fail before any work when the outputs cannot be written.
   checkWritable(a.output);
   if (!a.png.empty())
     checkWritable(a.png);
 
-  const BrdfModel model = resolveModel(a.brdf.empty() ? "blinn-phong" : a.brdf);
+  const bool builtinScene = a.scene.empty() || a.scene == "default";
+  // glTF materials are metallic-roughness, which ggx is; the default scene shows Blinn-Phong.
+  const BrdfModel model = resolveModel(!a.brdf.empty() ? a.brdf : builtinScene ? "blinn-phong" : "ggx");
   if (a.verbose)
     for (const std::string& note : model.notes)
       std::fprintf(stderr, "shadelab: %s\n", note.c_str());
 
+  // Scene files are read and checked before the device starts, so a bad file costs nothing.
+  Scene scene = builtinScene ? makeDefaultScene({.tessellation = uint32_t(a.tessellation)})
+                             : loadGltf(a.scene, GltfOptions{.scene = a.sceneIndex});
+  for (const std::string& w : scene.warnings)
+    std::fprintf(stderr, "shadelab: warning: %s\n", w.c_str());
+  const float aspect = float(a.width) / float(a.height);
+  if (scene.lights.empty())
+    scene.lights = defaultLightRig(scene.worldBounds());
+  const Camera camera = chooseCamera(scene, a.camera, aspect);
+  if (!a.sweep.empty() && !builtinScene)
+    throw UsageError("--sweep varies the sphere grid of the default scene; it does not apply to " + a.scene);
+  auto params = instanceParams(scene, model, a.params);
+  if (!a.sweep.empty())
+    applySweep(model, scene, a.sweep, params);
   timer.mark("setup");
   Context ctx(ContextOptions{.validation = a.validate, .device = a.device, .gpuTimeoutSeconds = a.timeout});
   timer.mark("device");
@@ -154,10 +193,6 @@ void runRender(const RenderArgs& a)
     throw UsageError("-W/-H: " + std::to_string(a.width) + "x" + std::to_string(a.height) + " exceeds " +
                      ctx.deviceInfo().name + "'s maxImageDimension2D of " + std::to_string(maxDim));
 
-  const Scene scene = makeDefaultScene({.tessellation = uint32_t(a.tessellation)});
-  auto params = instanceParams(scene, model, a.params);
-  if (!a.sweep.empty())
-    applySweep(model, scene, a.sweep, params);
   const bool floatOut = a.exrType == "float";
 
   RasterRenderer renderer(ctx);
@@ -178,14 +213,14 @@ void runRender(const RenderArgs& a)
     RenderedImage panels[3];
     for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
       options.shading = s;
-      panels[int(s)] = renderer.render(scene.cameras.at(0), options);
+      panels[int(s)] = renderer.render(camera, options);
       nonFinite += panels[int(s)].nonFiniteCount;
     }
     comparison = compose(panels);
     layers = {ExrLayer{"", comparison.width, comparison.height, comparison.sideBySide.data()},
               ExrLayer{"difference", comparison.width, comparison.height, comparison.difference.data()}};
   } else {
-    image = renderer.render(scene.cameras.at(0), options);
+    image = renderer.render(camera, options);
     nonFinite = image.nonFiniteCount;
     layers = {ExrLayer{"", image.width, image.height, image.rgba.empty() ? nullptr : image.rgba.data(),
                        image.rgbaHalf.empty() ? nullptr : image.rgbaHalf.data()}};
@@ -196,7 +231,7 @@ void runRender(const RenderArgs& a)
     std::fprintf(stderr, "shadelab: warning: model '%s' returned NaN or Inf in %u lighting evaluations; those were replaced by 0\n",
                  model.name.c_str(), nonFinite);
 
-  const CameraMatrices cam = cameraMatrices(scene.cameras.at(0), float(a.width) / float(a.height));
+  const CameraMatrices cam = cameraMatrices(camera, aspect);
   const ExrAttributes attributes = {
     {"shadelabVersion", std::string(SHADELAB_VERSION) + " (" + SHADELAB_GIT_HASH + ")"},
     {"device", ctx.deviceInfo().name},
@@ -242,12 +277,15 @@ void addRenderCommand(CLI::App& app)
 {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand("render", "Render a scene (the built-in default scene without SCENE) to an HDR EXR");
-  cmd->add_option("SCENE", args->scene, "Scene file; omitted: the default 5x5 sphere grid");
+  cmd->add_option("SCENE", args->scene, "A .gltf or .glb file; omitted (or 'default'): the built-in 5x5 sphere grid");
+  cmd->add_option("--camera", args->camera, "The file's camera to render: an index or a name (default: the first)");
+  cmd->add_option("--scene", args->sceneIndex, "The glTF scene to render (default: the file's default scene)");
   cmd->add_option("-o,--output", args->output, "Output EXR file")->required();
   cmd->add_option("--png", args->png, "Also write a tone-mapped PNG preview here");
   cmd->add_option("-W,--width", args->width, "Image width in pixels")->capture_default_str();
   cmd->add_option("-H,--height", args->height, "Image height in pixels")->capture_default_str();
-  cmd->add_option("--brdf", args->brdf, "Lighting model: a name from 'shadelab brdfs' or a .brdf file (default blinn-phong)");
+  cmd->add_option("--brdf", args->brdf,
+                  "Lighting model: a name from 'shadelab brdfs' or a .brdf file (default: blinn-phong for the default scene, ggx for glTF)");
   cmd->add_option("--param", args->params, "Set a model parameter, NAME=VALUE (repeatable); overrides every material");
   cmd->add_option("--shading", args->shading, "Shading frequency: flat, gouraud or phong")->capture_default_str();
   cmd->add_option("--interpolation", args->interpolation, "Varying interpolation: perspective or affine")->capture_default_str();

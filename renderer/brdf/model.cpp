@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <regex>
@@ -9,6 +10,7 @@
 
 #include "error.h"
 #include "scene/scene.h"
+#include "common/material_map.h"
 #include "shader/embedded.h"
 
 namespace shadelab {
@@ -65,6 +67,8 @@ BrdfParam parseParamLine(const std::string& file, int lineNo, const std::string&
     std::smatch m;
     if (std::regex_search(comment, m, tag)) {
       p.map = m[1].str();
+      if (mapTagId(p.map) == 0)
+        fail(file, lineNo, "unknown material tag {" + p.map + "} (docs/brdfs.md lists them)");
       comment = trim(comment.substr(0, size_t(m.position(0))));
     }
     p.description = comment;
@@ -355,60 +359,48 @@ void applyParamAssignment(const BrdfModel& model, ParamValues& values, const std
   setParam(model, values, assignment.substr(0, eq), assignment.substr(eq + 1));
 }
 
-ParamValues valuesForMaterial(const BrdfModel& model, const Material& material)
+uint32_t mapTagId(std::string_view tag)
+{
+  static const std::pair<std::string_view, uint32_t> tags[] = {
+    {"base_color", MAP_BASE_COLOR}, {"diffuse_color", MAP_DIFFUSE_COLOR}, {"specular_color", MAP_SPECULAR_COLOR},
+    {"metallic", MAP_METALLIC}, {"roughness", MAP_ROUGHNESS}, {"alpha", MAP_ALPHA},
+    {"blinn_exponent", MAP_BLINN_EXPONENT}, {"phong_exponent", MAP_PHONG_EXPONENT}, {"specular_f0", MAP_SPECULAR_F0},
+    {"ior", MAP_IOR}, {"slope_sigma", MAP_SLOPE_SIGMA}};
+  for (const auto& [name, id] : tags)
+    if (name == tag)
+      return id;
+  return MAP_NONE;
+}
+
+ParamValues materialMappedValues(const BrdfModel& model)
 {
   ParamValues values = defaultValues(model);
-  const glm::vec3 base(material.baseColor);
-  const float roughness = std::clamp(material.roughness, 0.0f, 1.0f);
-  const float alpha = std::max(roughness * roughness, 1e-3f);
-  for (size_t i = 0; i < model.params.size(); ++i) {
-    const BrdfParam& p = model.params[i];
-    glm::vec3 v;
-    if (p.map == "base_color")
-      v = base;
-    else if (p.map == "diffuse_color")
-      v = base * (1.0f - material.metallic);
-    else if (p.map == "specular_color")
-      v = glm::mix(glm::vec3(0.04f), base, material.metallic);
-    else if (p.map == "metallic")
-      v = glm::vec3(material.metallic);
-    else if (p.map == "roughness")
-      v = glm::vec3(roughness);
-    else if (p.map == "alpha")
-      v = glm::vec3(alpha);
-    else if (p.map == "blinn_exponent")  // Beckmann alpha to Blinn-Phong exponent: n = 2/alpha^2 - 2
-      v = glm::vec3(2.0f / (alpha * alpha) - 2.0f);
-    else if (p.map == "phong_exponent")  // a Phong lobe about as wide as Blinn-Phong's: n/4
-      v = glm::vec3((2.0f / (alpha * alpha) - 2.0f) / 4.0f);
-    else if (p.map == "specular_f0")  // the mean of specular_color, for models with a scalar F0
-      v = glm::vec3(glm::dot(glm::mix(glm::vec3(0.04f), base, material.metallic), glm::vec3(1.0f / 3.0f)));
-    else if (p.map == "ior") {  // the dielectric index with that F0: (1 + sqrt F0) / (1 - sqrt F0)
-      const float f0 = glm::dot(glm::mix(glm::vec3(0.04f), base, material.metallic), glm::vec3(1.0f / 3.0f));
-      const float s = std::clamp(std::sqrt(f0), 0.0f, 0.9999f);
-      v = glm::vec3((1.0f + s) / (1.0f - s));
-    } else if (p.map == "slope_sigma")  // facet slope angle of one axis of a Beckmann surface, m = alpha
-      v = glm::vec3(std::atan(alpha / std::sqrt(2.0f)));
-    else
-      continue;
-    if (p.type == ParamType::Float || p.type == ParamType::Bool)
-      v.x = std::clamp(v.x, p.min, p.max);
-    values[i] = glm::vec4(v, 0.0f);
-  }
+  for (size_t i = 0; i < model.params.size(); ++i)
+    values[i].w = float(mapTagId(model.params[i].map));
   return values;
 }
 
 std::string brdfModelGlsl(const BrdfModel& model)
 {
   std::string s = "// Generated from " + model.file + ": parameters as plain globals, then the model's code.\n";
+  s += "#include \"common/material_map.glsl\"\n";
   s += "layout(std430, set = 0, binding = BINDING_BRDF_PARAMS) readonly buffer SlBrdfParamBlock { vec4 slBrdfParams[]; };\n";
+  // A slot's w names the material quantity that sets it (a {map} tag id), 0 for its fixed value.
+  s += "vec3 slParam(uint slot) { vec4 v = slBrdfParams[slot]; return v.w != 0.0 ? slMaterialValue(uint(v.w)) : v.xyz; }\n";
   std::string load = "void slLoadBrdfParams(uint base)\n{\n";
+  auto number = [](float f) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.9g", double(f));
+    std::string t = buf;
+    return t.find_first_of(".eE") == std::string::npos ? t + ".0" : t;
+  };
   for (size_t i = 0; i < model.params.size(); ++i) {
     const BrdfParam& p = model.params[i];
-    const std::string slot = "slBrdfParams[base + " + std::to_string(i) + "u]";
+    const std::string slot = "slParam(base + " + std::to_string(i) + "u)";
     switch (p.type) {
     case ParamType::Float:
       s += "float " + p.name + ";\n";
-      load += "  " + p.name + " = " + slot + ".x;\n";
+      load += "  " + p.name + " = clamp(" + slot + ".x, " + number(p.min) + ", " + number(p.max) + ");\n";
       break;
     case ParamType::Bool:
       s += "bool " + p.name + ";\n";
@@ -416,7 +408,7 @@ std::string brdfModelGlsl(const BrdfModel& model)
       break;
     case ParamType::Color:
       s += "vec3 " + p.name + ";\n";
-      load += "  " + p.name + " = " + slot + ".xyz;\n";
+      load += "  " + p.name + " = " + slot + ";\n";
       break;
     }
   }

@@ -1,6 +1,8 @@
 #include "render/gpu_scene.h"
 
 #include "common/shared_layout.h"
+#include <cmath>
+
 #include "error.h"
 
 namespace shadelab {
@@ -11,14 +13,98 @@ std::vector<ParamValues> instanceParams(const Scene& scene, const BrdfModel& mod
 {
   std::vector<ParamValues> perInstance;
   for (const Instance& inst : scene.instances) {
-    const Material* m = scene.materialOf(inst);
-    ParamValues v = m ? valuesForMaterial(model, *m) : defaultValues(model);
+    ParamValues v = materialMappedValues(model);
     for (const std::string& a : assignments)
       applyParamAssignment(model, v, a);
     perInstance.push_back(std::move(v));
   }
   return perInstance;
 }
+
+namespace {
+
+vk::SamplerAddressMode addressMode(Texture::Wrap w)
+{
+  switch (w) {
+  case Texture::Wrap::Repeat: return vk::SamplerAddressMode::eRepeat;
+  case Texture::Wrap::MirroredRepeat: return vk::SamplerAddressMode::eMirroredRepeat;
+  case Texture::Wrap::ClampToEdge: return vk::SamplerAddressMode::eClampToEdge;
+  }
+  return vk::SamplerAddressMode::eRepeat;
+}
+
+// Uploads RGBA8 texels and builds the mip chain with linear blits.
+GpuTexture uploadTexture(const Context& ctx, const Texture& tex)
+{
+  GpuTexture g;
+  const uint32_t w = std::max(tex.width, 1u), h = std::max(tex.height, 1u);
+  const uint32_t levels = tex.mipmaps ? uint32_t(std::floor(std::log2(float(std::max(w, h))))) + 1 : 1;
+  const vk::Format formats[] = {vk::Format::eR8G8B8A8Unorm, vk::Format::eR8G8B8A8Srgb};
+  const vk::ImageFormatListCreateInfo formatList{.viewFormatCount = 2, .pViewFormats = formats};
+  using U = vk::ImageUsageFlagBits;
+  g.image = vk::raii::Image(ctx.device(), vk::ImageCreateInfo{
+    .pNext = &formatList, .flags = vk::ImageCreateFlagBits::eMutableFormat, .imageType = vk::ImageType::e2D,
+    .format = vk::Format::eR8G8B8A8Unorm, .extent = {w, h, 1}, .mipLevels = levels, .arrayLayers = 1,
+    .samples = vk::SampleCountFlagBits::e1, .tiling = vk::ImageTiling::eOptimal,
+    .usage = U::eSampled | U::eTransferDst | U::eTransferSrc, .sharingMode = vk::SharingMode::eExclusive,
+    .initialLayout = vk::ImageLayout::eUndefined});
+  const auto req = g.image.getMemoryRequirements();
+  g.memory = vk::raii::DeviceMemory(ctx.device(), vk::MemoryAllocateInfo{
+    .allocationSize = req.size, .memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, vk::MemoryPropertyFlagBits::eDeviceLocal)});
+  g.image.bindMemory(*g.memory, 0);
+
+  const std::vector<uint8_t> white(4, 255);
+  const std::vector<uint8_t>& texels = tex.rgba8.size() == size_t(w) * h * 4 ? tex.rgba8 : white;
+  Buffer staging = createBuffer(ctx, texels.size(), vk::BufferUsageFlagBits::eTransferSrc, MemoryUse::Upload);
+  std::memcpy(staging.mapped, texels.data(), texels.size());
+  ctx.submitAndWait([&](vk::CommandBuffer cmd) {
+    using P = vk::PipelineStageFlagBits2;
+    using A = vk::AccessFlagBits2;
+    auto barrier = [&](uint32_t level, vk::ImageLayout from, vk::ImageLayout to, vk::PipelineStageFlags2 srcStage,
+                       vk::AccessFlags2 srcAccess, vk::PipelineStageFlags2 dstStage, vk::AccessFlags2 dstAccess) {
+      const vk::ImageMemoryBarrier2 b{.srcStageMask = srcStage, .srcAccessMask = srcAccess, .dstStageMask = dstStage,
+                                      .dstAccessMask = dstAccess, .oldLayout = from, .newLayout = to,
+                                      .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+                                      .image = *g.image, .subresourceRange = {vk::ImageAspectFlagBits::eColor, level, 1, 0, 1}};
+      cmd.pipelineBarrier2(vk::DependencyInfo{.imageMemoryBarrierCount = 1, .pImageMemoryBarriers = &b});
+    };
+    for (uint32_t l = 0; l < levels; ++l)
+      barrier(l, vk::ImageLayout::eUndefined, vk::ImageLayout::eTransferDstOptimal, P::eNone, A::eNone, P::eAllTransfer, A::eTransferWrite);
+    cmd.copyBufferToImage(*staging.buffer, *g.image, vk::ImageLayout::eTransferDstOptimal,
+                          vk::BufferImageCopy{.imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1}, .imageExtent = {w, h, 1}});
+    int32_t mw = int32_t(w), mh = int32_t(h);
+    for (uint32_t l = 1; l < levels; ++l) {
+      barrier(l - 1, vk::ImageLayout::eTransferDstOptimal, vk::ImageLayout::eTransferSrcOptimal, P::eAllTransfer,
+              A::eTransferWrite, P::eAllTransfer, A::eTransferRead);
+      const int32_t nw = std::max(mw / 2, 1), nh = std::max(mh / 2, 1);
+      const vk::ImageBlit blit{.srcSubresource = {vk::ImageAspectFlagBits::eColor, l - 1, 0, 1},
+                               .srcOffsets = std::array<vk::Offset3D, 2>{vk::Offset3D{0, 0, 0}, vk::Offset3D{mw, mh, 1}},
+                               .dstSubresource = {vk::ImageAspectFlagBits::eColor, l, 0, 1},
+                               .dstOffsets = std::array<vk::Offset3D, 2>{vk::Offset3D{0, 0, 0}, vk::Offset3D{nw, nh, 1}}};
+      cmd.blitImage(*g.image, vk::ImageLayout::eTransferSrcOptimal, *g.image, vk::ImageLayout::eTransferDstOptimal, blit, vk::Filter::eLinear);
+      barrier(l - 1, vk::ImageLayout::eTransferSrcOptimal, vk::ImageLayout::eShaderReadOnlyOptimal, P::eAllTransfer,
+              A::eTransferRead, P::eVertexShader | P::eFragmentShader, A::eShaderSampledRead);
+      mw = nw;
+      mh = nh;
+    }
+    barrier(levels - 1, vk::ImageLayout::eTransferDstOptimal, vk::ImageLayout::eShaderReadOnlyOptimal, P::eAllTransfer,
+            A::eTransferWrite, P::eVertexShader | P::eFragmentShader, A::eShaderSampledRead);
+  });
+  for (auto [view, format] : {std::pair{&g.linear, formats[0]}, std::pair{&g.srgb, formats[1]}})
+    *view = vk::raii::ImageView(ctx.device(), vk::ImageViewCreateInfo{
+      .image = *g.image, .viewType = vk::ImageViewType::e2D, .format = format,
+      .subresourceRange = {vk::ImageAspectFlagBits::eColor, 0, levels, 0, 1}});
+  const bool linearMin = tex.minFilter == Texture::Filter::Linear;
+  g.sampler = vk::raii::Sampler(ctx.device(), vk::SamplerCreateInfo{
+    .magFilter = tex.magFilter == Texture::Filter::Linear ? vk::Filter::eLinear : vk::Filter::eNearest,
+    .minFilter = linearMin ? vk::Filter::eLinear : vk::Filter::eNearest,
+    .mipmapMode = linearMin ? vk::SamplerMipmapMode::eLinear : vk::SamplerMipmapMode::eNearest,
+    .addressModeU = addressMode(tex.wrapS), .addressModeV = addressMode(tex.wrapT), .addressModeW = vk::SamplerAddressMode::eRepeat,
+    .maxLod = float(levels)});
+  return g;
+}
+
+}  // namespace
 
 GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<ParamValues>& perInstance)
 {
@@ -59,7 +145,23 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     gi.baseColor = mat ? mat->baseColor : glm::vec4(1.0f);
     gi.emissive = glm::vec4(mat ? mat->emissive : glm::vec3(0.0f), 0.0f);
     gi.ambient = glm::vec4(mat ? mat->ambient : glm::vec3(0.0f), 0.0f);
-    gi.indices = glm::uvec4(uint32_t(params.size()), g.meshes[inst.mesh].firstFace, 0, 0);
+    gi.indices = glm::uvec4(uint32_t(params.size()), g.meshes[inst.mesh].firstFace,
+                            mat && mat->alphaMode == Material::AlphaMode::Mask ? ALPHA_MASK : ALPHA_OPAQUE, 0);
+    if (mat) {
+      gi.material = glm::vec4(mat->metallic, mat->roughness, mat->alphaCutoff, mat->normalTexture.scale);
+      const TextureRef* refs[4] = {&mat->baseColorTexture, &mat->metallicRoughnessTexture, &mat->normalTexture, &mat->emissiveTexture};
+      std::array<uint32_t, 4> bound{};
+      for (int k = 0; k < 4; ++k) {
+        const bool has = refs[k]->texture >= 0 && size_t(refs[k]->texture) < scene.textures.size();
+        gi.textures[k] = has ? 1u : 0u;
+        bound[size_t(k)] = has ? uint32_t(refs[k]->texture) : uint32_t(scene.textures.size());  // the white texel
+      }
+      g.instanceTextures.push_back(bound);
+    } else {
+      gi.material = glm::vec4(0.0f, 0.5f, 0.5f, 1.0f);
+      const uint32_t white = uint32_t(scene.textures.size());
+      g.instanceTextures.push_back({white, white, white, white});
+    }
     params.insert(params.end(), perInstance[i].begin(), perInstance[i].end());
     instances.push_back(gi);
     g.instanceMesh.push_back(inst.mesh);
@@ -79,6 +181,10 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     lights.push_back(gl);
   }
   g.lightCount = uint32_t(lights.size());
+
+  for (const Texture& t : scene.textures)
+    g.textures.push_back(uploadTexture(ctx, t));
+  g.textures.push_back(uploadTexture(ctx, Texture{.name = "white", .width = 1, .height = 1, .rgba8 = {255, 255, 255, 255}, .mipmaps = false}));
 
   using U = vk::BufferUsageFlagBits;
   g.vertices = createBufferWith<Vertex>(ctx, vertices, U::eVertexBuffer | U::eStorageBuffer);

@@ -2,6 +2,8 @@
 // flat shading, the instance table with each instance's BRDF parameters, and the lights.
 #pragma once
 
+#include <array>
+
 #include "brdf/model.h"
 #include "scene/scene.h"
 #include "vk/resources.h"
@@ -14,8 +16,20 @@ struct GpuMeshRange {
   uint32_t firstFace = 0;
 };
 
+// A scene texture on the device: one image with mipmaps, viewed as sRGB (colour slots) and as
+// UNORM (data slots), and the file's sampler.
+struct GpuTexture {
+  vk::raii::Image image{nullptr};
+  vk::raii::DeviceMemory memory{nullptr};
+  vk::raii::ImageView srgb{nullptr}, linear{nullptr};
+  vk::raii::Sampler sampler{nullptr};
+};
+
 struct GpuScene {
   Buffer vertices, indices, faces, instances, lights, brdfParams;
+  std::vector<GpuTexture> textures;  // Scene::textures[i], then a white texel for absent textures
+  // Per instance: texture indices (into `textures`) of base colour, metallic-roughness, normal, emissive.
+  std::vector<std::array<uint32_t, 4>> instanceTextures;
   std::vector<GpuMeshRange> meshes;
   std::vector<uint32_t> instanceMesh;     // mesh of each instance
   std::vector<bool> instanceDoubleSided;  // cull mode of each instance

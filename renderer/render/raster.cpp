@@ -55,9 +55,16 @@ RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx)
                         .stageFlags = S::eVertex | S::eFragment});
   setLayout_ = vk::raii::DescriptorSetLayout(ctx.device(), vk::DescriptorSetLayoutCreateInfo{
     .bindingCount = uint32_t(bindings.size()), .pBindings = bindings.data()});
+  std::vector<vk::DescriptorSetLayoutBinding> textureBindings;
+  for (uint32_t b = 0; b < 4; ++b)
+    textureBindings.push_back({.binding = b, .descriptorType = vk::DescriptorType::eCombinedImageSampler,
+                               .descriptorCount = 1, .stageFlags = S::eVertex | S::eFragment});
+  materialSetLayout_ = vk::raii::DescriptorSetLayout(ctx.device(), vk::DescriptorSetLayoutCreateInfo{
+    .bindingCount = uint32_t(textureBindings.size()), .pBindings = textureBindings.data()});
+  const vk::DescriptorSetLayout layouts[] = {*setLayout_, *materialSetLayout_};
   const vk::PushConstantRange push{.stageFlags = S::eVertex | S::eFragment, .offset = 0, .size = sizeof(PushConstants)};
   pipelineLayout_ = vk::raii::PipelineLayout(ctx.device(), vk::PipelineLayoutCreateInfo{
-    .setLayoutCount = 1, .pSetLayouts = &*setLayout_, .pushConstantRangeCount = 1, .pPushConstantRanges = &push});
+    .setLayoutCount = 2, .pSetLayouts = layouts, .pushConstantRangeCount = 1, .pPushConstantRanges = &push});
   const vk::DescriptorPoolSize sizes[] = {{vk::DescriptorType::eUniformBuffer, 1},
                                           {vk::DescriptorType::eStorageBuffer, uint32_t(std::size(kStorageBindings))}};
   descriptorPool_ = vk::raii::DescriptorPool(ctx.device(), vk::DescriptorPoolCreateInfo{
@@ -94,6 +101,35 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
                       .descriptorType = i == 0 ? vk::DescriptorType::eUniformBuffer : vk::DescriptorType::eStorageBuffer,
                       .pBufferInfo = &infos[i]});
   ctx_.device().updateDescriptorSets(writes, {});
+
+  // One texture set per distinct combination of textures.
+  materialSets_.clear();
+  instanceMaterialSet_.clear();
+  materialPool_ = vk::raii::DescriptorPool(nullptr);
+  std::map<std::array<uint32_t, 4>, uint32_t> unique;
+  for (const auto& t : scene_->instanceTextures)
+    instanceMaterialSet_.push_back(unique.emplace(t, uint32_t(unique.size())).first->second);
+  const vk::DescriptorPoolSize size{vk::DescriptorType::eCombinedImageSampler, uint32_t(4 * std::max<size_t>(unique.size(), 1))};
+  materialPool_ = vk::raii::DescriptorPool(ctx_.device(), vk::DescriptorPoolCreateInfo{
+    .flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, .maxSets = uint32_t(std::max<size_t>(unique.size(), 1)),
+    .poolSizeCount = 1, .pPoolSizes = &size});
+  std::vector<vk::DescriptorSetLayout> setLayouts(unique.size(), *materialSetLayout_);
+  if (!unique.empty())
+    materialSets_ = vk::raii::DescriptorSets(ctx_.device(), vk::DescriptorSetAllocateInfo{
+      .descriptorPool = *materialPool_, .descriptorSetCount = uint32_t(setLayouts.size()), .pSetLayouts = setLayouts.data()});
+  for (const auto& [textures, index] : unique) {
+    std::array<vk::DescriptorImageInfo, 4> images;
+    for (uint32_t k = 0; k < 4; ++k) {
+      const GpuTexture& t = scene_->textures[textures[k]];
+      const bool colour = k == BINDING_BASE_COLOR_TEXTURE || k == BINDING_EMISSIVE_TEXTURE;
+      images[k] = {*t.sampler, colour ? *t.srgb : *t.linear, vk::ImageLayout::eShaderReadOnlyOptimal};
+    }
+    std::vector<vk::WriteDescriptorSet> textureWrites;
+    for (uint32_t k = 0; k < 4; ++k)
+      textureWrites.push_back({.dstSet = *materialSets_[index], .dstBinding = k, .descriptorCount = 1,
+                               .descriptorType = vk::DescriptorType::eCombinedImageSampler, .pImageInfo = &images[k]});
+    ctx_.device().updateDescriptorSets(textureWrites, {});
+  }
 }
 
 double RasterRenderer::preparePipeline(const Variant& variant, vk::Format colorFormat)
@@ -227,10 +263,14 @@ void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline&
     cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
   }
   std::optional<vk::CullModeFlags> cull;
+  std::optional<uint32_t> boundSet;
   for (uint32_t i = 0; i < scene_->instanceMesh.size(); ++i) {
     const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
     if (m.indexCount == 0)
       continue;
+    if (boundSet != instanceMaterialSet_[i])
+      cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 1, *materialSets_[instanceMaterialSet_[i]], {});
+    boundSet = instanceMaterialSet_[i];
     const vk::CullModeFlags want = scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack;
     if (cull != want)
       cmd.setCullMode(want);

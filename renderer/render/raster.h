@@ -77,12 +77,16 @@ private:
 
   const Context& ctx_;
   vk::raii::DescriptorSetLayout setLayout_{nullptr};
+  vk::raii::DescriptorSetLayout materialSetLayout_{nullptr};
   vk::raii::PipelineLayout pipelineLayout_{nullptr};
   vk::raii::DescriptorPool descriptorPool_{nullptr};
   vk::raii::DescriptorSet descriptorSet_{nullptr};
   vk::raii::QueryPool queryPool_{nullptr};
   Buffer frame_, stats_;
   std::optional<GpuScene> scene_;
+  vk::raii::DescriptorPool materialPool_{nullptr};
+  vk::raii::DescriptorSets materialSets_{nullptr};
+  std::vector<uint32_t> instanceMaterialSet_;
   glm::vec3 sceneAmbient_{0.0f};
   std::optional<BrdfModel> model_;
   std::map<Key, vk::raii::Pipeline> pipelines_;

@@ -232,7 +232,9 @@ Context::Context(const ContextOptions& options)
 
   const float priority = 1.0f;
   const vk::DeviceQueueCreateInfo queueInfo{.queueFamilyIndex = queueFamily_, .queueCount = 1, .pQueuePriorities = &priority};
-  vk::PhysicalDeviceVulkan13Features enable13{.synchronization2 = VK_TRUE, .dynamicRendering = VK_TRUE};
+  // maintenance4 (core in 1.3) lets glslang's LocalSizeId workgroup sizes pass validation.
+  vk::PhysicalDeviceVulkan13Features enable13{.synchronization2 = VK_TRUE, .dynamicRendering = VK_TRUE,
+                                              .maintenance4 = f13.maintenance4};
   vk::PhysicalDeviceVulkan12Features enable12{.pNext = &enable13, .scalarBlockLayout = VK_FALSE};
   vk::PhysicalDeviceFeatures2 enable{.pNext = &enable12};
   const auto& f10 = features.get<vk::PhysicalDeviceFeatures2>().features;

@@ -30,6 +30,16 @@ using uvec4 = glm::uvec4;
 #define BINDING_EVAL_OUTPUT 7
 #define BINDING_INDICES 8
 #define BINDING_VERTICES 9
+// Set 1 of the raster pipelines: the drawn material's textures, bound per draw (lavapipe cannot
+// index sampler arrays dynamically).
+#define BINDING_BASE_COLOR_TEXTURE 0
+#define BINDING_METALLIC_ROUGHNESS_TEXTURE 1
+#define BINDING_NORMAL_TEXTURE 2
+#define BINDING_EMISSIVE_TEXTURE 3
+
+// GpuInstance.indices.z
+#define ALPHA_OPAQUE 0
+#define ALPHA_MASK 1
 
 // Floats per vertex in the vertex buffer: position 3, normal 3, tangent 4, uv 2, colour 4.
 #define SL_VERTEX_FLOATS 16u
@@ -56,7 +66,9 @@ SHADELAB_STRUCT(GpuInstance) {
   vec4 baseColor;       // linear rgba (for alpha and COLOR_0 only; BRDF colours live in params)
   vec4 emissive;        // rgb emitted radiance, added after lighting
   vec4 ambient;         // rgb k_a
-  uvec4 indices;        // x first BRDF parameter slot, y first face of the mesh (flat shading)
+  uvec4 indices;        // x first BRDF parameter slot, y first face of the mesh (flat shading), z alpha mode
+  vec4 material;        // x metallic, y roughness factors, z alpha cutoff, w normal-map scale
+  uvec4 textures;       // 1 where the material has a base colour, metallic-roughness, normal, emissive texture
 };
 
 // One flat-shading face: the lighting point and the geometric normal, in object space.

@@ -1,7 +1,7 @@
 #version 460
 // The one fragment shader of every raster variant (raster/variants.glsl). Phong: re-normalise the
-// interpolated normal and light the pixel. Gouraud and flat: output the interpolated (or the
-// face's) radiance.
+// interpolated normal, apply the normal map and light the pixel. Gouraud and flat: output the
+// interpolated (or the face's) radiance. All: alpha-mask cut-outs.
 #include "raster/variants.glsl"
 #include "common/shared_layout.h"
 #include "sl_brdf_model.glsl"
@@ -9,6 +9,7 @@
 
 layout(push_constant) uniform SlPush { uint instance; uint firstIndex; int vertexOffset; } slPush;
 layout(std430, set = 0, binding = BINDING_INSTANCES) readonly buffer SlInstanceBlock { GpuInstance slInstances[]; };
+#include "raster/material.glsl"
 
 #if SHADING == SHADING_PHONG
 layout(location = 0) SL_VARYING in vec3 vWorldPosition;
@@ -20,26 +21,34 @@ layout(location = 4) SL_VARYING in vec4 vColor;
 layout(location = 0) SL_VARYING in vec3 vRadiance;
 layout(location = 1) SL_VARYING in vec3 vNormal;
 layout(location = 3) SL_VARYING in vec2 vUv;
+layout(location = 4) SL_VARYING in vec4 vColor;
 #endif
 
 layout(location = 0) out vec4 outRadiance;
 
 void main()
 {
+  GpuInstance inst = slInstances[slPush.instance];
+  vec4 baseColor = slBaseColor(inst, vUv, vColor);
+  if (inst.indices.z == ALPHA_MASK && baseColor.a < inst.material.z)
+    discard;
 #if SL_OUTPUT == SL_OUTPUT_UV
   outRadiance = vec4(vUv, 0.0, 1.0);
 #elif SL_OUTPUT == SL_OUTPUT_NORMAL
   outRadiance = vec4(slNormalizeOr(vNormal, vec3(0.0)) * 0.5 + 0.5, 1.0);
 #elif SHADING == SHADING_PHONG
-  GpuInstance inst = slInstances[slPush.instance];
-  slLoadBrdfParams(inst.indices.x);
   vec3 N = slNormalizeOr(vNormal, vec3(0.0, 0.0, 1.0));
   if (!gl_FrontFacing)
     N = -N;  // the back of a double-sided surface
   vec3 T = vTangent.xyz;
   vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
   vec3 Y = cross(N, X) * (vTangent.w < 0.0 ? -1.0 : 1.0);
-  outRadiance = vec4(slShade(vWorldPosition, N, X, Y, inst.ambient.rgb, inst.emissive.rgb), 1.0);
+  N = slMappedNormal(inst, vUv, N, X, Y);
+  X = slNormalizeOr(X - N * dot(N, X), X);
+  Y = cross(N, X) * (vTangent.w < 0.0 ? -1.0 : 1.0);
+  slSetMaterial(inst, vUv, baseColor);
+  slLoadBrdfParams(inst.indices.x);
+  outRadiance = vec4(slShade(vWorldPosition, N, X, Y, inst.ambient.rgb, slEmitted(inst, vUv)), 1.0);
 #else
   outRadiance = vec4(vRadiance, 1.0);
 #endif

@@ -2,6 +2,7 @@
 // The one vertex shader of every raster variant (raster/variants.glsl). Phong: pass the surface
 // frame on. Gouraud: light the vertex. Flat: light the face's centroid with its geometric normal,
 // identically in all three vertices (vertex pulling with gl_VertexIndex / 3 as the face).
+#define SL_VERTEX_STAGE
 #include "raster/variants.glsl"
 #include "common/shared_layout.h"
 #include "sl_brdf_model.glsl"
@@ -9,6 +10,7 @@
 
 layout(push_constant) uniform SlPush { uint instance; uint firstIndex; int vertexOffset; } slPush;
 layout(std430, set = 0, binding = BINDING_INSTANCES) readonly buffer SlInstanceBlock { GpuInstance slInstances[]; };
+#include "raster/material.glsl"
 
 #if SHADING == SHADING_FLAT
 layout(std430, set = 0, binding = BINDING_FACES) readonly buffer SlFaceBlock { GpuFace slFaces[]; };
@@ -39,15 +41,16 @@ layout(location = 4) SL_VARYING out vec4 vColor;
 layout(location = 0) SL_VARYING out vec3 vRadiance;
 layout(location = 1) SL_VARYING out vec3 vNormal;
 layout(location = 3) SL_VARYING out vec2 vUv;
+layout(location = 4) SL_VARYING out vec4 vColor;
 #endif
 
 void main()
 {
   GpuInstance inst = slInstances[slPush.instance];
-  slLoadBrdfParams(inst.indices.x);
   mat3 normalToWorld = mat3(inst.normalToWorld);
 
 #if SHADING == SHADING_FLAT
+  // A face has one material value: the factors (textures would need a point to sample).
   uint face = inst.indices.y + uint(gl_VertexIndex) / 3u;
   vec3 position = slFlatPosition(uint(gl_VertexIndex));
   vec3 center = vec3(inst.objectToWorld * vec4(slFaces[face].center.xyz, 1.0));
@@ -55,27 +58,31 @@ void main()
   // Any tangent frame around the face normal: a flat face has no preferred direction.
   vec3 X = slNormalizeOr(cross(abs(N.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0), N), vec3(1.0, 0.0, 0.0));
   vec3 Y = cross(N, X);
+  slMaterial = SlMaterialPoint(inst.baseColor.rgb, inst.material.x, inst.material.y);
+  slLoadBrdfParams(inst.indices.x);
   vRadiance = slShade(center, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
   vNormal = N;
   vUv = vec2(0.0);
+  vColor = vec4(1.0);
   gl_Position = slFrame.worldToClip * (inst.objectToWorld * vec4(position, 1.0));
 #else
   vec3 worldPosition = vec3(inst.objectToWorld * vec4(inPosition, 1.0));
   vec3 N = slNormalizeOr(normalToWorld * inNormal, vec3(0.0, 0.0, 1.0));
   vec3 T = mat3(inst.objectToWorld) * inTangent.xyz;
   gl_Position = slFrame.worldToClip * vec4(worldPosition, 1.0);
+  vUv = inUv;
+  vColor = inColor;
 #if SHADING == SHADING_PHONG
   vWorldPosition = worldPosition;
   vNormal = N;
   vTangent = vec4(T, inTangent.w);
-  vUv = inUv;
-  vColor = inColor;
 #else
-  vec3 X = slNormalizeOr(T - N * dot(N, T), vec3(1.0, 0.0, 0.0));
+  vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
   vec3 Y = cross(N, X) * (inTangent.w < 0.0 ? -1.0 : 1.0);
-  vRadiance = slShade(worldPosition, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
+  slSetMaterial(inst, inUv, slBaseColor(inst, inUv, inColor));
+  slLoadBrdfParams(inst.indices.x);
+  vRadiance = slShade(worldPosition, N, X, Y, inst.ambient.rgb, slEmitted(inst, inUv));
   vNormal = N;
-  vUv = inUv;
 #endif
 #endif
 }

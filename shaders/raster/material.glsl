@@ -1,0 +1,56 @@
+// The glTF material at a shaded point: factors times textures times COLOR_0 (base colour decoded
+// from sRGB by the sRGB views, metallic in B and roughness in G of the metallic-roughness texture).
+#ifndef SHADELAB_MATERIAL_GLSL
+#define SHADELAB_MATERIAL_GLSL
+
+layout(set = 1, binding = BINDING_BASE_COLOR_TEXTURE) uniform sampler2D slBaseColorTexture;        // sRGB view
+layout(set = 1, binding = BINDING_METALLIC_ROUGHNESS_TEXTURE) uniform sampler2D slMetallicRoughnessTexture;
+layout(set = 1, binding = BINDING_NORMAL_TEXTURE) uniform sampler2D slNormalTexture;
+layout(set = 1, binding = BINDING_EMISSIVE_TEXTURE) uniform sampler2D slEmissiveTexture;         // sRGB view
+
+// Vertex shaders have no derivatives, so they read the top mip level.
+#ifdef SL_VERTEX_STAGE
+#define SL_SAMPLE(tex, uv) textureLod(tex, uv, 0.0)
+#else
+#define SL_SAMPLE(tex, uv) texture(tex, uv)
+#endif
+
+vec4 slBaseColor(GpuInstance inst, vec2 uv, vec4 vertexColor)
+{
+  vec4 c = inst.baseColor * vertexColor;
+  if (inst.textures.x != 0u)
+    c *= SL_SAMPLE(slBaseColorTexture, uv);
+  return c;
+}
+
+// Sets slMaterial (common/material_map.glsl) for the model's mapped parameters.
+void slSetMaterial(GpuInstance inst, vec2 uv, vec4 baseColor)
+{
+  float metallic = inst.material.x, roughness = inst.material.y;
+  if (inst.textures.y != 0u) {
+    vec4 mr = SL_SAMPLE(slMetallicRoughnessTexture, uv);
+    roughness *= mr.g;
+    metallic *= mr.b;
+  }
+  slMaterial = SlMaterialPoint(baseColor.rgb, metallic, roughness);
+}
+
+vec3 slEmitted(GpuInstance inst, vec2 uv)
+{
+  vec3 e = inst.emissive.rgb;
+  if (inst.textures.w != 0u && any(greaterThan(e, vec3(0.0))))
+    e *= SL_SAMPLE(slEmissiveTexture, uv).rgb;
+  return e;
+}
+
+// The normal map's normal in the frame (X, Y, N), or N without one.
+vec3 slMappedNormal(GpuInstance inst, vec2 uv, vec3 N, vec3 X, vec3 Y)
+{
+  if (inst.textures.z == 0u)
+    return N;
+  vec3 t = SL_SAMPLE(slNormalTexture, uv).xyz * 2.0 - 1.0;
+  t.xy *= inst.material.w;
+  return slNormalizeOr(X * t.x + Y * t.y + N * t.z, N);
+}
+
+#endif
