@@ -10,5 +10,6 @@ void addDevicesCommand(CLI::App& app);
 void addBrdfsCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
 void addTestCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
 
 }  // namespace shadelab

@@ -25,6 +25,7 @@ int main(int argc, char** argv)
   shadelab::addBrdfCommand(app);
   shadelab::addInfoCommand(app);
   shadelab::addTestCommand(app);
+  shadelab::addBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
