@@ -1,5 +1,6 @@
 add_executable(shadelab main.cpp cmd_render.cpp cmd_devices.cpp cmd_brdfs.cpp)
 target_sources(shadelab PRIVATE cmd_info.cpp)
+target_sources(shadelab PRIVATE cmd_brdf.cpp)
 target_sources(shadelab PRIVATE cmd_test.cpp)
 target_sources(shadelab PRIVATE cmd_bench.cpp)
 target_link_libraries(shadelab PRIVATE shadelab::renderer shadelab::warnings CLI11::CLI11)

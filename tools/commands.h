@@ -8,6 +8,7 @@ namespace shadelab {
 void addRenderCommand(CLI::App& app);
 void addDevicesCommand(CLI::App& app);
 void addBrdfsCommand(CLI::App& app);
+void addBrdfCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
 void addTestCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);

@@ -19,7 +19,7 @@ struct BrdfEvaluator::Pipeline {
 namespace {
 
 struct PushConstants {
-  uint32_t first, count, paramsPerSet, resolution;
+  uint32_t first, count, paramsPerSet, resolution, cosineOnly;
 };
 
 constexpr uint32_t kLocalSize = 64;
@@ -103,7 +103,8 @@ BrdfEvaluator::BrdfEvaluator(const Context& ctx, const BrdfModel& model) : ctx_(
 BrdfEvaluator::~BrdfEvaluator() = default;
 
 std::vector<glm::vec4> BrdfEvaluator::run(const Pipeline& pipeline, std::span<const gpu::GpuEvalSample> input,
-                                          uint32_t invocations, uint32_t resolution, const std::vector<ParamValues>& sets)
+                                          uint32_t invocations, uint32_t resolution, bool cosineOnly,
+                                          const std::vector<ParamValues>& sets)
 {
   const size_t perSet = model_.params.size();
   std::vector<glm::vec4> params;
@@ -141,7 +142,7 @@ std::vector<glm::vec4> BrdfEvaluator::run(const Pipeline& pipeline, std::span<co
     // Dispatches of at most 65535 groups (the minimum maxComputeWorkGroupCount every device has).
     for (uint32_t first = 0; first < invocations; first += kLocalSize * kMaxGroupsPerDispatch) {
       const uint32_t n = std::min(invocations - first, kLocalSize * kMaxGroupsPerDispatch);
-      const PushConstants pc{first, invocations, uint32_t(perSet), resolution};
+      const PushConstants pc{first, invocations, uint32_t(perSet), resolution, cosineOnly ? 1u : 0u};
       cmd.pushConstants<PushConstants>(*pipelineLayout_, vk::ShaderStageFlagBits::eCompute, 0, pc);
       cmd.dispatch((n + kLocalSize - 1) / kLocalSize, 1, 1);
     }
@@ -163,7 +164,7 @@ std::vector<glm::vec3> BrdfEvaluator::evaluate(std::span<const BrdfSample> sampl
   input.reserve(samples.size());
   for (const BrdfSample& s : samples)
     input.push_back(toGpu(s.L, s.V, s.N, s.X, s.Y, s.set));
-  const std::vector<glm::vec4> out = run(*eval_, input, uint32_t(input.size()), 0, sets);
+  const std::vector<glm::vec4> out = run(*eval_, input, uint32_t(input.size()), 0, false, sets);
   std::vector<glm::vec3> values(out.size());
   for (size_t i = 0; i < out.size(); ++i)
     values[i] = glm::vec3(out[i]);
@@ -188,7 +189,7 @@ std::vector<AlbedoResult> BrdfEvaluator::albedo(std::span<const AlbedoQuery> que
   const uint64_t invocations = uint64_t(input.size()) * options.resolution;
   if (invocations > UINT32_MAX)
     throw Error("albedo: too many queries for one call");
-  const std::vector<glm::vec4> rows = run(*albedo_, input, uint32_t(invocations), options.resolution, sets);
+  const std::vector<glm::vec4> rows = run(*albedo_, input, uint32_t(invocations), options.resolution, options.cosineOnly, sets);
 
   const double cells = double(options.resolution) * options.resolution;
   std::vector<AlbedoResult> results(queries.size());

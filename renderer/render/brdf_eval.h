@@ -29,13 +29,15 @@ struct AlbedoQuery {
   uint32_t set = 0;
 };
 
-// Quadrature: `replicas` independent random shifts of a resolution x resolution lattice in the
-// cosine-weighted square (resolution^2 evaluations each). Each replica is an unbiased estimate;
-// their mean is the result and stdev/sqrt(replicas) its standard error.
+// Quadrature (compute/brdf_albedo.comp): `replicas` independent random shifts of a resolution x
+// resolution lattice, each point mapped through a cosine-weighted and three GGX-lobe strategies
+// combined by the balance heuristic (4 resolution^2 evaluations per replica). Each replica is an
+// unbiased estimate; their mean is the result and stdev/sqrt(replicas) its standard error.
 struct AlbedoOptions {
   uint32_t resolution = 256;
   uint32_t replicas = 8;
   uint32_t seed = 1;
+  bool cosineOnly = false;  // the cosine strategy alone: exact for constant f_r (white furnace)
 };
 
 struct AlbedoResult {
@@ -66,7 +68,7 @@ private:
   struct Pipeline;
   // Runs `pipeline` over `invocations` invocations reading `input`; returns one vec4 per invocation.
   std::vector<glm::vec4> run(const Pipeline& pipeline, std::span<const gpu::GpuEvalSample> input, uint32_t invocations,
-                             uint32_t resolution, const std::vector<ParamValues>& sets);
+                             uint32_t resolution, bool cosineOnly, const std::vector<ParamValues>& sets);
 
   const Context& ctx_;
   BrdfModel model_;

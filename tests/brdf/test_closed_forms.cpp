@@ -86,7 +86,7 @@ TEST_F(ClosedForms, LambertWhiteFurnaceGivesKd)
   for (double deg : {0.0, 30.0, 60.0, 80.0, 89.9})
     queries.push_back({.V = dir(glm::radians(deg), 1.0)});
   BrdfEvaluator eval(ctx(), m);
-  for (const AlbedoResult& a : eval.albedo(queries, sets, {.resolution = 64, .replicas = 4})) {
+  for (const AlbedoResult& a : eval.albedo(queries, sets, {.resolution = 64, .replicas = 4, .cosineOnly = true})) {
     EXPECT_NEAR(a.mean.x, 1.0, 1e-4);
     EXPECT_NEAR(a.mean.y, 0.5, 1e-4);
     EXPECT_NEAR(a.mean.z, 0.25, 1e-4);
@@ -127,4 +127,19 @@ TEST_F(ClosedForms, TorranceSparrowGIsOneAtNormalIncidence)
   // The CPU reference's own V-groove agrees.
   const glm::dvec3 r = reference::brdf(m, sets[1], {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0});
   EXPECT_NEAR(r.x, 0.04, 1e-12);
+}
+
+TEST_F(ClosedForms, Phong1975IsNotReciprocalByExactlyW)
+{
+  // kd = 0, no 1/(N.L): f(L,V) / f(V,L) = W(theta_L) / W(theta_V), W(i) = w0 + (w90 - w0)(1 - cos i)^p.
+  const BrdfModel m = resolveModel("phong1975");
+  const std::vector<ParamValues> sets{valuesFor(m, {"kd=0", "intensity_form=0", "n=5"})};
+  const glm::vec3 L = dir(glm::radians(70.0), 0.0), V = dir(glm::radians(20.0), glm::pi<double>() + 0.1);
+  const std::vector<BrdfSample> samples{{.L = L, .V = V}, {.L = V, .V = L}};
+  BrdfEvaluator eval(ctx(), m);
+  const std::vector<glm::vec3> f = eval.evaluate(samples, sets);
+  auto W = [](double cosI) { return 0.1 + 0.7 * std::pow(1.0 - cosI, 5.0); };
+  const double expected = W(double(L.z)) / W(double(V.z));
+  EXPECT_GT(expected, 1.3);
+  EXPECT_NEAR(double(f[0].x) / double(f[1].x), expected, 1e-4 * expected);
 }

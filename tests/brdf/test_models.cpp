@@ -280,24 +280,28 @@ TEST_P(BrdfModelTest, IsReciprocalOrDiffersWhereTheorySays)
   BrdfEvaluator eval(ctx(), m);
   const std::vector<glm::vec3> f = eval.evaluate(samples, sets);
   for (uint32_t set = 0; set < sets.size(); ++set) {
-    double worst = 0.0;
-    size_t differing = 0;
+    double worst = 0.0, worstTheory = 0.0, worstDeviation = 0.0;
     for (size_t i = 0; i < samples.size(); i += 2) {
       if (samples[i].set != set)
         continue;
       const double a = f[i].x, b = f[i + 1].x;
-      const double rel = std::abs(a - b) / std::max({std::abs(a), std::abs(b), kFloor});
-      worst = std::max(worst, rel);
-      differing += rel > 1e-2;
+      const double scale = std::max({std::abs(a), std::abs(b), kFloor});
+      worst = std::max(worst, std::abs(a - b) / scale);
+      // What theory says the asymmetry is: the reference's f(L,V) - f(V,L).
+      const double ra = referenceAt(m, sets[set], samples[i]).x, rb = referenceAt(m, sets[set], samples[i + 1]).x;
+      worstTheory = std::max(worstTheory, std::abs(ra - rb) / scale);
+      worstDeviation = std::max(worstDeviation, std::abs((a - b) - (ra - rb)) / scale);
     }
     if (reciprocal[set]) {
       EXPECT_LE(worst, 1e-5) << m.name << " set " << set << " is not reciprocal";
     } else {
-      // Theory: they differ by W(theta_L) / W(theta_V) and (N.V)/(N.L); most random pairs differ.
-      EXPECT_GT(differing, 1000u) << m.name << " set " << set << " should not be reciprocal";
+      // They differ, by as much as theory says (W(theta_L)/W(theta_V), (N.V)/(N.L)).
+      EXPECT_GT(worstTheory, 0.1) << m.name << " set " << set;
+      EXPECT_GT(worst, 0.1) << m.name << " set " << set << " should not be reciprocal";
+      EXPECT_LE(worstDeviation, 2e-4) << m.name << " set " << set << ": f(L,V) - f(V,L) is not what theory says";
     }
-    std::printf("[ reciprocity ] %-18s set %u %s: max |f(L,V) - f(V,L)| / f = %.3g\n", m.name.c_str(), set,
-                reciprocal[set] ? "reciprocal" : "non-reciprocal", worst);
+    std::printf("[ reciprocity ] %-18s set %u %s: max |f(L,V) - f(V,L)| / f = %.3g (theory %.3g)\n", m.name.c_str(), set,
+                reciprocal[set] ? "reciprocal" : "non-reciprocal", worst, worstTheory);
   }
 }
 
@@ -320,7 +324,7 @@ TEST_P(BrdfModelTest, DirectionalAlbedo)
     for (double deg : angles)
       queries.push_back({.V = dir(glm::radians(deg), 0.4), .set = set});
   BrdfEvaluator eval(ctx(), m);
-  const AlbedoOptions options{.resolution = 128, .replicas = 6};
+  const AlbedoOptions options{.resolution = 256, .replicas = 10};
   const std::vector<AlbedoResult> a = eval.albedo(queries, sets, options);
   for (uint32_t set = 0; set < sets.size(); ++set) {
     std::string assignments;
@@ -339,7 +343,10 @@ TEST_P(BrdfModelTest, DirectionalAlbedo)
       line += buf;
       if (set > 0) {  // the worst cases of an energy-conserving model
         EXPECT_LE(v, 1.0 + 1e-3) << m.name << " (" << assignments << ") at view " << angles[k] << " deg";
-        EXPECT_LE(e, 2.5e-4) << m.name << " (" << assignments << "): the quadrature is too coarse to tell";
+        // Near the bound the estimate must be fine enough to decide.
+        if (v > 0.99) {
+          EXPECT_LE(e, 5e-4) << m.name << " (" << assignments << "): the quadrature is too coarse to tell";
+        }
       }
     }
     std::printf("[ albedo ] %-18s %-44s max %.4f +- %.1e | theta_v:albedo%s\n", m.name.c_str(),

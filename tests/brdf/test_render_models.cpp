@@ -60,7 +60,7 @@ TEST(BrdfCli, BrdfsListsEveryModelWithItsParameters)
   const auto r = shadelab::testing::runShadelab("brdfs");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   for (const BrdfModel& m : builtinModels()) {
-    EXPECT_NE(r.out.find("\n" + m.name + "\n"), std::string::npos) << m.name;
+    EXPECT_NE(("\n" + r.out).find("\n" + m.name + "\n"), std::string::npos) << m.name;
     for (const BrdfParam& p : m.params)
       EXPECT_NE(r.out.find(" " + p.name + " "), std::string::npos) << m.name << " " << p.name;
   }
