@@ -1,1 +1,1 @@
-target_sources(shadelab_renderer PRIVATE model.cpp)
+target_sources(shadelab_renderer PRIVATE model.cpp compat.cpp)

@@ -1,4 +1,5 @@
 #include "brdf/model.h"
+#include "brdf/compat.h"
 
 #include <algorithm>
 #include <charconv>
@@ -85,6 +86,8 @@ BrdfParam parseParamLine(const std::string& file, int lineNo, const std::string&
   };
   if (w.size() >= 2 && !isIdentifier(w[1]))
     fail(file, lineNo, "'" + w[1] + "' is not a valid parameter name");
+  if (w.size() >= 2 && (isGlsl410Keyword(w[1]) || w[1] == "BRDF" || w[1].find("__") != std::string::npos))
+    fail(file, lineNo, "'" + w[1] + "' cannot name a parameter (a GLSL keyword or reserved name)");
   if (w[0] == "float") {
     if (w.size() != 5)
       fail(file, lineNo, "a float parameter takes NAME MIN MAX DEFAULT; " + usage);
@@ -144,6 +147,8 @@ BrdfModel parseBrdf(std::string_view text, const std::string& file, const std::s
   std::vector<std::string> lines;
   {
     std::string line;
+    if (text.starts_with("\xEF\xBB\xBF"))  // a UTF-8 byte order mark
+      text.remove_prefix(3);
     std::istringstream in{std::string(text)};
     while (std::getline(in, line)) {
       if (!line.empty() && line.back() == '\r')
@@ -232,13 +237,31 @@ BrdfModel parseBrdf(std::string_view text, const std::string& file, const std::s
   model.shader = shader;
 
   // The entry point: exactly vec3 BRDF(vec3, vec3, vec3, vec3, vec3).
+  // Searched in the code without its comments (blanked, newlines kept); parameters may be `in`
+  // and `const`, and a prototype before the definition is fine.
+  std::string code = shader;
+  for (size_t i = 0; i + 1 < code.size(); ++i) {
+    if (code[i] == '/' && code[i + 1] == '/') {
+      for (; i < code.size() && code[i] != '\n'; ++i)
+        code[i] = ' ';
+    } else if (code[i] == '/' && code[i + 1] == '*') {
+      code[i] = code[i + 1] = ' ';
+      for (i += 2; i < code.size() && !(code[i] == '*' && i + 1 < code.size() && code[i + 1] == '/'); ++i)
+        if (code[i] != '\n')
+          code[i] = ' ';
+      for (size_t k = i; k < std::min(code.size(), i + 2); ++k)
+        code[k] = ' ';
+      ++i;
+    }
+  }
   static const std::regex any(R"(\bBRDF\s*\()");
-  static const std::regex exact(R"(\bvec3\s+BRDF\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*\))");
+  static const std::regex exact(
+    R"(\bvec3\s+BRDF\s*\(\s*((const|in|highp|mediump)\s+)*vec3\s+\w+\s*(,\s*((const|in|highp|mediump)\s+)*vec3\s+\w+\s*){4}\)\s*\{)");
   std::smatch m;
-  if (!std::regex_search(shader, m, exact)) {
+  if (!std::regex_search(code, m, exact)) {
     int at = model.shaderLine;
-    if (std::regex_search(shader, m, any)) {
-      at += int(std::count(shader.begin(), shader.begin() + m.position(0), '\n'));
+    if (std::regex_search(code, m, any)) {
+      at += int(std::count(code.begin(), code.begin() + m.position(0), '\n'));
       fail(file, at, "BRDF has the wrong signature; expected 'vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)'");
     }
     fail(file, at, "the shader defines no function 'vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)'");
@@ -415,9 +438,7 @@ std::string brdfModelGlsl(const BrdfModel& model)
   if (model.params.empty())
     load += "  // no parameters\n";
   s += load + "}\n";
-  s += "#line " + std::to_string(model.shaderLine) + " \"" + model.file + "\"\n";
-  s += model.shader;
-  return s;
+  return brdfCompatGlsl(model, s);  // + #line and the model's code, made to compile (brdf/compat.h)
 }
 
 }  // namespace shadelab
