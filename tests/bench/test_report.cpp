@@ -63,8 +63,9 @@ TEST(BenchReport, TheCheckerCatchesAMissingKeyAndAWrongType)
   report["device"]["vendorId"] = "0x10005";
   const auto errors = testing::checkSchema(schema, report);
   ASSERT_EQ(errors.size(), 2u);
-  EXPECT_NE(errors[0].find("vendorId"), std::string::npos);
-  EXPECT_NE(errors[1].find("ratioToNull"), std::string::npos);
+  const std::string all = errors[0] + "\n" + errors[1];
+  EXPECT_NE(all.find("/device/vendorId: expected type"), std::string::npos) << all;
+  EXPECT_NE(all.find("/cases/0: missing required key ratioToNull"), std::string::npos) << all;
 }
 
 TEST(BenchReport, RoundTripsThroughJson)
