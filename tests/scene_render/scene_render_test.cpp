@@ -202,8 +202,21 @@ TEST_F(SceneRenderCorpus, CamerasBothRenderAndSelectionChangesTheImage)
   size_t differing = 0;
   for (size_t k = 0; k < img[0].rgba.size(); ++k) differing += std::abs(img[0].rgba[k] - img[1].rgba[k]) > 1e-3f;
   EXPECT_GT(differing, 1000u) << "camera 0 and 1 give (nearly) the same image";
-  // Cameras.gltf's cameras have no names; selection by name is tested on a generated file below.
-  for (const Camera& c : s.cameras) EXPECT_TRUE(c.name.empty());
+  // Cameras.gltf's cameras are unnamed; the loader names them after their nodes. Selecting the
+  // second one by that name through the CLI gives the same image as selecting it by index.
+  ASSERT_FALSE(s.cameras[1].name.empty());
+  EXPECT_NE(s.cameras[0].name, s.cameras[1].name);
+  const auto dir = shadelab::testing::freshTempDir("scene-render-cameras");
+  auto cli = [&](const std::string& camera, const std::string& out) {
+    const auto r = shadelab::testing::runShadelab("render " + (samples_ / "Cameras.gltf").string() + " -o " + (dir / out).string() +
+                                                  " -W 64 -H 48 --exr-type float --camera '" + camera + "'");
+    EXPECT_EQ(r.exitCode, 0) << r.out << r.err;
+    return readExr(dir / out).layers.at("");
+  };
+  const auto byIndex = cli("1", "index.exr"), byName = cli(s.cameras[1].name, "name.exr"), first = cli("0", "first.exr");
+  EXPECT_TRUE(byIndex == byName) << "--camera '" << s.cameras[1].name << "' differs from --camera 1";
+  EXPECT_FALSE(byIndex == first) << "--camera 1 and --camera 0 give the same image";
+  std::filesystem::remove_all(dir);
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -318,7 +331,7 @@ protected:
   }
   glm::vec3 at(const LightCase& c, uint32_t x, uint32_t y) const { return unprojectToPlaneZ0(c.cam, x, y, W, H); }
   // Every pixel; returns the number compared outside the tolerance (and reports the worst).
-  void compareAll(const LightCase& c, const std::function<float(glm::vec3)>& expected, float peak)
+  void compareAll(const LightCase& c, const std::function<float(glm::vec3)>& expected, float peak, glm::vec3 color = glm::vec3(1.0f))
   {
     size_t bad = 0;
     double worst = 0.0;
@@ -328,8 +341,8 @@ protected:
       for (uint32_t x = 0; x < W; ++x) {
         const glm::vec4 got = c.img.at(x, y);
         ASSERT_GT(got.a, 0.5f) << "plane not covered at " << x << "," << y;
-        const float e = expected(at(c, x, y));
         for (int k = 0; k < 3; ++k) {
+          const float e = expected(at(c, x, y)) * color[k];
           const double err = std::abs(double(got[k]) - e), tol = 1e-3 * e + 1e-6 * peak;
           if (err > tol) ++bad;
           if (err / tol > worst) {
@@ -433,7 +446,7 @@ TEST_F(LightFalloff, DirectionalLightCosine)
   for (glm::uvec2 p : {glm::uvec2(W / 2, H / 2), glm::uvec2(0, 0), glm::uvec2(W - 1, H - 1), glm::uvec2(17, 93)})
     for (int k = 0; k < 3; ++k)
       expectRel(c.img.at(p.x, p.y)[k], expected[k], "pixel " + std::to_string(p.x) + "," + std::to_string(p.y));
-  compareAll(c, [&](glm::vec3) { return expected.r; }, expected.r);
+  compareAll(c, [&](glm::vec3) { return expected.r; }, expected.r, glm::vec3(1.0f, 0.5f, 0.25f));
 }
 
 // A 2x2 RGBA PNG in a data: URI.
@@ -494,8 +507,12 @@ TEST_F(SceneRenderGenerated, TexturedQuadShowsTheTexelsDecodedFromSrgb)
     const glm::vec4 got = img.at(uint32_t(px[size_t(q)].x), uint32_t(px[size_t(q)].y));
     EXPECT_GT(got.a, 0.5f);
     for (int k = 0; k < 3; ++k) {
-      const float e = srgbToLinear(texels[size_t(q) * 4 + size_t(k)]);
-      EXPECT_NEAR(got[k], e, 2e-3f * e + 1e-4f) << "quadrant " << q << " channel " << k;
+      // Within half an 8-bit step of the sRGB value (the driver's sRGB decode is an approximation:
+      // llvmpipe is 8.5e-4 off at 100/255), and within 0.2% + 1e-4 of the exact decode otherwise.
+      const uint8_t t = texels[size_t(q) * 4 + size_t(k)];
+      const float e = srgbToLinear(t);
+      const float halfStep = 0.5f * (srgbToLinear(uint8_t(std::min(255, t + 1))) - srgbToLinear(uint8_t(std::max(0, t - 1)))) * 0.5f;
+      EXPECT_NEAR(got[k], e, std::max(2e-3f * e, halfStep) + 1e-4f) << "quadrant " << q << " channel " << k;
     }
   }
 }
