@@ -1,0 +1,187 @@
+// One test per kind of bad .brdf input, through the real binary as a user meets it:
+// `shadelab render --brdf bad.brdf -o out.exr` prints "shadelab: bad.brdf:LINE: ...", exits 1 and
+// writes no output file. A BRDF returning NaN or Inf renders (values replaced by 0, a warning with
+// the count); a BRDF that never ends is stopped by --timeout (docs/brdf-files.md, "Bad input").
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "image/exr.h"
+#include "testing/run.h"
+
+namespace fs = std::filesystem;
+using shadelab::testing::runShadelab;
+
+namespace {
+
+class BadBrdf : public ::testing::Test {
+protected:
+  void SetUp() override
+  {
+    dir_ = fs::temp_directory_path() / ("shadelab-bad-brdf-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& text)
+  {
+    const fs::path p = dir_ / "bad.brdf";
+    std::ofstream(p, std::ios::binary) << text;
+    return p.string();
+  }
+  std::string out() const { return (dir_ / "out.exr").string(); }
+
+  // Renders `text` as a .brdf file; expects exit 1, `message` after "bad.brdf:LINE: ", no output.
+  void expectRejected(const std::string& text, int line, const std::string& message, const std::string& extra = "")
+  {
+    const std::string file = write(text);
+    const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 32 -H 32 " + extra);
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    const std::string where = file + ":" + std::to_string(line) + ":";
+    EXPECT_NE(r.err.find(where), std::string::npos) << "expected " << where << " in:\n" << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << "expected '" << message << "' in:\n" << r.err;
+    EXPECT_FALSE(fs::exists(out())) << "an output file was written";
+  }
+
+  fs::path dir_;
+};
+
+const std::string kShader = "::begin shader\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(0.1); }\n::end shader\n";
+
+}  // namespace
+
+TEST_F(BadBrdf, MissingTypeLine)
+{
+  expectRejected("::begin parameters\nfloat n 1 2 1\n::end parameters\n" + kShader, 1, "expected the type line 'analytic'");
+}
+
+TEST_F(BadBrdf, WrongTypeLine)
+{
+  expectRejected("# a comment first is fine\nmeasured\n" + kShader, 2, "expected the type line 'analytic', found 'measured'");
+}
+
+TEST_F(BadBrdf, UnknownSection)
+{
+  expectRejected("analytic\n::begin parameters\n::end parameters\n::begin textures\n::end textures\n" + kShader, 4,
+                 "unknown section 'textures'");
+}
+
+TEST_F(BadBrdf, MalformedParameterLine)
+{
+  expectRejected("analytic\n::begin parameters\nfloat n 1 100 10\nfloat m 0 1\n::end parameters\n" + kShader, 4,
+                 "a float parameter takes NAME MIN MAX DEFAULT");
+}
+
+TEST_F(BadBrdf, ParameterValueNotANumber)
+{
+  expectRejected("analytic\n::begin parameters\nfloat m zero 1 0.5\n::end parameters\n" + kShader, 3,
+                 "the minimum of parameter 'm' is not a number: 'zero'");
+}
+
+TEST_F(BadBrdf, UnknownParameterType)
+{
+  expectRejected("analytic\n::begin parameters\ncolour c 1 1 1\n::end parameters\n" + kShader, 3, "unknown parameter type 'colour'");
+}
+
+TEST_F(BadBrdf, KeywordAsParameterName)
+{
+  expectRejected("analytic\n::begin parameters\nfloat float 0 1 0.5\n::end parameters\n" + kShader, 3,
+                 "'float' cannot name a parameter");
+}
+
+TEST_F(BadBrdf, DefaultOutsideRange)
+{
+  expectRejected("analytic\n::begin parameters\nfloat n 1 100 1000\n::end parameters\n" + kShader, 3,
+                 "parameter 'n': default 1000 is outside [1, 100]");
+}
+
+TEST_F(BadBrdf, DuplicateNames)
+{
+  expectRejected("analytic\n::begin parameters\nfloat n 1 100 10\nbool n 1\n::end parameters\n" + kShader, 4,
+                 "duplicate parameter 'n' (first declared at line 3)");
+}
+
+TEST_F(BadBrdf, NoBrdfFunction)
+{
+  expectRejected("analytic\n::begin shader\n// vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) is only a comment\n"
+                 "vec3 brdf(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(0); }\n::end shader\n",
+                 3, "the shader defines no function 'vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)'");
+}
+
+TEST_F(BadBrdf, WrongSignature)
+{
+  expectRejected("analytic\n::begin shader\n\nfloat BRDF(vec3 L, vec3 V, vec3 N) { return 0.0; }\n::end shader\n", 4,
+                 "BRDF has the wrong signature");
+}
+
+TEST_F(BadBrdf, UnclosedSection)
+{
+  expectRejected("analytic\n::begin shader\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(0); }\n", 2,
+                 "section 'shader' is never closed");
+}
+
+TEST_F(BadBrdf, MissingFile)
+{
+  const auto r = runShadelab("render --brdf " + (dir_ / "absent.brdf").string() + " -o " + out() + " -W 32 -H 32");
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("absent.brdf: no such BRDF file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out()));
+}
+
+// glslang's message, located at the .brdf line (the #line directive before the model's code; the
+// compatibility rewrites add no line).
+TEST_F(BadBrdf, GlslErrorNamesTheBrdfFileAndLine)
+{
+  expectRejected("analytic\n::begin parameters\nfloat n 1 100 10\n::end parameters\n::begin shader\n"
+                 "vec3 reflect(vec3 I, vec3 N) { return 2*dot(I,N)*N - I; }\n"
+                 "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n    float x = n * 2;\n"
+                 "    return vec3(x) * notDeclared;\n}\n::end shader\n",
+                 10, "notDeclared", "--shading gouraud");
+}
+
+// NaN and Inf from the BRDF: the image is written with those lighting contributions replaced by 0
+// (no NaN reaches it) and a warning gives the number of shading evaluations affected (fragments at
+// Phong shading, vertices at Gouraud and flat). Exit 0.
+TEST_F(BadBrdf, NanAndInfAreReplacedCountedAndWarned)
+{
+  const std::string file = write("analytic\n::begin shader\n"
+                                 "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
+                                 "    float z = dot(N, V) - 2.0;\n"  // < 0: sqrt gives NaN, 1/0 Inf
+                                 "    return X.x > 0.0 ? vec3(sqrt(z)) : vec3(1.0 / (z - z));\n}\n::end shader\n");
+  const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 64 -H 48 --exr-type float --validate");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("returned NaN or Inf in"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("replaced by 0"), std::string::npos) << r.err;
+  ASSERT_TRUE(fs::exists(out()));
+  const shadelab::ExrImage img = shadelab::readExr(out());
+  size_t bad = 0;
+  ASSERT_FALSE(img.layers.empty());
+  for (const auto& [name, rgba] : img.layers)
+    for (float v : rgba)
+      bad += !std::isfinite(v);
+  EXPECT_EQ(bad, 0u) << "NaN or Inf reached the image";
+}
+
+// lavapipe cannot preempt a shader: the fence wait gives up after --timeout seconds, the binary
+// prints the reason and leaves at once (_Exit(1)) with the device still spinning; no output file.
+TEST_F(BadBrdf, EndlessLoopStopsAtTheTimeout)
+{
+  const std::string file = write("analytic\n::begin parameters\nfloat step_ 0 1 0.5\n::end parameters\n::begin shader\n"
+                                 "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
+                                 "    float x = 0.0;\n    for (uint i = 0u; ; i++) {\n        x += step_ * sin(float(i));\n"
+                                 "        if (x > 1e30) break;\n    }\n    return vec3(x);\n}\n::end shader\n");
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 32 -H 32 --timeout 2");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("did not finish within 2 s"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out()));
+  EXPECT_LT(seconds, 30.0);
+}

@@ -1,0 +1,129 @@
+// The compatibility rewrites (renderer/brdf/compat.h): desktop-GL-4.1 GLSL compiles unchanged, the
+// user's definitions win where GL lets them hide a built-in, and errors keep their .brdf lines.
+#include <gtest/gtest.h>
+
+#include "brdf/compat.h"
+#include "error.h"
+#include "render/brdf_eval.h"
+#include "render/raster.h"
+#include "testing/gpu_fixture.h"
+
+using namespace shadelab;
+
+namespace {
+
+BrdfModel model(const std::string& params, const std::string& code)
+{
+  return parseBrdf("analytic\n::begin parameters\n" + params + "::end parameters\n::begin shader\n" + code + "::end shader\n",
+                   "compat.brdf", "compat");
+}
+
+glm::vec3 evalAt(const Context& ctx, const BrdfModel& m, glm::vec3 L, glm::vec3 V, const ParamValues& values)
+{
+  BrdfEvaluator e(ctx, m);
+  const std::vector<BrdfSample> s{{.L = L, .V = V}};
+  return e.evaluate(s, {values})[0];
+}
+
+void expectCompilesEverywhere(const BrdfModel& m)
+{
+  for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong})
+    for (bool fragment : {false, true}) {
+      const CompileResult r = compileRasterStage(m, fragment, Variant{.shading = s}, true);
+      EXPECT_TRUE(r.ok()) << toString(s) << (fragment ? " fragment" : " vertex") << ":\n" << r.errorText();
+    }
+}
+
+class BrdfCompatTest : public shadelab::testing::GpuTest {};
+
+}  // namespace
+
+// glslang at #version 460 accepts GLSL 4.x's implicit conversions as they are; nothing is rewritten.
+TEST_F(BrdfCompatTest, ImplicitIntToFloatConversionsCompileUnchanged)
+{
+  const BrdfModel ok = model("float n 1 100 10\nbool b 1\n",
+                             "float sqr(float x) { return x*x; }\n"
+                             "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
+                             "  float a = 1;\n  a = a * 2 + 3;\n  a += 1;\n  int i = 2;\n  float c = i;\n"
+                             "  float d = clamp(1-dot(N,L), 0, 1) + max(0, dot(N,V)) + pow(2, 2.0) + mix(1, 2, 0.5);\n"
+                             "  vec3 v = vec3(1) / 2 + .5;\n  float t = d > 0 ? 1 : 0.5;\n"
+                             "  float arr[2] = float[2](1, 2);\n  uint u = 3u; float f = u;\n"
+                             "  return vec3(a + c + d + v.x + t + arr[1] + f + sqr(2) + (b ? 1 : 0));\n}\n");
+  EXPECT_TRUE(brdfCompat(ok).renamed.empty());
+  expectCompilesEverywhere(ok);
+  // L = V = N: a = 6, c = 2, d = 0 + 1 + 4 + 1.5 = 6.5, v.x = 1, t = 1, arr[1] = 2, f = 3, sqr = 4, b = 1.
+  const glm::vec3 f = evalAt(ctx(), ok, {0, 0, 1}, {0, 0, 1}, defaultValues(ok));
+  EXPECT_FLOAT_EQ(f.x, 26.5f);
+}
+
+// phong.brdf's own reflect(I, N) = 2 (I.N) N - I is not GLSL's I - 2 (N.I) N: the user's wins (as in
+// OpenGL, where a redeclaration hides the built-in), glslang for Vulkan would reject it.
+TEST_F(BrdfCompatTest, UserFunctionShadowingABuiltinIsRenamedAndWins)
+{
+  const BrdfModel m = model("", "vec3 reflect(vec3 I, vec3 N)\n{\n    return 2*dot(I,N)*N - I;\n}\n"
+                                "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return reflect(L, N); }\n");
+  const BrdfCompat c = brdfCompat(m);
+  ASSERT_EQ(c.renamed, std::vector<std::string>{"reflect"});
+  ASSERT_EQ(c.notes.size(), 1u);
+  EXPECT_NE(c.notes[0].find("compat.brdf:5:"), std::string::npos) << c.notes[0];  // the line of the definition
+  expectCompilesEverywhere(m);
+  const glm::vec3 f = evalAt(ctx(), m, glm::vec3(0.6f, 0.0f, 0.8f), {0, 0, 1}, {});
+  EXPECT_NEAR(f.x, -0.6f, 1e-6f);  // the built-in would give (0.6, 0, -0.8)
+  EXPECT_NEAR(f.z, 0.8f, 1e-6f);
+}
+
+// A new overload of a built-in name is legal in both and keeps the built-in visible: not renamed.
+TEST_F(BrdfCompatTest, NewOverloadOfABuiltinNameIsKept)
+{
+  const BrdfModel m = model("", "float max(float a, float b, float c) { return max(max(a, b), c); }\n"
+                                "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(max(0.1, 0.3, 0.2), max(0.5, 0.25), 0); }\n");
+  EXPECT_TRUE(brdfCompat(m).renamed.empty());
+  expectCompilesEverywhere(m);
+  const glm::vec3 f = evalAt(ctx(), m, {0, 0, 1}, {0, 0, 1}, {});
+  EXPECT_FLOAT_EQ(f.x, 0.3f);
+  EXPECT_FLOAT_EQ(f.y, 0.5f);
+}
+
+// Names that are keywords only in GLSL 4.60 / Vulkan GLSL, and parameters or globals named like a
+// built-in function (they would hide it from shadelab's own code after the model's).
+TEST_F(BrdfCompatTest, VulkanKeywordsAndBuiltinNamedGlobalsAreRenamed)
+{
+  const BrdfModel m = model("float step 0 1 0.25\ncolor sampler 0.5 0.5 0.5\n",
+                            "float buffer = 2.0;\nfloat texture2D(float x) { return x * buffer; }\nfloat length = 3.0;\n"
+                            "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { float readonly = step; return sampler * texture2D(readonly) + length; }\n");
+  const BrdfCompat c = brdfCompat(m);
+  EXPECT_EQ(c.renamed, (std::vector<std::string>{"buffer", "length", "readonly", "sampler", "step", "texture2D"}));
+  expectCompilesEverywhere(m);
+  ParamValues v = defaultValues(m);
+  applyParamAssignment(m, v, "step=0.5");
+  const glm::vec3 f = evalAt(ctx(), m, {0, 0, 1}, {0, 0, 1}, v);
+  EXPECT_FLOAT_EQ(f.x, 0.5f * 0.5f * 2.0f + 3.0f);
+}
+
+// None of the rewrites moves a line: a GLSL error below a renamed function is reported at its own
+// line of the .brdf file; a #version line is blanked.
+TEST_F(BrdfCompatTest, ErrorsKeepTheirBrdfLine)
+{
+  const BrdfModel m = model("float n 1 2 1\n", "#version 410\nvec3 reflect(vec3 I, vec3 N) { return I; }\n"
+                                               "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
+                                               "  return reflect(L, N) * undefinedThing;\n}\n");
+  // Lines: 1 analytic, 2 ::begin parameters, 3 float n, 4 ::end, 5 ::begin shader, 6 #version, 7 reflect, 10 return.
+  const CompileResult r = compileRasterStage(m, true, Variant{}, true);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.errorText().find("compat.brdf:10:"), std::string::npos) << r.errorText();
+  EXPECT_NE(r.errorText().find("undefinedThing"), std::string::npos) << r.errorText();
+  const BrdfCompat c = brdfCompat(m);
+  ASSERT_EQ(c.notes.size(), 2u);
+  EXPECT_NE(c.notes[1].find("compat.brdf:6:"), std::string::npos) << c.notes[1];
+}
+
+// Built-in models take the same road and need no rewrite.
+TEST(BrdfCompat, BuiltinModelsNeedNoRewrite)
+{
+  for (const BrdfModel& m : builtinModels()) {
+    const BrdfCompat c = brdfCompat(m);
+    EXPECT_TRUE(c.renamed.empty()) << m.name;
+    EXPECT_TRUE(c.notes.empty()) << m.name;
+    EXPECT_EQ(c.shader, m.shader) << m.name;
+  }
+}
