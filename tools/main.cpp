@@ -37,11 +37,6 @@ int main(int argc, char** argv)
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "shadelab: %s\nRun with --help for usage.\n", e.what());
     return 2;
-  } catch (const shadelab::GpuTimeout& e) {
-    // The device is still running the shader; tearing it down would wait for it forever.
-    std::fprintf(stderr, "shadelab: %s\n", e.what());
-    std::fflush(stderr);
-    std::_Exit(1);
   } catch (const shadelab::UsageError& e) {
     std::fprintf(stderr, "shadelab: %s\n", e.what());
     return 2;

@@ -64,7 +64,7 @@ BrdfParam parseParamLine(const std::string& file, int lineNo, const std::string&
   if (const auto hash = line.find('#'); hash != std::string::npos) {
     body = line.substr(0, hash);
     std::string comment = trim(line.substr(hash + 1));
-    static const std::regex tag(R"(\{([a-z_]+)\}\s*$)");
+    static const std::regex tag(R"(\{([a-z0-9_]+)\}\s*$)");
     std::smatch m;
     if (std::regex_search(comment, m, tag)) {
       p.map = m[1].str();

@@ -34,10 +34,13 @@ struct PushConstants {
 };
 }  // namespace
 
-CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant, bool countNonFinite)
+CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant, bool countNonFinite,
+                                 const SceneFeatures& features)
 {
   CompileOptions options;
   options.defines = variantDefines(variant);
+  options.defines.emplace_back("SL_MATERIAL_INPUTS", features.materialInputs ? "1" : "0");
+  options.defines.emplace_back("SL_ALPHA_MASK", features.alphaMask ? "1" : "0");
   options.defines.emplace_back("SL_COUNT_NONFINITE", countNonFinite ? "1" : "0");
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model));
   return compileEmbedded(fragment ? "raster/mesh.frag" : "raster/mesh.vert",
@@ -85,9 +88,23 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   scene_.reset();
   scene_ = uploadScene(ctx_, scene, perInstance);
   sceneAmbient_ = scene.ambientLight;
-  if (!model_ || model_->file != model.file || model_->shader != model.shader)
+  // Pipelines specialise on what the scene uses: textures or vertex colours, alpha cut-outs.
+  SceneFeatures features;
+  for (const Material& m : scene.materials) {
+    features.alphaMask |= m.alphaMode == Material::AlphaMode::Mask;
+    features.materialInputs |= m.baseColorTexture.texture >= 0 || m.metallicRoughnessTexture.texture >= 0 ||
+                               m.normalTexture.texture >= 0 || m.emissiveTexture.texture >= 0 || m.alphaMode == Material::AlphaMode::Mask;
+  }
+  for (const Mesh& mesh : scene.meshes)
+    for (const Vertex& v : mesh.vertices)
+      if (v.color != glm::vec4(1.0f)) {
+        features.materialInputs = true;
+        break;
+      }
+  if (!model_ || model_->file != model.file || model_->shader != model.shader || !(features == features_))
     pipelines_.clear();
   model_ = model;
+  features_ = features;
 
   auto info = [](const Buffer& b) { return vk::DescriptorBufferInfo{.buffer = *b.buffer, .offset = 0, .range = VK_WHOLE_SIZE}; };
   const vk::DescriptorBufferInfo infos[] = {info(frame_), info(scene_->instances), info(scene_->lights),
@@ -149,7 +166,7 @@ const vk::raii::Pipeline& RasterRenderer::pipeline(const Variant& variant, vk::F
 
   vk::raii::ShaderModule modules[2] = {nullptr, nullptr};
   for (int stage = 0; stage < 2; ++stage) {
-    const CompileResult r = compileRasterStage(*model_, stage == 1, variant, ctx_.storesAndAtomics());
+    const CompileResult r = compileRasterStage(*model_, stage == 1, variant, ctx_.storesAndAtomics(), features_);
     if (!r.ok())
       throw Error("model '" + model_->name + "' does not compile (" + std::string(toString(variant.shading)) + " shading):\n" + r.errorText());
     modules[stage] = vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo{
@@ -318,6 +335,7 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   ensureTargets(options.width, options.height, options.colorFormat);
   Targets& t = *targets_;
   writeFrameConstants(camera, options);
+  ctx_.setActivity("rendering with model " + model_->file);
   ctx_.submitAndWait([&](vk::CommandBuffer cmd) { recordPass(cmd, pipe, options, true); });
 
   RenderedImage out;

@@ -40,6 +40,13 @@ struct FrameTiming {
   std::optional<double> gpuMilliseconds;  // timestamp queries around the pass
 };
 
+// What a scene's materials need from the raster shaders; pipelines specialise on it.
+struct SceneFeatures {
+  bool materialInputs = false;  // textures or vertex colours: interpolate uv and COLOR_0 per pixel
+  bool alphaMask = false;       // cut-outs: the fragment shader may discard, so no early depth test
+  bool operator==(const SceneFeatures&) const = default;
+};
+
 class RasterRenderer {
 public:
   explicit RasterRenderer(const Context& ctx);
@@ -89,6 +96,7 @@ private:
   std::vector<uint32_t> instanceMaterialSet_;
   glm::vec3 sceneAmbient_{0.0f};
   std::optional<BrdfModel> model_;
+  SceneFeatures features_;
   std::map<Key, vk::raii::Pipeline> pipelines_;
   uint32_t pipelinesBuilt_ = 0;
   std::unique_ptr<Targets> targets_;
@@ -96,6 +104,7 @@ private:
 };
 
 // The raster pipelines' shader stage for a variant: mesh.vert or mesh.frag with the model included.
-CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant, bool countNonFinite);
+CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant, bool countNonFinite,
+                                 const SceneFeatures& features = {});
 
 }  // namespace shadelab

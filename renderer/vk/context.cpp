@@ -292,9 +292,14 @@ void Context::waitFor(const vk::raii::Fence& fence) const
 {
   const auto timeout = uint64_t(gpuTimeoutSeconds_ * 1e9);
   const vk::Result r = device_.waitForFences(*fence, VK_TRUE, timeout);
-  if (r == vk::Result::eTimeout)
-    throw GpuTimeout("the device did not finish within " + std::to_string(int(gpuTimeoutSeconds_)) +
-                     " s (a shader that never ends, e.g. an endless loop in a BRDF?)");
+  if (r == vk::Result::eTimeout) {
+    // Nothing can be destroyed while the device still runs the shader (unwinding would crash or
+    // wait forever), so say why and leave now.
+    std::fprintf(stderr, "shadelab: the device did not finish within %g s%s%s (a shader that never ends, e.g. an endless loop in a BRDF?)\n",
+                 gpuTimeoutSeconds_, activity_.empty() ? "" : " while ", activity_.c_str());
+    std::fflush(stderr);
+    std::_Exit(1);
+  }
   if (r != vk::Result::eSuccess)
     throw Error("vkWaitForFences failed: " + vk::to_string(r));
 }

@@ -36,15 +36,9 @@ struct ContextOptions {
   std::string device;            // "" (best by type), an index, or a substring of the name
   std::string applicationName = "shadelab";
   // How long submitAndWait waits for the device. A shader that never ends (an endless loop in a
-  // user's BRDF) cannot be preempted on lavapipe, so past this the wait gives up with GpuTimeout.
+  // user's BRDF) cannot be preempted on lavapipe, and a busy device cannot be destroyed, so past
+  // this the wait prints why and ends the process with exit code 1 (std::_Exit).
   double gpuTimeoutSeconds = 120.0;
-};
-
-// The device did not finish in time. The device is still busy and cannot be destroyed safely, so
-// whoever catches this reports it and ends the process without running destructors (std::_Exit).
-class GpuTimeout : public std::runtime_error {
-public:
-  using std::runtime_error::runtime_error;
 };
 
 // What the debug messenger saw: warnings and errors, counted and kept for the tests to assert on.
@@ -84,16 +78,19 @@ public:
   uint32_t findMemoryType(uint32_t typeBits, vk::MemoryPropertyFlags required,
                           vk::MemoryPropertyFlags preferred = {}) const;
 
-  // Records `record` into a fresh command buffer, submits it and waits for it to finish; throws
-  // GpuTimeout when the device takes longer than ContextOptions::gpuTimeoutSeconds.
+  // Records `record` into a fresh command buffer, submits it and waits for it to finish; ends the
+  // process when the device takes longer than ContextOptions::gpuTimeoutSeconds.
   void submitAndWait(const std::function<void(vk::CommandBuffer)>& record) const;
-  // Waits for `fence` with the same timeout and error.
+  // Waits for `fence` with the same timeout.
   void waitFor(const vk::raii::Fence& fence) const;
+  // What the device is doing, named in the timeout message (e.g. "rendering with model x.brdf").
+  void setActivity(std::string activity) const { activity_ = std::move(activity); }
 
 private:
   std::unique_ptr<ValidationLog> log_;  // outlives the messenger that writes into it
   bool validation_ = false;
   double gpuTimeoutSeconds_ = 120.0;
+  mutable std::string activity_;
   vk::raii::Context context_;
   vk::raii::Instance instance_{nullptr};
   vk::raii::DebugUtilsMessengerEXT messenger_{nullptr};

@@ -15,23 +15,40 @@ layout(std430, set = 0, binding = BINDING_INSTANCES) readonly buffer SlInstanceB
 layout(location = 0) SL_VARYING in vec3 vWorldPosition;
 layout(location = 1) SL_VARYING in vec3 vNormal;
 layout(location = 2) SL_VARYING in vec4 vTangent;
+#if SL_NEEDS_UV
 layout(location = 3) SL_VARYING in vec2 vUv;
+#endif
+#if SL_NEEDS_COLOR
 layout(location = 4) SL_VARYING in vec4 vColor;
+#endif
 #else
 layout(location = 0) SL_VARYING in vec3 vRadiance;
 layout(location = 1) SL_VARYING in vec3 vNormal;
+#if SL_NEEDS_UV
 layout(location = 3) SL_VARYING in vec2 vUv;
+#endif
+#if SL_NEEDS_COLOR
 layout(location = 4) SL_VARYING in vec4 vColor;
+#endif
 #endif
 
 layout(location = 0) out vec4 outRadiance;
+#if !SL_ALPHA_MASK
+layout(early_fragment_tests) in;
+#endif
 
 void main()
 {
   GpuInstance inst = slInstances[slPush.instance];
+#if SL_MATERIAL_INPUTS
   vec4 baseColor = slBaseColor(inst, vUv, vColor);
+#else
+  vec4 baseColor = inst.baseColor;
+#endif
+#if SL_ALPHA_MASK
   if (inst.indices.z == ALPHA_MASK && baseColor.a < inst.material.z)
     discard;
+#endif
 #if SL_OUTPUT == SL_OUTPUT_UV
   outRadiance = vec4(vUv, 0.0, 1.0);
 #elif SL_OUTPUT == SL_OUTPUT_NORMAL
@@ -43,12 +60,18 @@ void main()
   vec3 T = vTangent.xyz;
   vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
   vec3 Y = cross(N, X) * (vTangent.w < 0.0 ? -1.0 : 1.0);
+#if SL_MATERIAL_INPUTS
   N = slMappedNormal(inst, vUv, N, X, Y);
   X = slNormalizeOr(X - N * dot(N, X), X);
   Y = cross(N, X) * (vTangent.w < 0.0 ? -1.0 : 1.0);
   slSetMaterial(inst, vUv, baseColor);
+  vec3 emitted = slEmitted(inst, vUv);
+#else
+  slMaterial = SlMaterialPoint(baseColor.rgb, inst.material.x, inst.material.y);
+  vec3 emitted = inst.emissive.rgb;
+#endif
   slLoadBrdfParams(inst.indices.x);
-  outRadiance = vec4(slShade(vWorldPosition, N, X, Y, inst.ambient.rgb, slEmitted(inst, vUv)), 1.0);
+  outRadiance = vec4(slShade(vWorldPosition, N, X, Y, inst.ambient.rgb, emitted), 1.0);
 #else
   outRadiance = vec4(vRadiance, 1.0);
 #endif

@@ -35,13 +35,21 @@ layout(location = 4) in vec4 inColor;
 layout(location = 0) SL_VARYING out vec3 vWorldPosition;
 layout(location = 1) SL_VARYING out vec3 vNormal;
 layout(location = 2) SL_VARYING out vec4 vTangent;
+#if SL_NEEDS_UV
 layout(location = 3) SL_VARYING out vec2 vUv;
+#endif
+#if SL_NEEDS_COLOR
 layout(location = 4) SL_VARYING out vec4 vColor;
+#endif
 #else
 layout(location = 0) SL_VARYING out vec3 vRadiance;
 layout(location = 1) SL_VARYING out vec3 vNormal;
+#if SL_NEEDS_UV
 layout(location = 3) SL_VARYING out vec2 vUv;
+#endif
+#if SL_NEEDS_COLOR
 layout(location = 4) SL_VARYING out vec4 vColor;
+#endif
 #endif
 
 void main()
@@ -62,16 +70,24 @@ void main()
   slLoadBrdfParams(inst.indices.x);
   vRadiance = slShade(center, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
   vNormal = N;
+#if SL_NEEDS_UV
   vUv = vec2(0.0);
+#endif
+#if SL_NEEDS_COLOR
   vColor = vec4(1.0);
+#endif
   gl_Position = slFrame.worldToClip * (inst.objectToWorld * vec4(position, 1.0));
 #else
   vec3 worldPosition = vec3(inst.objectToWorld * vec4(inPosition, 1.0));
   vec3 N = slNormalizeOr(normalToWorld * inNormal, vec3(0.0, 0.0, 1.0));
   vec3 T = mat3(inst.objectToWorld) * inTangent.xyz;
   gl_Position = slFrame.worldToClip * vec4(worldPosition, 1.0);
+#if SL_NEEDS_UV
   vUv = inUv;
+#endif
+#if SL_NEEDS_COLOR
   vColor = inColor;
+#endif
 #if SHADING == SHADING_PHONG
   vWorldPosition = worldPosition;
   vNormal = N;

@@ -23,6 +23,18 @@
 #ifndef SL_OUTPUT
 #define SL_OUTPUT SL_OUTPUT_RADIANCE
 #endif
+// Scene features (RasterRenderer): per-pixel uv and COLOR_0 for textures and vertex colours, and
+// alpha cut-outs. Without cut-outs the fragment shader runs after the depth test even though it
+// counts non-finite values with an atomic (side effects would otherwise turn early depth off).
+#ifndef SL_MATERIAL_INPUTS
+#define SL_MATERIAL_INPUTS 1
+#endif
+#ifndef SL_ALPHA_MASK
+#define SL_ALPHA_MASK 1
+#endif
+// Varyings only a variant reads are declared: lavapipe interpolates whatever is declared.
+#define SL_NEEDS_UV (SL_MATERIAL_INPUTS || SL_OUTPUT == SL_OUTPUT_UV)
+#define SL_NEEDS_COLOR SL_MATERIAL_INPUTS
 #ifndef SL_COUNT_NONFINITE
 #define SL_COUNT_NONFINITE 0
 #endif

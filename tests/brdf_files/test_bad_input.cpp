@@ -171,6 +171,8 @@ TEST_F(BadBrdf, NanAndInfAreReplacedCountedAndWarned)
 
 // lavapipe cannot preempt a shader: the fence wait gives up after --timeout seconds, the binary
 // prints the reason and leaves at once (_Exit(1)) with the device still spinning; no output file.
+// lavapipe itself ends any loop nest after 65535 iterations, so "endless" here means 65535
+// iterations in each of a million pixels: minutes of work, far past the timeout.
 TEST_F(BadBrdf, EndlessLoopStopsAtTheTimeout)
 {
   const std::string file = write("analytic\n::begin parameters\nfloat step_ 0 1 0.5\n::end parameters\n::begin shader\n"
@@ -178,7 +180,7 @@ TEST_F(BadBrdf, EndlessLoopStopsAtTheTimeout)
                                  "    float x = 0.0;\n    for (uint i = 0u; ; i++) {\n        x += step_ * sin(float(i));\n"
                                  "        if (x > 1e30) break;\n    }\n    return vec3(x);\n}\n::end shader\n");
   const auto start = std::chrono::steady_clock::now();
-  const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 32 -H 32 --timeout 2");
+  const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 1024 -H 1024 --timeout 2");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.exitCode, 1) << r.err;
   EXPECT_NE(r.err.find("did not finish within 2 s"), std::string::npos) << r.err;

@@ -52,7 +52,10 @@ TEST(Compiler, EveryShippedShaderCompilesAndValidates)
     const fs::path p(f.path);
     if (p.extension() != ".comp" || p.parent_path() == "raster")
       continue;
-    const CompileResult r = compileEmbedded(f.path, ShaderStage::Compute);
+    // The evaluation shaders include the model, as the renderer's do.
+    CompileOptions options;
+    options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(builtinModels().front()));
+    const CompileResult r = compileEmbedded(f.path, ShaderStage::Compute, options);
     EXPECT_TRUE(r.ok()) << f.path << ":\n" << r.errorText();
     if (r.ok())
       EXPECT_EQ(validateSpirv(r.spirv), "") << f.path;
