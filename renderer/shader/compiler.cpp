@@ -1,6 +1,10 @@
 #include "shader/compiler.h"
 
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
+
+#include <unistd.h>
 #include <mutex>
 #include <regex>
 #include <set>
@@ -8,6 +12,7 @@
 
 #include <glslang/Public/ResourceLimits.h>
 #include <glslang/Public/ShaderLang.h>
+#include <glslang/build_info.h>
 #include <glslang/SPIRV/GlslangToSpv.h>
 #include <spirv-tools/libspirv.hpp>
 
@@ -133,6 +138,98 @@ void parseLog(const std::string& log, const std::string& fallbackName, std::vect
   }
 }
 
+// SPIR-V cache: glslang takes about a quarter of a second for the raster stages, every run, for
+// the same few variants. Keyed by everything that decides the output; off with
+// SHADELAB_SHADER_CACHE=0, elsewhere with SHADELAB_SHADER_CACHE=DIR.
+std::optional<fs::path> cacheDir()
+{
+  if (const char* env = std::getenv("SHADELAB_SHADER_CACHE"); env && *env)
+    return std::string(env) == "0" ? std::nullopt : std::optional<fs::path>(env);
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+    return fs::path(xdg) / "shadelab" / "spirv";
+  if (const char* home = std::getenv("HOME"); home && *home)
+    return fs::path(home) / ".cache" / "shadelab" / "spirv";
+  return std::nullopt;
+}
+
+struct Fnv {
+  uint64_t h = 1469598103934665603ull;
+  void add(std::string_view s)
+  {
+    for (unsigned char c : s)
+      h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xff) * 1099511628211ull;  // separator, so "ab"+"c" differs from "a"+"bc"
+  }
+};
+
+uint64_t embeddedHash()
+{
+  static const uint64_t hash = [] {
+    Fnv f;
+    for (const EmbeddedFile& e : embeddedFiles()) {
+      f.add(e.path);
+      f.add(e.text);
+    }
+    return f.h;
+  }();
+  return hash;
+}
+
+std::optional<fs::path> cachePath(const ShaderSource& source, ShaderStage stage, const CompileOptions& options)
+{
+  if (!options.includeDirs.empty())
+    return std::nullopt;  // user include files are not part of the key
+  const auto dir = cacheDir();
+  if (!dir)
+    return std::nullopt;
+  Fnv f;
+  f.add(std::to_string(int(stage)));
+  f.add(source.name);
+  f.add(source.text);
+  for (const auto& [k, v] : options.defines) {
+    f.add(k);
+    f.add(v);
+  }
+  for (const auto& [k, v] : options.virtualFiles) {
+    f.add(k);
+    f.add(v);
+  }
+  f.add(std::to_string(embeddedHash()));
+  f.add(std::to_string(GLSLANG_VERSION_MAJOR * 1000 + GLSLANG_VERSION_MINOR));
+  char name[32];
+  std::snprintf(name, sizeof(name), "%016llx.spv", static_cast<unsigned long long>(f.h));
+  return *dir / name;
+}
+
+std::vector<uint32_t> readCached(const fs::path& p)
+{
+  std::ifstream in(p, std::ios::binary);
+  if (!in)
+    return {};
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  if (bytes.size() < 20 || bytes.size() % 4 != 0)
+    return {};
+  std::vector<uint32_t> words(bytes.size() / 4);
+  std::memcpy(words.data(), bytes.data(), bytes.size());
+  return words[0] == 0x07230203u ? words : std::vector<uint32_t>{};  // the SPIR-V magic number
+}
+
+void writeCached(const fs::path& p, const std::vector<uint32_t>& spirv)
+{
+  std::error_code ec;
+  fs::create_directories(p.parent_path(), ec);
+  const fs::path tmp = p.string() + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(spirv.data()), std::streamsize(spirv.size() * 4));
+    if (!out)
+      return;
+  }
+  fs::rename(tmp, p, ec);  // a failure only costs the next run a compile
+  if (ec)
+    fs::remove(tmp, ec);
+}
+
 }  // namespace
 
 std::optional<std::string_view> findEmbedded(std::string_view path)
@@ -157,6 +254,21 @@ std::string CompileResult::errorText() const
 }
 
 CompileResult compileGlsl(const ShaderSource& source, ShaderStage stage, const CompileOptions& options)
+{
+  const auto cached = cachePath(source, stage, options);
+  if (cached) {
+    CompileResult hit;
+    hit.spirv = readCached(*cached);
+    if (!hit.spirv.empty())
+      return hit;
+  }
+  CompileResult result = compileWithGlslang(source, stage, options);
+  if (cached && result.ok())
+    writeCached(*cached, result.spirv);
+  return result;
+}
+
+CompileResult compileWithGlslang(const ShaderSource& source, ShaderStage stage, const CompileOptions& options)
 {
   static std::once_flag once;
   std::call_once(once, [] { glslang::InitializeProcess(); });

@@ -41,7 +41,13 @@ struct CompileResult {
 };
 
 // Compiles for Vulkan 1.3 / SPIR-V 1.6. Never throws on bad GLSL: errors come back as messages.
+// Successful results are cached on disk ($SHADELAB_SHADER_CACHE, else ~/.cache/shadelab/spirv;
+// SHADELAB_SHADER_CACHE=0 turns it off), keyed by the source, defines, generated files, the
+// embedded shaders and glslang's version; compiles with user include folders are not cached.
 CompileResult compileGlsl(const ShaderSource& source, ShaderStage stage, const CompileOptions& options = {});
+
+// The same without the cache.
+CompileResult compileWithGlslang(const ShaderSource& source, ShaderStage stage, const CompileOptions& options = {});
 
 // Loads an embedded shader by path and compiles it; throws Error when it is not embedded.
 CompileResult compileEmbedded(std::string_view path, ShaderStage stage, const CompileOptions& options = {});

@@ -146,3 +146,23 @@ TEST(Compiler, ModelErrorPointsAtTheBrdfFileLine)
   EXPECT_EQ(e->file, "bad.brdf") << e->toString();
   EXPECT_EQ(e->line, 8) << e->toString();
 }
+
+// Successful compiles are cached on disk and come back identical; failures are never cached.
+TEST(Compiler, CachesSpirvOnDisk)
+{
+  const fs::path dir = tempDir("cache");
+  ::setenv("SHADELAB_SHADER_CACHE", dir.c_str(), 1);
+  const ShaderSource src{"cached.comp", "#version 460\nlayout(local_size_x = 1) in;\nlayout(std430, binding = 0) buffer B { float v; };\n"
+                                        "void main() { v = 3.0; }\n"};
+  const CompileResult first = compileGlsl(src, ShaderStage::Compute);
+  ASSERT_TRUE(first.ok()) << first.errorText();
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  const CompileResult second = compileGlsl(src, ShaderStage::Compute);
+  EXPECT_EQ(second.spirv, first.spirv);
+  EXPECT_EQ(second.spirv, compileWithGlslang(src, ShaderStage::Compute).spirv);
+  const CompileResult bad = compileGlsl({"bad.comp", "#version 460\nvoid main() { nope; }\n"}, ShaderStage::Compute);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  ::unsetenv("SHADELAB_SHADER_CACHE");
+  fs::remove_all(dir);
+}
