@@ -15,29 +15,37 @@ struct SlMaterialPoint {
 // Set by the shader before slLoadBrdfParams; the evaluation pipelines never map, so any value does.
 SlMaterialPoint slMaterial = SlMaterialPoint(vec3(0.8), 0.0, 0.5);
 
+// Each case computes only what it needs: llvmpipe skips a branch no lane takes, not shared code.
 vec3 slMaterialValue(uint tag)
 {
   vec3 base = slMaterial.baseColor;
   float metallic = clamp(slMaterial.metallic, 0.0, 1.0);
+  if (tag == MAP_BASE_COLOR)
+    return base;
+  if (tag == MAP_DIFFUSE_COLOR)
+    return base * (1.0 - metallic);
+  if (tag == MAP_SPECULAR_COLOR)
+    return mix(vec3(0.04), base, metallic);
+  if (tag == MAP_METALLIC)
+    return vec3(metallic);
   float roughness = clamp(slMaterial.roughness, 0.0, 1.0);
+  if (tag == MAP_ROUGHNESS)
+    return vec3(roughness);
   float alpha = max(roughness * roughness, 1e-3);
-  vec3 specular = mix(vec3(0.04), base, metallic);
-  float f0 = dot(specular, vec3(1.0 / 3.0));
-  switch (tag) {
-  case MAP_BASE_COLOR: return base;
-  case MAP_DIFFUSE_COLOR: return base * (1.0 - metallic);
-  case MAP_SPECULAR_COLOR: return specular;
-  case MAP_METALLIC: return vec3(metallic);
-  case MAP_ROUGHNESS: return vec3(roughness);
-  case MAP_ALPHA: return vec3(alpha);
-  case MAP_BLINN_EXPONENT: return vec3(2.0 / (alpha * alpha) - 2.0);  // Beckmann alpha -> Blinn-Phong n
-  case MAP_PHONG_EXPONENT: return vec3((2.0 / (alpha * alpha) - 2.0) / 4.0);  // a Phong lobe as wide
-  case MAP_SPECULAR_F0: return vec3(f0);
-  case MAP_IOR: {  // the dielectric index with that F0
+  if (tag == MAP_ALPHA)
+    return vec3(alpha);
+  if (tag == MAP_BLINN_EXPONENT)  // Beckmann alpha -> Blinn-Phong n
+    return vec3(2.0 / (alpha * alpha) - 2.0);
+  if (tag == MAP_PHONG_EXPONENT)  // a Phong lobe as wide
+    return vec3((2.0 / (alpha * alpha) - 2.0) / 4.0);
+  if (tag == MAP_SLOPE_SIGMA)  // one axis of a Beckmann surface, m = alpha
+    return vec3(atan(alpha / sqrt(2.0)));
+  float f0 = dot(mix(vec3(0.04), base, metallic), vec3(1.0 / 3.0));
+  if (tag == MAP_SPECULAR_F0)
+    return vec3(f0);
+  if (tag == MAP_IOR) {  // the dielectric index with that F0
     float s = clamp(sqrt(f0), 0.0, 0.9999);
     return vec3((1.0 + s) / (1.0 - s));
-  }
-  case MAP_SLOPE_SIGMA: return vec3(atan(alpha / sqrt(2.0)));  // one axis of a Beckmann surface, m = alpha
   }
   return vec3(0.0);
 }
