@@ -11,14 +11,11 @@ static_assert(sizeof(Vertex) == SL_VERTEX_FLOATS * sizeof(float), "the shaders p
 
 std::vector<ParamValues> instanceParams(const Scene& scene, const BrdfModel& model, const std::vector<std::string>& assignments)
 {
-  std::vector<ParamValues> perInstance;
-  for (const Instance& inst : scene.instances) {
-    ParamValues v = materialMappedValues(model);
-    for (const std::string& a : assignments)
-      applyParamAssignment(model, v, a);
-    perInstance.push_back(std::move(v));
-  }
-  return perInstance;
+  // Every instance starts alike: tagged parameters follow each one's material on the device.
+  ParamValues values = materialMappedValues(model);
+  for (const std::string& a : assignments)
+    applyParamAssignment(model, values, a);
+  return std::vector<ParamValues>(scene.instances.size(), values);
 }
 
 namespace {

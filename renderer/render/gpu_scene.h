@@ -37,8 +37,9 @@ struct GpuScene {
   uint64_t triangleCount = 0;             // summed over instances
 };
 
-// Parameters of every instance: the model's values for the instance's material, then `assignments`
-// ("name=value", applied to all). Throws UsageError on a bad assignment.
+// Parameters of every instance: tagged parameters marked to follow the instance's material
+// (materialMappedValues), then `assignments` ("name=value", applied to all). Throws UsageError on
+// a bad assignment.
 std::vector<ParamValues> instanceParams(const Scene& scene, const BrdfModel& model,
                                         const std::vector<std::string>& assignments = {});
 

@@ -42,7 +42,7 @@ protected:
   void expectRejected(const std::string& text, int line, const std::string& message, const std::string& extra = "")
   {
     const std::string file = write(text);
-    const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 32 -H 32 " + extra);
+    const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 32 -H 32 --validate " + extra);
     EXPECT_EQ(r.exitCode, 1) << r.err;
     const std::string where = file + ":" + std::to_string(line) + ":";
     EXPECT_NE(r.err.find(where), std::string::npos) << "expected " << where << " in:\n" << r.err;

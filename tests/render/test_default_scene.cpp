@@ -93,7 +93,6 @@ class RasterTest : public shadelab::testing::GpuTest {};
 TEST_F(RasterTest, CullsBackFacesOfSingleSidedSurfaces)
 {
   Scene scene = makeDefaultScene();
-  scene.instances.resize(scene.instances.size());
   scene.instances.erase(scene.instances.begin(), scene.instances.end() - 1);  // only the back plane
   const BrdfModel model = resolveModel("blinn-phong");
   RasterRenderer r(ctx());

@@ -209,7 +209,7 @@ TEST_F(SceneRenderCorpus, CamerasBothRenderAndSelectionChangesTheImage)
   const auto dir = shadelab::testing::freshTempDir("scene-render-cameras");
   auto cli = [&](const std::string& camera, const std::string& out) {
     const auto r = shadelab::testing::runShadelab("render " + (samples_ / "Cameras.gltf").string() + " -o " + (dir / out).string() +
-                                                  " -W 64 -H 48 --exr-type float --camera '" + camera + "'");
+                                                  " -W 64 -H 48 --validate --exr-type float --camera '" + camera + "'");
     EXPECT_EQ(r.exitCode, 0) << r.out << r.err;
     return readExr(dir / out).layers.at("");
   };
@@ -637,7 +637,7 @@ TEST_F(SceneRenderCli, MillionTrianglesAt1080p)
   const double mib = double(std::filesystem::file_size(file)) / 1048576.0;
   const auto out = dir_ / "big.exr";
   const auto start = std::chrono::steady_clock::now();
-  const auto r = shadelab::testing::runShadelab("render " + file.string() + " -o " + out.string() + " -W 1920 -H 1080 -v");
+  const auto r = shadelab::testing::runShadelab("render " + file.string() + " -o " + out.string() + " -W 1920 -H 1080 --validate -v");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   rusage children{};
   getrusage(RUSAGE_CHILDREN, &children);  // the largest waited-for descendant: the shadelab process
