@@ -102,10 +102,14 @@ struct ImageState {
 
 // stb_image 2.27 (Debian 12) writes past its Huffman size table when a JPEG's DHT segment declares
 // more than 256 codes (fixed upstream in 2.28). Walk the markers, including those between
-// progressive scans, and refuse such files before stb sees them.
+// progressive scans, and refuse such files before stb sees them. Call it for every image whose
+// first byte is 0xFF: stb skips any number of 0xFF fill bytes before SOI too (found by the fuzzer).
 bool jpegHuffmanTablesSane(const unsigned char* p, size_t n)
 {
-  size_t i = 2;  // after SOI
+  size_t i = 1;
+  while (i < n && p[i] == 0xFF) ++i;
+  if (n == 0 || p[0] != 0xFF || i >= n || p[i] != 0xD8) return true;  // not a JPEG to stb ("no SOI")
+  ++i;  // after SOI
   while (i + 4 <= n) {
     if (p[i] != 0xFF) return false;
     const unsigned char marker = p[i + 1];
@@ -119,7 +123,8 @@ bool jpegHuffmanTablesSane(const unsigned char* p, size_t n)
       continue;
     }
     const size_t length = size_t(p[i + 2]) << 8 | p[i + 3];
-    if (length < 2 || i + 2 + length > n) return true;  // truncated: stb reports it safely
+    // Truncated: stb reports it safely, except a DHT, whose counts it reads before noticing.
+    if (length < 2 || i + 2 + length > n) return marker != 0xC4;
     const size_t end = i + 2 + length;
     if (marker == 0xC4) {
       for (size_t t = i + 4; t < end;) {
@@ -147,8 +152,8 @@ bool loadImage(tinygltf::Image* image, const int index, std::string*, std::strin
   const std::string path = at("images", size_t(index));
   image->image.clear();
   // Before any stb call: stbi_info already parses the Huffman tables.
-  if (size >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8 && !jpegHuffmanTablesSane(bytes, size_t(size))) {
-    state.ctx->warn(path, "invalid JPEG (a Huffman table with more than 256 codes); textures using it are ignored");
+  if (size >= 2 && bytes[0] == 0xFF && !jpegHuffmanTablesSane(bytes, size_t(size))) {
+    state.ctx->warn(path, "invalid JPEG (a Huffman table with more than 256 codes, or cut off); textures using it are ignored");
     return true;
   }
   int w = 0, h = 0, comp = 0;

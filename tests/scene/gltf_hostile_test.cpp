@@ -2,6 +2,7 @@
 // no hang and no read outside the scene's directory.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -305,6 +306,33 @@ TEST_F(GltfHostile, BadCamerasAndLights)
   w.doc["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "point"}}};
   w.doc["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 3;
   expectLoadError(write(w), {"nodes[0].extensions.KHR_lights_punctual.light"});
+}
+
+// stb_image 2.27 overflows its Huffman size table on a DHT with more than 256 codes; the loader
+// refuses such JPEGs (a warning, the image dropped) however stb would find them: after 0xFF fill
+// bytes before SOI (found by the sanitize-loader fuzz run), and in a DHT cut off by the file's end.
+TEST_F(GltfHostile, JpegHuffmanTablesStbWouldOverflow)
+{
+  std::vector<uint8_t> dht = {0xFF, 0xC4, 0x00, 0x13, 0x00};  // DHT, length 19, DC table 0
+  for (int k = 0; k < 16; ++k) dht.push_back(k < 2 ? 0xFF : 0);  // 510 codes
+  auto jpeg = [&](size_t fillBytes) {
+    std::vector<uint8_t> j(fillBytes + 1, 0xFF);
+    j.push_back(0xD8);  // SOI
+    j.insert(j.end(), dht.begin(), dht.end());
+    return j;
+  };
+  std::vector<std::vector<uint8_t>> jpegs = {jpeg(0), jpeg(4), jpeg(0)};
+  jpegs[2][5] = 0x40;  // the DHT's length reaches past the end
+  for (size_t i = 0; i < jpegs.size(); ++i) {
+    SCOPED_TRACE(i);
+    GltfWriter w = triangle();
+    w.doc["images"] = json::array({{{"uri", "data:image/jpeg;base64," + testing::base64(jpegs[i])}}});
+    const Scene s = loadGltf(write(w));
+    EXPECT_EQ(s.meshes.size(), 1u);
+    EXPECT_EQ(std::count_if(s.warnings.begin(), s.warnings.end(),
+                            [](const std::string& m) { return m.find("images[0]: invalid JPEG") != std::string::npos; }),
+              1);
+  }
 }
 
 TEST_F(GltfHostile, MissingSceneFile)

@@ -125,7 +125,7 @@ std::vector<uint8_t> GltfWriter::bytes(GltfStorage storage, const std::string& b
     nlohmann::json buffer = {{"byteLength", bin.size()}};
     if (storage == GltfStorage::DataUri) buffer["uri"] = "data:application/octet-stream;base64," + base64(bin);
     if (storage == GltfStorage::ExternalBin) buffer["uri"] = binUri;
-    d["buffers"] = {buffer};
+    d["buffers"] = nlohmann::json::array({buffer});  // not {buffer}: clang reads that as a copy
   }
   const std::string json = d.dump();
   if (storage == GltfStorage::Glb) return glbContainer(json, bin);

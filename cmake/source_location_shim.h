@@ -1,6 +1,7 @@
 // Clang 14 cannot compile libstdc++ 12's <source_location> (no __builtin_source_location), which
-// renderer/error.h includes. The fuzz target only needs Error to exist, so give old clang a
-// placeholder; force-included into the fuzz target only, and only for clang < 15.
+// renderer/error.h includes. Error only needs it for checkVk's file:line, so give old clang a
+// placeholder: force-included (renderer/CMakeLists.txt, shadelab_core's PUBLIC options) into every
+// target that links shadelab_core, only for clang < 15 (the sanitize preset on Debian 12).
 #pragma once
 #include <version>
 #if defined(__clang__) && __clang_major__ < 15 && !defined(__cpp_lib_source_location)
