@@ -228,8 +228,8 @@ void runRender(const RenderArgs& a)
   const double renderSeconds = secondsSince(renderStart);
   timer.mark("draw+readback");
   if (nonFinite > 0)
-    std::fprintf(stderr, "shadelab: warning: model '%s' returned NaN or Inf in %u lighting evaluations; those were replaced by 0\n",
-                 model.name.c_str(), nonFinite);
+    std::fprintf(stderr, "shadelab: warning: model '%s' returned NaN or Inf in %u pixels%s; those values were replaced by 0\n",
+                 model.name.c_str(), nonFinite, a.compare ? " (summed over the three panels)" : "");
 
   const CameraMatrices cam = cameraMatrices(camera, aspect);
   const ExrAttributes attributes = {

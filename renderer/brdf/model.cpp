@@ -407,9 +407,23 @@ std::string brdfModelGlsl(const BrdfModel& model)
 {
   std::string s = "// Generated from " + model.file + ": parameters as plain globals, then the model's code.\n";
   s += "#include \"common/material_map.glsl\"\n";
+  // Raster pipelines bind the draw's set as a uniform buffer (llvmpipe reads those once per draw);
+  // the evaluation pipelines index a storage buffer of sets per invocation.
+  s += "#ifdef SL_BRDF_PARAMS_UNIFORM\n";
+  s += "layout(std140, set = 0, binding = BINDING_BRDF_PARAMS) uniform SlBrdfParamBlock { vec4 slBrdfParams[" +
+       std::to_string(std::max<size_t>(model.params.size(), 1)) + "]; };\n";
+  s += "#else\n";
   s += "layout(std430, set = 0, binding = BINDING_BRDF_PARAMS) readonly buffer SlBrdfParamBlock { vec4 slBrdfParams[]; };\n";
+  s += "#endif\n";
   // A slot's w names the material quantity that sets it (a {map} tag id), 0 for its fixed value.
-  s += "vec3 slParam(uint slot) { vec4 v = slBrdfParams[slot]; return v.w != 0.0 ? slMaterialValue(uint(v.w)) : v.xyz; }\n";
+  // The raster pipelines also give each slot's tag as a specialisation constant (MAP_PER_INSTANCE
+  // where instances differ), so the mapping compiles to what that tag needs: llvmpipe executes
+  // both sides of every branch whose condition is not a constant. The evaluation pipelines never
+  // map and keep the default, 0.
+  s += "vec3 slParam(vec4 v, uint tag) { if (tag == MAP_PER_INSTANCE) tag = uint(v.w); "
+       "return tag != MAP_NONE ? slMaterialValue(tag) : v.xyz; }\n";
+  for (size_t i = 0; i < model.params.size(); ++i)
+    s += "layout(constant_id = SL_SPEC_PARAM_TAGS + " + std::to_string(i) + ") const uint slParamTag" + std::to_string(i) + " = 0u;\n";
   std::string load = "void slLoadBrdfParams(uint base)\n{\n";
   auto number = [](float f) {
     char buf[32];
@@ -419,7 +433,7 @@ std::string brdfModelGlsl(const BrdfModel& model)
   };
   for (size_t i = 0; i < model.params.size(); ++i) {
     const BrdfParam& p = model.params[i];
-    const std::string slot = "slParam(base + " + std::to_string(i) + "u)";
+    const std::string slot = "slParam(slBrdfParams[base + " + std::to_string(i) + "u], slParamTag" + std::to_string(i) + ")";
     switch (p.type) {
     case ParamType::Float:
       s += "float " + p.name + ";\n";

@@ -74,7 +74,8 @@ uint32_t mapTagId(std::string_view tag);
 ParamValues materialMappedValues(const BrdfModel& model);
 
 // The GLSL the raster and compute shaders include as "sl_brdf_model.glsl": the parameter block,
-// the parameters as plain globals, slLoadBrdfParams(base), then the model's code under #line.
+// the parameters as plain globals, their {map} tags as specialisation constants
+// (SL_SPEC_PARAM_TAGS + i), slLoadBrdfParams(base), then the model's code under #line.
 std::string brdfModelGlsl(const BrdfModel& model);
 
 std::string toString(ParamType type);

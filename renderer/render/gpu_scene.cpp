@@ -1,7 +1,10 @@
 #include "render/gpu_scene.h"
 
-#include "common/shared_layout.h"
 #include <cmath>
+#include <cstddef>
+#include <cstring>
+
+#include "common/shared_layout.h"
 
 #include "error.h"
 
@@ -108,7 +111,16 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
   if (perInstance.size() != scene.instances.size())
     throw Error("uploadScene: " + std::to_string(perInstance.size()) + " parameter sets for " +
                 std::to_string(scene.instances.size()) + " instances");
+  if (scene.lights.size() > SL_MAX_LIGHTS)
+    throw Error("the scene has " + std::to_string(scene.lights.size()) + " punctual lights; shadelab draws at most " +
+                std::to_string(SL_MAX_LIGHTS));
   GpuScene g;
+  const vk::DeviceSize align = std::max<vk::DeviceSize>(ctx.limits().minUniformBufferOffsetAlignment, 16);
+  auto roundUp = [align](vk::DeviceSize n) { return (n + align - 1) / align * align; };
+  const size_t paramCount = std::max<size_t>(perInstance.empty() ? 1 : perInstance.front().size(), 1);
+  g.paramBytes = paramCount * sizeof(glm::vec4);
+  g.paramStride = roundUp(g.paramBytes);
+  g.instanceStride = roundUp(sizeof(gpu::GpuInstance));
   std::vector<Vertex> vertices;
   std::vector<uint32_t> indices;
   std::vector<gpu::GpuFace> faces;
@@ -130,8 +142,10 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     g.meshes.push_back(r);
   }
 
-  std::vector<gpu::GpuInstance> instances;
-  std::vector<glm::vec4> params;
+  // Byte images of the two dynamic uniform buffers, one aligned record per instance.
+  // At least one record, so that a descriptor's range fits even in an empty scene.
+  const size_t records = std::max<size_t>(scene.instances.size(), 1);
+  std::vector<std::byte> instances(records * g.instanceStride), params(records * g.paramStride);
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     const Instance& inst = scene.instances[i];
     const Mesh& mesh = scene.meshes[inst.mesh];
@@ -142,7 +156,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     gi.baseColor = mat ? mat->baseColor : glm::vec4(1.0f);
     gi.emissive = glm::vec4(mat ? mat->emissive : glm::vec3(0.0f), 0.0f);
     gi.ambient = glm::vec4(mat ? mat->ambient : glm::vec3(0.0f), 0.0f);
-    gi.indices = glm::uvec4(uint32_t(params.size()), g.meshes[inst.mesh].firstFace,
+    gi.indices = glm::uvec4(0u, g.meshes[inst.mesh].firstFace,
                             mat && mat->alphaMode == Material::AlphaMode::Mask ? ALPHA_MASK : ALPHA_OPAQUE, 0);
     if (mat) {
       gi.material = glm::vec4(mat->metallic, mat->roughness, mat->alphaCutoff, mat->normalTexture.scale);
@@ -159,14 +173,17 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
       const uint32_t white = uint32_t(scene.textures.size());
       g.instanceTextures.push_back({white, white, white, white});
     }
-    params.insert(params.end(), perInstance[i].begin(), perInstance[i].end());
-    instances.push_back(gi);
+    if (perInstance[i].size() * sizeof(glm::vec4) > g.paramBytes)
+      throw Error("uploadScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
+                  " parameters, the first " + std::to_string(paramCount));
+    std::memcpy(params.data() + i * g.paramStride, perInstance[i].data(), perInstance[i].size() * sizeof(glm::vec4));
+    std::memcpy(instances.data() + i * g.instanceStride, &gi, sizeof(gi));
     g.instanceMesh.push_back(inst.mesh);
     g.instanceDoubleSided.push_back(mat ? mat->doubleSided : false);
     g.triangleCount += mesh.indices.size() / 3;
   }
 
-  std::vector<gpu::GpuLight> lights;
+  std::vector<gpu::GpuLight> lights;  // SL_MAX_LIGHTS entries: the shaders declare the whole array
   for (const Light& l : scene.lights) {
     gpu::GpuLight gl{};
     const int type = l.type == Light::Type::Directional ? LIGHT_DIRECTIONAL : l.type == Light::Type::Point ? LIGHT_POINT : LIGHT_SPOT;
@@ -178,6 +195,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     lights.push_back(gl);
   }
   g.lightCount = uint32_t(lights.size());
+  lights.resize(SL_MAX_LIGHTS);
 
   for (const Texture& t : scene.textures)
     g.textures.push_back(uploadTexture(ctx, t));
@@ -187,9 +205,9 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
   g.vertices = createBufferWith<Vertex>(ctx, vertices, U::eVertexBuffer | U::eStorageBuffer);
   g.indices = createBufferWith<uint32_t>(ctx, indices, U::eIndexBuffer | U::eStorageBuffer);
   g.faces = createBufferWith<gpu::GpuFace>(ctx, faces, U::eStorageBuffer);
-  g.instances = createBufferWith<gpu::GpuInstance>(ctx, instances, U::eStorageBuffer);
-  g.lights = createBufferWith<gpu::GpuLight>(ctx, lights, U::eStorageBuffer);
-  g.brdfParams = createBufferWith<glm::vec4>(ctx, params, U::eStorageBuffer);
+  g.instances = createBufferWith<std::byte>(ctx, instances, U::eUniformBuffer);
+  g.lights = createBufferWith<gpu::GpuLight>(ctx, lights, U::eUniformBuffer);
+  g.brdfParams = createBufferWith<std::byte>(ctx, params, U::eUniformBuffer);
   return g;
 }
 

@@ -33,6 +33,10 @@ struct GpuScene {
   std::vector<GpuMeshRange> meshes;
   std::vector<uint32_t> instanceMesh;     // mesh of each instance
   std::vector<bool> instanceDoubleSided;  // cull mode of each instance
+  // Bytes between consecutive instances in `instances` and parameter sets in `brdfParams`, both
+  // multiples of minUniformBufferOffsetAlignment (a draw binds its own with dynamic offsets), and
+  // the bytes of one parameter set.
+  vk::DeviceSize instanceStride = 0, paramStride = 0, paramBytes = 0;
   uint32_t lightCount = 0;
   uint64_t triangleCount = 0;             // summed over instances
 };
@@ -43,7 +47,8 @@ struct GpuScene {
 std::vector<ParamValues> instanceParams(const Scene& scene, const BrdfModel& model,
                                         const std::vector<std::string>& assignments = {});
 
-// Uploads `scene`; perInstance holds one ParamValues per instance (instanceParams).
+// Uploads `scene`; perInstance holds one ParamValues per instance (instanceParams), all of the
+// model's size. Throws Error when the scene has more than SL_MAX_LIGHTS lights.
 GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<ParamValues>& perInstance);
 
 }  // namespace shadelab

@@ -4,6 +4,7 @@
 
 #include <glm/gtc/packing.hpp>
 
+#include "common/material_map.h"
 #include "common/shared_layout.h"
 #include "error.h"
 #include "shader/compiler.h"
@@ -25,23 +26,29 @@ struct RasterRenderer::Targets {
 
 namespace {
 constexpr vk::Format kDepthFormat = vk::Format::eD32Sfloat;
-constexpr uint32_t kStorageBindings[] = {BINDING_INSTANCES, BINDING_LIGHTS, BINDING_BRDF_PARAMS, BINDING_STATS,
-                                         BINDING_FACES, BINDING_INDICES, BINDING_VERTICES};
+// Set 0. The instance and its parameter set are dynamic uniform buffers (one record per draw); the
+// frame and the lights are uniform buffers; flat shading pulls its vertices from storage buffers.
+struct SetBinding {
+  uint32_t binding;
+  vk::DescriptorType type;
+};
+constexpr SetBinding kBindings[] = {
+  {BINDING_FRAME, vk::DescriptorType::eUniformBuffer}, {BINDING_INSTANCES, vk::DescriptorType::eUniformBufferDynamic},
+  {BINDING_LIGHTS, vk::DescriptorType::eUniformBuffer}, {BINDING_BRDF_PARAMS, vk::DescriptorType::eUniformBufferDynamic},
+  {BINDING_FACES, vk::DescriptorType::eStorageBuffer},
+  {BINDING_INDICES, vk::DescriptorType::eStorageBuffer}, {BINDING_VERTICES, vk::DescriptorType::eStorageBuffer}};
 struct PushConstants {
-  uint32_t instance;
   uint32_t firstIndex;
   int32_t vertexOffset;
 };
 }  // namespace
 
-CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant, bool countNonFinite,
-                                 const SceneFeatures& features)
+CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant, const SceneFeatures& features)
 {
   CompileOptions options;
   options.defines = variantDefines(variant);
   options.defines.emplace_back("SL_MATERIAL_INPUTS", features.materialInputs ? "1" : "0");
   options.defines.emplace_back("SL_ALPHA_MASK", features.alphaMask ? "1" : "0");
-  options.defines.emplace_back("SL_COUNT_NONFINITE", countNonFinite ? "1" : "0");
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model));
   return compileEmbedded(fragment ? "raster/mesh.frag" : "raster/mesh.vert",
                          fragment ? ShaderStage::Fragment : ShaderStage::Vertex, options);
@@ -51,11 +58,11 @@ RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx)
 {
   using S = vk::ShaderStageFlagBits;
   std::vector<vk::DescriptorSetLayoutBinding> bindings;
-  bindings.push_back({.binding = BINDING_FRAME, .descriptorType = vk::DescriptorType::eUniformBuffer,
-                      .descriptorCount = 1, .stageFlags = S::eVertex | S::eFragment});
-  for (uint32_t b : kStorageBindings)
-    bindings.push_back({.binding = b, .descriptorType = vk::DescriptorType::eStorageBuffer, .descriptorCount = 1,
-                        .stageFlags = S::eVertex | S::eFragment});
+  std::map<vk::DescriptorType, uint32_t> typeCounts;
+  for (const SetBinding& b : kBindings) {
+    bindings.push_back({.binding = b.binding, .descriptorType = b.type, .descriptorCount = 1, .stageFlags = S::eVertex | S::eFragment});
+    ++typeCounts[b.type];
+  }
   setLayout_ = vk::raii::DescriptorSetLayout(ctx.device(), vk::DescriptorSetLayoutCreateInfo{
     .bindingCount = uint32_t(bindings.size()), .pBindings = bindings.data()});
   std::vector<vk::DescriptorSetLayoutBinding> textureBindings;
@@ -68,16 +75,17 @@ RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx)
   const vk::PushConstantRange push{.stageFlags = S::eVertex | S::eFragment, .offset = 0, .size = sizeof(PushConstants)};
   pipelineLayout_ = vk::raii::PipelineLayout(ctx.device(), vk::PipelineLayoutCreateInfo{
     .setLayoutCount = 2, .pSetLayouts = layouts, .pushConstantRangeCount = 1, .pPushConstantRanges = &push});
-  const vk::DescriptorPoolSize sizes[] = {{vk::DescriptorType::eUniformBuffer, 1},
-                                          {vk::DescriptorType::eStorageBuffer, uint32_t(std::size(kStorageBindings))}};
+  std::vector<vk::DescriptorPoolSize> sizes;
+  for (const auto& [type, count] : typeCounts)
+    sizes.push_back({type, count});
   descriptorPool_ = vk::raii::DescriptorPool(ctx.device(), vk::DescriptorPoolCreateInfo{
-    .flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, .maxSets = 1, .poolSizeCount = 2, .pPoolSizes = sizes});
+    .flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, .maxSets = 1, .poolSizeCount = uint32_t(sizes.size()),
+    .pPoolSizes = sizes.data()});
   descriptorSet_ = std::move(vk::raii::DescriptorSets(ctx.device(), vk::DescriptorSetAllocateInfo{
     .descriptorPool = *descriptorPool_, .descriptorSetCount = 1, .pSetLayouts = &*setLayout_})[0]);
   if (ctx.timestampPeriod())
     queryPool_ = vk::raii::QueryPool(ctx.device(), vk::QueryPoolCreateInfo{.queryType = vk::QueryType::eTimestamp, .queryCount = 2});
   frame_ = createBuffer(ctx, sizeof(gpu::GpuFrame), vk::BufferUsageFlagBits::eUniformBuffer, MemoryUse::Upload);
-  stats_ = createBuffer(ctx, 16, vk::BufferUsageFlagBits::eStorageBuffer, MemoryUse::Readback);
 }
 
 RasterRenderer::~RasterRenderer() = default;
@@ -101,22 +109,36 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
         features.materialInputs = true;
         break;
       }
-  if (!model_ || model_->file != model.file || model_->shader != model.shader || !(features == features_))
+  // ... and, through specialisation constants, on the light count and on each parameter's {map}
+  // tag when all instances share it.
+  std::vector<uint32_t> specialization = {scene_->lightCount};
+  for (size_t slot = 0; slot < model.params.size(); ++slot) {
+    std::optional<uint32_t> tag;
+    for (const ParamValues& values : perInstance) {
+      const uint32_t t = slot < values.size() ? uint32_t(values[slot].w) : MAP_NONE;
+      tag = !tag || *tag == t ? t : MAP_PER_INSTANCE;
+    }
+    specialization.push_back(tag.value_or(MAP_NONE));
+  }
+  if (!model_ || model_->file != model.file || model_->shader != model.shader || !(features == features_) ||
+      specialization != specialization_)
     pipelines_.clear();
+  specialization_ = std::move(specialization);
   model_ = model;
   features_ = features;
 
-  auto info = [](const Buffer& b) { return vk::DescriptorBufferInfo{.buffer = *b.buffer, .offset = 0, .range = VK_WHOLE_SIZE}; };
-  const vk::DescriptorBufferInfo infos[] = {info(frame_), info(scene_->instances), info(scene_->lights),
-                                            info(scene_->brdfParams), info(stats_), info(scene_->faces),
-                                            info(scene_->indices), info(scene_->vertices)};
-  const uint32_t bindings[] = {BINDING_FRAME, BINDING_INSTANCES, BINDING_LIGHTS, BINDING_BRDF_PARAMS, BINDING_STATS,
-                               BINDING_FACES, BINDING_INDICES, BINDING_VERTICES};
+  auto info = [](const Buffer& b, vk::DeviceSize range = VK_WHOLE_SIZE) {
+    return vk::DescriptorBufferInfo{.buffer = *b.buffer, .offset = 0, .range = range};
+  };
+  // In kBindings' order; a dynamic buffer's range is one record.
+  const vk::DescriptorBufferInfo infos[] = {info(frame_), info(scene_->instances, sizeof(gpu::GpuInstance)),
+                                            info(scene_->lights), info(scene_->brdfParams, scene_->paramBytes),
+                                            info(scene_->faces), info(scene_->indices), info(scene_->vertices)};
+  static_assert(std::size(infos) == std::size(kBindings));
   std::vector<vk::WriteDescriptorSet> writes;
   for (size_t i = 0; i < std::size(infos); ++i)
-    writes.push_back({.dstSet = *descriptorSet_, .dstBinding = bindings[i], .descriptorCount = 1,
-                      .descriptorType = i == 0 ? vk::DescriptorType::eUniformBuffer : vk::DescriptorType::eStorageBuffer,
-                      .pBufferInfo = &infos[i]});
+    writes.push_back({.dstSet = *descriptorSet_, .dstBinding = kBindings[i].binding, .descriptorCount = 1,
+                      .descriptorType = kBindings[i].type, .pBufferInfo = &infos[i]});
   ctx_.device().updateDescriptorSets(writes, {});
 
   // One texture set per distinct combination of textures.
@@ -166,15 +188,22 @@ const vk::raii::Pipeline& RasterRenderer::pipeline(const Variant& variant, vk::F
 
   vk::raii::ShaderModule modules[2] = {nullptr, nullptr};
   for (int stage = 0; stage < 2; ++stage) {
-    const CompileResult r = compileRasterStage(*model_, stage == 1, variant, ctx_.storesAndAtomics(), features_);
+    const CompileResult r = compileRasterStage(*model_, stage == 1, variant, features_);
     if (!r.ok())
       throw Error("model '" + model_->name + "' does not compile (" + std::string(toString(variant.shading)) + " shading):\n" + r.errorText());
     modules[stage] = vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo{
       .codeSize = r.spirv.size() * sizeof(uint32_t), .pCode = r.spirv.data()});
   }
+  std::vector<vk::SpecializationMapEntry> entries;
+  for (uint32_t i = 0; i < specialization_.size(); ++i)
+    entries.push_back({.constantID = i == 0 ? uint32_t(SL_SPEC_LIGHT_COUNT) : SL_SPEC_PARAM_TAGS + i - 1,
+                       .offset = uint32_t(i * sizeof(uint32_t)), .size = sizeof(uint32_t)});
+  const vk::SpecializationInfo specialization{.mapEntryCount = uint32_t(entries.size()), .pMapEntries = entries.data(),
+                                              .dataSize = specialization_.size() * sizeof(uint32_t),
+                                              .pData = specialization_.data()};
   const vk::PipelineShaderStageCreateInfo stages[] = {
-    {.stage = vk::ShaderStageFlagBits::eVertex, .module = *modules[0], .pName = "main"},
-    {.stage = vk::ShaderStageFlagBits::eFragment, .module = *modules[1], .pName = "main"}};
+    {.stage = vk::ShaderStageFlagBits::eVertex, .module = *modules[0], .pName = "main", .pSpecializationInfo = &specialization},
+    {.stage = vk::ShaderStageFlagBits::eFragment, .module = *modules[1], .pName = "main", .pSpecializationInfo = &specialization}};
 
   const vk::VertexInputBindingDescription binding{.binding = 0, .stride = sizeof(Vertex), .inputRate = vk::VertexInputRate::eVertex};
   const vk::VertexInputAttributeDescription attributes[] = {
@@ -240,9 +269,8 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
   frame.cameraPosition = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f);
   frame.cameraForward = glm::vec4(cam.forward, 0.0f);
   frame.ambientLight = glm::vec4(sceneAmbient_, 0.0f);
-  frame.counts = glm::uvec4(scene_->lightCount, 1u, 0u, 0u);
+  frame.counts = glm::uvec4(scene_->lightCount, 0u, 0u, 0u);
   std::memcpy(frame_.mapped, &frame, sizeof(frame));
-  std::memset(stats_.mapped, 0, 16);
 }
 
 void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, bool readback)
@@ -273,7 +301,6 @@ void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline&
   cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
   cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
   cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipe);
-  cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, {});
   const bool pulled = options.shading == Shading::Flat;
   if (!pulled) {
     cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
@@ -292,7 +319,10 @@ void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline&
     if (cull != want)
       cmd.setCullMode(want);
     cull = want;
-    const PushConstants push{i, m.firstIndex, m.vertexOffset};
+    // Dynamic offsets in binding order: the instance, then its parameter set.
+    const uint32_t offsets[] = {uint32_t(i * scene_->instanceStride), uint32_t(i * scene_->paramStride)};
+    cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);
+    const PushConstants push{m.firstIndex, m.vertexOffset};
     cmd.pushConstants<PushConstants>(*pipelineLayout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
     if (pulled)
       cmd.draw(m.indexCount, 1, 0, 0);
@@ -310,8 +340,7 @@ void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline&
                                               .imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1},
                                               .imageOffset = {0, 0, 0}, .imageExtent = {t.width, t.height, 1}});
   }
-  const vk::MemoryBarrier2 toHost{.srcStageMask = P::eCopy | P::eVertexShader | P::eFragmentShader,
-                                  .srcAccessMask = A::eTransferWrite | A::eShaderStorageWrite,
+  const vk::MemoryBarrier2 toHost{.srcStageMask = P::eCopy, .srcAccessMask = A::eTransferWrite,
                                   .dstStageMask = P::eHost, .dstAccessMask = A::eHostRead};
   cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &toHost});
 }
@@ -342,11 +371,17 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   out.width = t.width;
   out.height = t.height;
   invalidateForHost(ctx_, t.readback);
-  invalidateForHost(ctx_, stats_);
   const size_t count = size_t(t.width) * t.height * 4;
+  // Pixels whose lighting had a non-finite value replaced carry alpha SL_ALPHA_NONFINITE: count
+  // them and give them the alpha of any covered pixel.
   if (t.format == vk::Format::eR32G32B32A32Sfloat) {
     out.rgba.resize(count);
     std::memcpy(out.rgba.data(), t.readback.mapped, count * sizeof(float));
+    for (size_t i = 3; i < count; i += 4)
+      if (out.rgba[i] == float(SL_ALPHA_NONFINITE)) {
+        out.rgba[i] = 1.0f;
+        ++out.nonFiniteCount;
+      }
   } else {
     out.rgbaHalf.resize(count);
     std::memcpy(out.rgbaHalf.data(), t.readback.mapped, count * sizeof(uint16_t));
@@ -354,8 +389,13 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
     for (uint16_t& h : out.rgbaHalf)
       if ((h & 0x7c00u) == 0x7c00u)
         h = (h & 0x03ffu) ? 0 : uint16_t((h & 0x8000u) | 0x7bffu);
+    const uint16_t flagged = glm::packHalf1x16(float(SL_ALPHA_NONFINITE)), one = glm::packHalf1x16(1.0f);
+    for (size_t i = 3; i < count; i += 4)
+      if (out.rgbaHalf[i] == flagged) {
+        out.rgbaHalf[i] = one;
+        ++out.nonFiniteCount;
+      }
   }
-  std::memcpy(&out.nonFiniteCount, stats_.mapped, sizeof(uint32_t));
   out.gpuMilliseconds = readTimestamps();
   return out;
 }

@@ -30,7 +30,7 @@ struct RenderedImage {
   // goes to the EXR without a round trip through float.
   std::vector<float> rgba;
   std::vector<uint16_t> rgbaHalf;
-  uint32_t nonFiniteCount = 0;      // lighting evaluations whose BRDF returned NaN or Inf
+  uint32_t nonFiniteCount = 0;      // pixels whose lighting had a NaN or Inf replaced by 0
   std::optional<double> gpuMilliseconds;  // timestamp queries around the pass, when supported
   glm::vec4 at(uint32_t x, uint32_t y) const;
 };
@@ -89,7 +89,7 @@ private:
   vk::raii::DescriptorPool descriptorPool_{nullptr};
   vk::raii::DescriptorSet descriptorSet_{nullptr};
   vk::raii::QueryPool queryPool_{nullptr};
-  Buffer frame_, stats_;
+  Buffer frame_;
   std::optional<GpuScene> scene_;
   vk::raii::DescriptorPool materialPool_{nullptr};
   vk::raii::DescriptorSets materialSets_{nullptr};
@@ -97,6 +97,8 @@ private:
   glm::vec3 sceneAmbient_{0.0f};
   std::optional<BrdfModel> model_;
   SceneFeatures features_;
+  // Specialisation constants of every pipeline: SL_SPEC_LIGHT_COUNT, then each parameter's tag.
+  std::vector<uint32_t> specialization_;
   std::map<Key, vk::raii::Pipeline> pipelines_;
   uint32_t pipelinesBuilt_ = 0;
   std::unique_ptr<Targets> targets_;
@@ -104,7 +106,7 @@ private:
 };
 
 // The raster pipelines' shader stage for a variant: mesh.vert or mesh.frag with the model included.
-CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant, bool countNonFinite,
+CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Variant& variant,
                                  const SceneFeatures& features = {});
 
 }  // namespace shadelab

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <fstream>
 
 #include <unistd.h>
@@ -162,11 +163,35 @@ struct Fnv {
   }
 };
 
+// The embedded tree, or with SHADELAB_SHADER_DIR=DIR (development: edit shaders without a rebuild)
+// the same paths read from DIR where a file exists there.
+const std::vector<EmbeddedFile>& shaderTree()
+{
+  static const std::vector<EmbeddedFile> tree = [] {
+    const char* dir = std::getenv("SHADELAB_SHADER_DIR");
+    if (!dir || !*dir)
+      return embeddedFiles();
+    static std::deque<std::string> texts;
+    std::vector<EmbeddedFile> files;
+    for (const EmbeddedFile& e : embeddedFiles()) {
+      std::ifstream in(fs::path(dir) / e.path, std::ios::binary);
+      if (!in) {
+        files.push_back(e);
+        continue;
+      }
+      texts.emplace_back((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      files.push_back({e.path, texts.back()});
+    }
+    return files;
+  }();
+  return tree;
+}
+
 uint64_t embeddedHash()
 {
   static const uint64_t hash = [] {
     Fnv f;
-    for (const EmbeddedFile& e : embeddedFiles()) {
+    for (const EmbeddedFile& e : shaderTree()) {
       f.add(e.path);
       f.add(e.text);
     }
@@ -234,7 +259,7 @@ void writeCached(const fs::path& p, const std::vector<uint32_t>& spirv)
 
 std::optional<std::string_view> findEmbedded(std::string_view path)
 {
-  for (const EmbeddedFile& f : embeddedFiles())
+  for (const EmbeddedFile& f : shaderTree())
     if (f.path == path)
       return f.text;
   return std::nullopt;

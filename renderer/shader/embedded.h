@@ -14,7 +14,8 @@ struct EmbeddedFile {
 
 const std::vector<EmbeddedFile>& embeddedFiles();
 
-// The embedded file at `path` (below shaders/), or nullopt.
+// The embedded file at `path` (below shaders/), or nullopt. With SHADELAB_SHADER_DIR=DIR set, a
+// file at DIR/path replaces the embedded text (development: shader edits without a rebuild).
 std::optional<std::string_view> findEmbedded(std::string_view path);
 
 }  // namespace shadelab

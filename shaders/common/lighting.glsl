@@ -6,10 +6,13 @@
 #define SHADELAB_LIGHTING_GLSL
 
 layout(std140, set = 0, binding = BINDING_FRAME) uniform SlFrameBlock { GpuFrame slFrame; };
-layout(std430, set = 0, binding = BINDING_LIGHTS) readonly buffer SlLightBlock { GpuLight slLights[]; };
-#if SL_COUNT_NONFINITE
-layout(std430, set = 0, binding = BINDING_STATS) buffer SlStatsBlock { uint slNonFiniteCount; };
-#endif
+layout(std140, set = 0, binding = BINDING_LIGHTS) uniform SlLightBlock { GpuLight slLights[SL_MAX_LIGHTS]; };
+// The scene's light count, a specialisation constant: with a constant trip count llvmpipe unrolls
+// the loop and reads every light at a constant offset, once per draw instead of per pixel.
+layout(constant_id = SL_SPEC_LIGHT_COUNT) const uint slLightCount = 0u;
+
+// Set by slShade when it replaced a non-finite value; the raster shaders flag the pixel with it.
+bool slNonFiniteReplaced = false;
 
 vec3 slNormalizeOr(vec3 v, vec3 fallback)
 {
@@ -59,7 +62,7 @@ vec3 slIncident(GpuLight light, vec3 P, out vec3 L)
 }
 
 // Outgoing radiance at P. N, X, Y: unit shading normal, tangent, bitangent. Non-finite BRDF values
-// are replaced by 0 and counted when the frame asks for it, so no NaN reaches the image.
+// are replaced by 0 and slNonFiniteReplaced is set, so no NaN reaches the image.
 vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitted)
 {
   vec3 V = slViewDirection(P);
@@ -67,7 +70,7 @@ vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitt
   bool nonFinite = false;
   // Seen from behind its shading normal the surface reflects nothing but the ambient term.
   if (dot(N, V) > 0.0) {
-    for (uint i = 0u; i < slFrame.counts.x; ++i) {
+    for (uint i = 0u; i < slLightCount; ++i) {
       vec3 L;
       vec3 E = slIncident(slLights[i], P, L);
       float NdotL = dot(N, L);
@@ -81,14 +84,11 @@ vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitt
       sum += contribution;
     }
   }
-  if (nonFinite || !slIsFinite(sum)) {
-#if SL_COUNT_NONFINITE
-    if (slFrame.counts.y != 0u)
-      atomicAdd(slNonFiniteCount, 1u);
-#endif
-    if (!slIsFinite(sum))
-      sum = vec3(0.0);
+  if (!slIsFinite(sum)) {
+    nonFinite = true;
+    sum = vec3(0.0);
   }
+  slNonFiniteReplaced = slNonFiniteReplaced || nonFinite;
   return sum;
 }
 

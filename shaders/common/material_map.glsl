@@ -15,7 +15,8 @@ struct SlMaterialPoint {
 // Set by the shader before slLoadBrdfParams; the evaluation pipelines never map, so any value does.
 SlMaterialPoint slMaterial = SlMaterialPoint(vec3(0.8), 0.0, 0.5);
 
-// Each case computes only what it needs: llvmpipe skips a branch no lane takes, not shared code.
+// Each case computes only what it needs. The raster pipelines pass the tag as a specialisation
+// constant (sl_brdf_model.glsl), so the chain folds to the one case the tag names.
 vec3 slMaterialValue(uint tag)
 {
   vec3 base = slMaterial.baseColor;

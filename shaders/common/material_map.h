@@ -16,5 +16,7 @@
 #define MAP_IOR 10
 #define MAP_SLOPE_SIGMA 11
 #define MAP_COUNT 12
+// A slot tag meaning "the instances differ: read the tag from the slot's w" (RasterRenderer).
+#define MAP_PER_INSTANCE 255
 
 #endif

@@ -14,17 +14,32 @@ using uvec4 = glm::uvec4;
 #define SHADELAB_STRUCT(name) struct name
 #endif
 
+// The lights live in a uniform buffer of this many entries (16 KiB, the smallest
+// maxUniformBufferRange Vulkan allows): llvmpipe loads uniform buffers at uniform offsets once per
+// draw, storage buffers once per pixel and lane.
+#define SL_MAX_LIGHTS 256
+
+// Specialisation constant ids of the raster pipelines: the light count, then one {map} tag per
+// model parameter (sl_brdf_model.glsl).
+#define SL_SPEC_LIGHT_COUNT 0
+#define SL_SPEC_PARAM_TAGS 1
+
+// A pixel whose lighting had a non-finite value replaced leaves the raster pass with this alpha
+// (covered pixels otherwise have 1, empty ones 0); the readback counts and resets them.
+#define SL_ALPHA_NONFINITE (-1.0)
+
 // Light types in GpuLight.positionType.w.
 #define LIGHT_DIRECTIONAL 0
 #define LIGHT_POINT 1
 #define LIGHT_SPOT 2
 
-// Descriptor bindings of the raster and evaluation pipelines (set 0).
+// Descriptor bindings of the raster and evaluation pipelines (set 0). In the raster pipelines
+// INSTANCES and BRDF_PARAMS are dynamic uniform buffers: each draw's offsets select its instance
+// and its parameter set, so the shaders read them at constant offsets.
 #define BINDING_FRAME 0
 #define BINDING_INSTANCES 1
 #define BINDING_LIGHTS 2
 #define BINDING_BRDF_PARAMS 3
-#define BINDING_STATS 4
 #define BINDING_FACES 5
 #define BINDING_EVAL_INPUT 6
 #define BINDING_EVAL_OUTPUT 7
@@ -57,7 +72,7 @@ SHADELAB_STRUCT(GpuFrame) {
   vec4 cameraPosition;  // xyz world, w 1 for perspective, 0 for orthographic
   vec4 cameraForward;   // xyz world direction the orthographic camera looks
   vec4 ambientLight;    // rgb I_a
-  uvec4 counts;         // x light count, y sanitize flag (1: replace non-finite by 0 and count)
+  uvec4 counts;         // x light count (the pipelines specialise on it: SL_SPEC_LIGHT_COUNT)
 };
 
 SHADELAB_STRUCT(GpuInstance) {
@@ -66,7 +81,7 @@ SHADELAB_STRUCT(GpuInstance) {
   vec4 baseColor;       // linear rgba (for alpha and COLOR_0 only; BRDF colours live in params)
   vec4 emissive;        // rgb emitted radiance, added after lighting
   vec4 ambient;         // rgb k_a
-  uvec4 indices;        // x first BRDF parameter slot, y first face of the mesh (flat shading), z alpha mode
+  uvec4 indices;        // x unused, y first face of the mesh (flat shading), z alpha mode
   vec4 material;        // x metallic, y roughness factors, z alpha cutoff, w normal-map scale
   uvec4 textures;       // 1 where the material has a base colour, metallic-roughness, normal, emissive texture
 };

@@ -7,8 +7,7 @@
 #include "sl_brdf_model.glsl"
 #include "common/lighting.glsl"
 
-layout(push_constant) uniform SlPush { uint instance; uint firstIndex; int vertexOffset; } slPush;
-layout(std430, set = 0, binding = BINDING_INSTANCES) readonly buffer SlInstanceBlock { GpuInstance slInstances[]; };
+#include "raster/bindings.glsl"
 #include "raster/material.glsl"
 
 #if SHADING == SHADING_PHONG
@@ -24,6 +23,7 @@ layout(location = 4) SL_VARYING in vec4 vColor;
 #else
 layout(location = 0) SL_VARYING in vec3 vRadiance;
 layout(location = 1) SL_VARYING in vec3 vNormal;
+layout(location = 2) SL_VARYING in float vNonFinite;
 #if SL_NEEDS_UV
 layout(location = 3) SL_VARYING in vec2 vUv;
 #endif
@@ -39,7 +39,7 @@ layout(early_fragment_tests) in;
 
 void main()
 {
-  GpuInstance inst = slInstances[slPush.instance];
+  GpuInstance inst = slInstance;
 #if SL_MATERIAL_INPUTS
   vec4 baseColor = slBaseColor(inst, vUv, vColor);
 #else
@@ -70,9 +70,9 @@ void main()
   slMaterial = SlMaterialPoint(baseColor.rgb, inst.material.x, inst.material.y);
   vec3 emitted = inst.emissive.rgb;
 #endif
-  slLoadBrdfParams(inst.indices.x);
-  outRadiance = vec4(slShade(vWorldPosition, N, X, Y, inst.ambient.rgb, emitted), 1.0);
+  slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
+  outRadiance = vec4(slShade(vWorldPosition, N, X, Y, inst.ambient.rgb, emitted), slNonFiniteReplaced ? SL_ALPHA_NONFINITE : 1.0);
 #else
-  outRadiance = vec4(vRadiance, 1.0);
+  outRadiance = vec4(vRadiance, vNonFinite > 0.0 ? SL_ALPHA_NONFINITE : 1.0);
 #endif
 }

@@ -8,8 +8,7 @@
 #include "sl_brdf_model.glsl"
 #include "common/lighting.glsl"
 
-layout(push_constant) uniform SlPush { uint instance; uint firstIndex; int vertexOffset; } slPush;
-layout(std430, set = 0, binding = BINDING_INSTANCES) readonly buffer SlInstanceBlock { GpuInstance slInstances[]; };
+#include "raster/bindings.glsl"
 #include "raster/material.glsl"
 
 #if SHADING == SHADING_FLAT
@@ -44,6 +43,9 @@ layout(location = 4) SL_VARYING out vec4 vColor;
 #else
 layout(location = 0) SL_VARYING out vec3 vRadiance;
 layout(location = 1) SL_VARYING out vec3 vNormal;
+// 1 where the vertex's lighting had a non-finite value replaced: interpolated, so every pixel of a
+// triangle with such a corner is flagged.
+layout(location = 2) SL_VARYING out float vNonFinite;
 #if SL_NEEDS_UV
 layout(location = 3) SL_VARYING out vec2 vUv;
 #endif
@@ -54,7 +56,7 @@ layout(location = 4) SL_VARYING out vec4 vColor;
 
 void main()
 {
-  GpuInstance inst = slInstances[slPush.instance];
+  GpuInstance inst = slInstance;
   mat3 normalToWorld = mat3(inst.normalToWorld);
 
 #if SHADING == SHADING_FLAT
@@ -67,8 +69,9 @@ void main()
   vec3 X = slNormalizeOr(cross(abs(N.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0), N), vec3(1.0, 0.0, 0.0));
   vec3 Y = cross(N, X);
   slMaterial = SlMaterialPoint(inst.baseColor.rgb, inst.material.x, inst.material.y);
-  slLoadBrdfParams(inst.indices.x);
+  slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
   vRadiance = slShade(center, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
+  vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
   vNormal = N;
 #if SL_NEEDS_UV
   vUv = vec2(0.0);
@@ -96,8 +99,9 @@ void main()
   vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
   vec3 Y = cross(N, X) * (inTangent.w < 0.0 ? -1.0 : 1.0);
   slSetMaterial(inst, inUv, slBaseColor(inst, inUv, inColor));
-  slLoadBrdfParams(inst.indices.x);
+  slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
   vRadiance = slShade(worldPosition, N, X, Y, inst.ambient.rgb, slEmitted(inst, inUv));
+  vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
   vNormal = N;
 #endif
 #endif

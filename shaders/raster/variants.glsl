@@ -24,8 +24,7 @@
 #define SL_OUTPUT SL_OUTPUT_RADIANCE
 #endif
 // Scene features (RasterRenderer): per-pixel uv and COLOR_0 for textures and vertex colours, and
-// alpha cut-outs. Without cut-outs the fragment shader runs after the depth test even though it
-// counts non-finite values with an atomic (side effects would otherwise turn early depth off).
+// alpha cut-outs. Without cut-outs the fragment shader declares that it runs after the depth test.
 #ifndef SL_MATERIAL_INPUTS
 #define SL_MATERIAL_INPUTS 1
 #endif
@@ -35,9 +34,10 @@
 // Varyings only a variant reads are declared: lavapipe interpolates whatever is declared.
 #define SL_NEEDS_UV (SL_MATERIAL_INPUTS || SL_OUTPUT == SL_OUTPUT_UV)
 #define SL_NEEDS_COLOR SL_MATERIAL_INPUTS
-#ifndef SL_COUNT_NONFINITE
-#define SL_COUNT_NONFINITE 0
-#endif
+
+// The model's parameters come from a dynamic uniform buffer holding the draw's set (the generated
+// sl_brdf_model.glsl; the evaluation pipelines index a storage buffer of sets instead).
+#define SL_BRDF_PARAMS_UNIFORM
 
 // The qualifier every interpolated varying carries.
 #if SHADING == SHADING_FLAT

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -147,26 +148,37 @@ TEST_F(BadBrdf, GlslErrorNamesTheBrdfFileAndLine)
 }
 
 // NaN and Inf from the BRDF: the image is written with those lighting contributions replaced by 0
-// (no NaN reaches it) and a warning gives the number of shading evaluations affected (fragments at
-// Phong shading, vertices at Gouraud and flat). Exit 0.
+// (no NaN reaches it) and a warning gives the number of pixels affected, at every shading
+// frequency (at Gouraud and flat, the pixels of triangles with an affected corner). Exit 0.
 TEST_F(BadBrdf, NanAndInfAreReplacedCountedAndWarned)
 {
   const std::string file = write("analytic\n::begin shader\n"
                                  "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
                                  "    float z = dot(N, V) - 2.0;\n"  // < 0: sqrt gives NaN, 1/0 Inf
                                  "    return X.x > 0.0 ? vec3(sqrt(z)) : vec3(1.0 / (z - z));\n}\n::end shader\n");
-  const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 64 -H 48 --exr-type float --validate");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("returned NaN or Inf in"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("replaced by 0"), std::string::npos) << r.err;
-  ASSERT_TRUE(fs::exists(out()));
-  const shadelab::ExrImage img = shadelab::readExr(out());
-  size_t bad = 0;
-  ASSERT_FALSE(img.layers.empty());
-  for (const auto& [name, rgba] : img.layers)
-    for (float v : rgba)
-      bad += !std::isfinite(v);
-  EXPECT_EQ(bad, 0u) << "NaN or Inf reached the image";
+  for (const char* shading : {"phong", "gouraud", "flat"}) {
+    const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 64 -H 48 --exr-type float --validate --shading " + shading);
+    ASSERT_EQ(r.exitCode, 0) << shading << ": " << r.err;
+    const size_t at = r.err.find("returned NaN or Inf in ");
+    ASSERT_NE(at, std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("pixels; those values were replaced by 0"), std::string::npos) << r.err;
+    const unsigned long reported = std::stoul(r.err.substr(at + std::strlen("returned NaN or Inf in ")));
+    ASSERT_TRUE(fs::exists(out()));
+    const shadelab::ExrImage img = shadelab::readExr(out());
+    ASSERT_FALSE(img.layers.empty());
+    size_t bad = 0, covered = 0;
+    for (const auto& [name, rgba] : img.layers) {
+      for (float v : rgba)
+        bad += !std::isfinite(v);
+      for (size_t i = 3; i < rgba.size(); i += 4)
+        covered += rgba[i] == 1.0f;  // the flag alpha was reset to that of any covered pixel
+    }
+    EXPECT_EQ(bad, 0u) << shading << ": NaN or Inf reached the image";
+    // Every lit pixel of the default scene sees a light above its horizon, so the count is the
+    // lit pixels: more than half of those covered, never more than all of them.
+    EXPECT_GT(reported, covered / 2) << shading << ": " << r.err;
+    EXPECT_LE(reported, covered) << shading << ": " << r.err;
+  }
 }
 
 // lavapipe cannot preempt a shader: the fence wait gives up after --timeout seconds, the binary

@@ -29,7 +29,7 @@ void expectCompilesEverywhere(const BrdfModel& m)
 {
   for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong})
     for (bool fragment : {false, true}) {
-      const CompileResult r = compileRasterStage(m, fragment, Variant{.shading = s}, true);
+      const CompileResult r = compileRasterStage(m, fragment, Variant{.shading = s});
       EXPECT_TRUE(r.ok()) << toString(s) << (fragment ? " fragment" : " vertex") << ":\n" << r.errorText();
     }
 }
@@ -108,7 +108,7 @@ TEST_F(BrdfCompatTest, ErrorsKeepTheirBrdfLine)
                                                "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
                                                "  return reflect(L, N) * undefinedThing;\n}\n");
   // Lines: 1 analytic, 2 ::begin parameters, 3 float n, 4 ::end, 5 ::begin shader, 6 #version, 7 reflect, 10 return.
-  const CompileResult r = compileRasterStage(m, true, Variant{}, true);
+  const CompileResult r = compileRasterStage(m, true, Variant{});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.errorText().find("compat.brdf:10:"), std::string::npos) << r.errorText();
   EXPECT_NE(r.errorText().find("undefinedThing"), std::string::npos) << r.errorText();

@@ -132,7 +132,7 @@ TEST_F(BrdfCorpus, EveryFileParsesCompilesAndRendersAtEveryShadingFrequency)
     for (Shading s : shadings) {
       bool ok = true;
       for (bool fragment : {false, true}) {
-        const CompileResult r = compileRasterStage(model, fragment, Variant{.shading = s}, true);
+        const CompileResult r = compileRasterStage(model, fragment, Variant{.shading = s});
         EXPECT_TRUE(r.ok()) << toString(s) << (fragment ? " fragment" : " vertex") << ":\n" << r.errorText();
         ok = ok && r.ok();
         if (r.ok()) {

@@ -39,7 +39,7 @@ TEST(Compiler, EveryShippedShaderCompilesAndValidates)
     for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
       for (Interpolation i : {Interpolation::Perspective, Interpolation::Affine}) {
         for (bool fragment : {false, true}) {
-          const CompileResult r = compileRasterStage(model, fragment, Variant{s, i}, true);
+          const CompileResult r = compileRasterStage(model, fragment, Variant{s, i});
           ASSERT_TRUE(r.ok()) << model.name << " " << toString(s) << ":\n" << r.errorText();
           EXPECT_EQ(validateSpirv(r.spirv), "") << model.name << " " << toString(s);
           ++stages;
@@ -139,7 +139,7 @@ TEST(Compiler, ModelErrorPointsAtTheBrdfFileLine)
                            "}\n"                                 // 9
                            "::end shader\n";
   const BrdfModel model = parseBrdf(text, "bad.brdf", "bad");
-  const CompileResult r = compileRasterStage(model, true, Variant{}, false);
+  const CompileResult r = compileRasterStage(model, true, Variant{});
   ASSERT_FALSE(r.ok());
   const CompileMessage* e = firstError(r);
   ASSERT_NE(e, nullptr);
