@@ -217,6 +217,18 @@ bool collidesWithBuiltin(const std::string& prototype, const std::string& rename
   return collides;
 }
 
+// GLSL built-in functions compiled as shadelab's precise versions (shaders/common/math.glsl), with
+// every genType overload: llvmpipe's acos and asin are off by up to 1.6e-4 and 3.9e-4 rad, atan by
+// 2e-5 relative near 0, log2 by 1.5e-7 absolute (thousands of ulp near 1), which pow multiplies by
+// its exponent (docs/brdf-files.md, "Precision").
+const std::map<std::string, std::string>& preciseFunctions()
+{
+  static const std::map<std::string, std::string> m = {
+    {"acos", "slPreciseAcos"}, {"asin", "slPreciseAsin"}, {"atan", "slPreciseAtan"},
+    {"log", "slPreciseLog"},   {"log2", "slPreciseLog2"}, {"pow", "slPrecisePow"}};
+  return m;
+}
+
 std::string join(const std::vector<Token>& tokens, size_t from, size_t to, const std::string& name, const std::string& as)
 {
   std::string s;
@@ -310,6 +322,39 @@ BrdfCompat brdfCompat(const BrdfModel& model)
     c.notes.push_back(why);
     c.prologue += "#define " + name + " sl_user_" + name + "\n";
     c.epilogue += "#undef " + name + "\n";
+  }
+
+  // Built-in functions whose precision on the device shadelab does not take as given: the code's
+  // calls become calls of shadelab's precise versions (shaders/common/math.glsl), unless the model
+  // declares the name itself. The first use gives the note its line.
+  // A macro of the model's own of that name (`#define pow(a, b) ...`) is the model's, too.
+  std::set<std::string> userMacros;
+  static const std::regex defineLine(R"(^[ \t]*#[ \t]*define[ \t]+([A-Za-z_][A-Za-z0-9_]*))");
+  for (size_t start = 0; start < model.shader.size();) {
+    const size_t end = std::min(model.shader.find('\n', start), model.shader.size());
+    std::smatch m;
+    const std::string line = model.shader.substr(start, end - start);
+    if (std::regex_search(line, m, defineLine))
+      userMacros.insert(m[1].str());
+    start = end + 1;
+  }
+  std::map<std::string, int> preciseUses;  // name -> first line
+  for (const std::vector<Token>* list : {&tokens, static_cast<const std::vector<Token>*>(&directiveIdents)})
+    for (const Token& t : *list)
+      if (t.kind == Token::Ident && !renames.count(t.text) && !userMacros.count(t.text) && preciseFunctions().count(t.text)) {
+        const auto it = preciseUses.emplace(t.text, t.line).first;
+        it->second = std::min(it->second, t.line);
+      }
+  if (!preciseUses.empty()) {
+    c.prologue += "#define SL_PRECISE_ONLY\n#include \"common/math.glsl\"\n#undef SL_PRECISE_ONLY\n";
+    for (const auto& [name, line] : preciseUses) {
+      const std::string& precise = preciseFunctions().at(name);
+      c.precise.push_back(name);
+      c.notes.push_back(where(line) + ": " + name + "() compiled as " + precise +
+                        "() (shadelab's precise version; docs/brdf-files.md, \"Precision\")");
+      c.prologue += "#define " + name + " " + precise + "\n";
+      c.epilogue += "#undef " + name + "\n";
+    }
   }
 
   // #version lines: blanked (the line stays, so later lines keep their numbers).

@@ -17,6 +17,12 @@
 //  - Identifiers that are keywords in GLSL 4.60 or GL_KHR_vulkan_glsl but plain names in GLSL 4.10
 //    (buffer, sampler, texture2D, readonly, ...): renamed the same way.
 //  - A `#version` line in the model's code (it may only come first): blanked, the line kept.
+//  - Precision: acos, asin, atan, log, log2 and pow are compiled as slPreciseAcos, ... (shaders/
+//    common/math.glsl, a few ulp) with `#define acos slPreciseAcos` before the code and `#undef`
+//    after: GLSL leaves their precision to the implementation, and llvmpipe's acos and asin are off
+//    by up to 1.6e-4 and 3.9e-4 rad, its log2 by thousands of ulp near 1 (docs/brdf-files.md,
+//    "Precision"). A name the model declares itself is the model's (renamed as above, or its own
+//    macro).
 // Parameters are already plain globals (brdfModelGlsl). No rewrite adds or removes a line.
 #pragma once
 
@@ -30,8 +36,9 @@ struct BrdfModel;
 
 struct BrdfCompat {
   std::vector<std::string> renamed;  // identifiers compiled as sl_user_NAME, sorted
+  std::vector<std::string> precise;  // built-in functions the code calls, compiled as shadelab's precise ones, sorted
   std::vector<std::string> notes;    // one line per rewrite, "file:line: ..." where it has a line
-  std::string prologue;              // the #defines, between the parameter block and the model's code
+  std::string prologue;              // the #defines (and the precise functions' #include), between the parameter block and the model's code
   std::string shader;                // the model's code as it is compiled (same number of lines)
   std::string epilogue;              // the #undefs, after the model's code
 };

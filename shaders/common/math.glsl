@@ -1,4 +1,139 @@
-// Constants and small helpers shared by every shader.
+// Constants and small helpers shared by every shader, and shadelab's precise versions of some
+// built-in functions.
+//
+// acos, asin, atan, log, log2 and pow to a few ulp (shadelab's precision guarantee for a model's
+// code, docs/brdf-files.md, "Precision"). GLSL leaves their precision to the implementation (Vulkan
+// allows acos 4096 ulp), and llvmpipe (Mesa 22.3) uses short polynomials: acos and asin are off by
+// up to 1.6e-4 and 3.9e-4 rad, atan by 3.3e-6 rad and 2e-5 relative near 0, log2 by 1.5e-7
+// absolute (thousands of ulp near 1), which pow multiplies by its exponent (measured). The compat
+// layer (renderer/brdf/compat.cpp) compiles a model's acos/asin/atan/log/log2/pow as these; its
+// prologue includes this file with SL_PRECISE_ONLY defined, which declares only them, because the
+// rest defines names (PI, sqr, ...) that user files define themselves. shadelab's own code calls
+// them by name.
+//
+// slPreciseAtan(y, x) = atan2(y, x): reduced to t = min/max in [0, 1] and, above tan(pi/8), to
+// (min - max)/(min + max) about pi/4, then Cephes' atanf polynomial (relative error 1.9e-7 on
+// |t| <= tan(pi/8)); pi/4, pi/2 and pi are added as a two-float sum so the result keeps the
+// polynomial's precision near pi/2 and pi. atan(0, 0) = 0 (as C's atan2; GLSL: undefined).
+// slPreciseAcos(x) = atan2(sqrt((1 - x)(1 + x)), x), slPreciseAsin(x) = atan2(x, sqrt(...)):
+// 1 - x is exact near 1, so there is no cancellation; |x| > 1 gives NaN (as C; GLSL: undefined).
+#ifndef SHADELAB_PRECISE_GLSL
+#define SHADELAB_PRECISE_GLSL
+
+float slPreciseAtan(float y, float x)
+{
+  float ax = abs(x), ay = abs(y);
+  float mx = max(ax, ay), mn = min(ax, ay);
+  if (!(mx > 0.0))
+    return mx == 0.0 ? 0.0 : mx;  // atan(0, 0) = 0; NaN stays NaN
+  precise float t, hi, lo;
+  if (mn > 0.41421356237309503 * mx) {  // tan(pi/8)
+    t = (mn - mx) / (mn + mx);
+    hi = 0.78539818525314331;  // pi/4 = hi + lo
+    lo = -2.1855695e-8;
+  } else {
+    t = mn / mx;
+    hi = 0.0;
+    lo = 0.0;
+  }
+  precise float z = t * t;
+  precise float p = (((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z - 3.33329491539e-1) * z * t;
+  precise float r = hi + (lo + (t + p));  // atan(mn / mx) in [0, pi/4]
+  if (ay > ax)
+    r = 1.5707963705062866 + (-4.3711390e-8 - r);  // pi/2 - r
+  if (x < 0.0)
+    r = 3.1415927410125732 + (-8.7422780e-8 - r);  // pi - r
+  return y < 0.0 ? -r : r;
+}
+
+float slPreciseAtan(float yOverX) { return slPreciseAtan(yOverX, 1.0); }
+float slPreciseAcos(float x) { return slPreciseAtan(sqrt((1.0 - x) * (1.0 + x)), x); }
+float slPreciseAsin(float x) { return slPreciseAtan(x, sqrt((1.0 - x) * (1.0 + x))); }
+
+// slPreciseLog2(x), slPreciseLog(x): relative precision for every x > 0 (llvmpipe's log2 has an
+// absolute error of 1.5e-7, i.e. thousands of ulp near x = 1). x = m 2^e, m in [sqrt(1/2), sqrt(2)),
+// log(m) = log(1 + f) = f - f^2/2 + s (f^2/2 + R(s^2)), s = f/(2 + f) (fdlibm's logf); f = m - 1 is
+// exact. slPrecisePow(x, y) = exp2(y slPreciseLog2(x)): relative error about (3 + 0.7 |y log2 x|)
+// ulp where llvmpipe's pow has 0.7 |y| 1.5e-7 (3e-5 for 0.997^300). Outside x > 0 finite (and for
+// infinite or NaN y) these are GLSL's own log2, log and pow; y = 1, 2, 3, 4 multiply (about 1 ulp).
+float slPreciseLog2Parts(float x, out float ln)
+{
+  int e;
+  float m = frexp(x, e);  // m in [0.5, 1)
+  if (m < 0.70710678118654752) {
+    m *= 2.0;
+    e -= 1;
+  }
+  precise float f = m - 1.0;
+  precise float s = f / (2.0 + f);
+  precise float z = s * s;
+  precise float hfsq = 0.5 * f * f;
+  precise float R = z * (0.66666662693 + z * (0.40000972152 + z * (0.28498786688 + z * 0.24279078841)));
+  ln = f - (hfsq - s * (hfsq + R));  // log(m)
+  return float(e);
+}
+
+float slPreciseLog2(float x)
+{
+  if (!(x > 0.0) || isinf(x))
+    return log2(x);
+  float ln;
+  float e = slPreciseLog2Parts(x, ln);
+  return e + ln * 1.44269504088896341;
+}
+
+float slPreciseLog(float x)
+{
+  if (!(x > 0.0) || isinf(x))
+    return log(x);
+  float ln;
+  float e = slPreciseLog2Parts(x, ln);
+  return e * 0.69314718055994531 + ln;
+}
+
+float slPrecisePow(float x, float y)
+{
+  if (!(x > 0.0) || isinf(x) || isinf(y) || isnan(y))
+    return pow(x, y);
+  if (y == 1.0)
+    return x;
+  if (y == 2.0)
+    return x * x;
+  if (y == 3.0)
+    return x * x * x;
+  if (y == 4.0) {
+    float x2 = x * x;
+    return x2 * x2;
+  }
+  return exp2(y * slPreciseLog2(x));
+}
+
+vec2 slPreciseLog2(vec2 v) { return vec2(slPreciseLog2(v.x), slPreciseLog2(v.y)); }
+vec3 slPreciseLog2(vec3 v) { return vec3(slPreciseLog2(v.xy), slPreciseLog2(v.z)); }
+vec4 slPreciseLog2(vec4 v) { return vec4(slPreciseLog2(v.xy), slPreciseLog2(v.zw)); }
+vec2 slPreciseLog(vec2 v) { return vec2(slPreciseLog(v.x), slPreciseLog(v.y)); }
+vec3 slPreciseLog(vec3 v) { return vec3(slPreciseLog(v.xy), slPreciseLog(v.z)); }
+vec4 slPreciseLog(vec4 v) { return vec4(slPreciseLog(v.xy), slPreciseLog(v.zw)); }
+vec2 slPrecisePow(vec2 x, vec2 y) { return vec2(slPrecisePow(x.x, y.x), slPrecisePow(x.y, y.y)); }
+vec3 slPrecisePow(vec3 x, vec3 y) { return vec3(slPrecisePow(x.xy, y.xy), slPrecisePow(x.z, y.z)); }
+vec4 slPrecisePow(vec4 x, vec4 y) { return vec4(slPrecisePow(x.xy, y.xy), slPrecisePow(x.zw, y.zw)); }
+
+vec2 slPreciseAtan(vec2 y, vec2 x) { return vec2(slPreciseAtan(y.x, x.x), slPreciseAtan(y.y, x.y)); }
+vec3 slPreciseAtan(vec3 y, vec3 x) { return vec3(slPreciseAtan(y.xy, x.xy), slPreciseAtan(y.z, x.z)); }
+vec4 slPreciseAtan(vec4 y, vec4 x) { return vec4(slPreciseAtan(y.xy, x.xy), slPreciseAtan(y.zw, x.zw)); }
+vec2 slPreciseAtan(vec2 v) { return slPreciseAtan(v, vec2(1.0)); }
+vec3 slPreciseAtan(vec3 v) { return slPreciseAtan(v, vec3(1.0)); }
+vec4 slPreciseAtan(vec4 v) { return slPreciseAtan(v, vec4(1.0)); }
+vec2 slPreciseAcos(vec2 v) { return vec2(slPreciseAcos(v.x), slPreciseAcos(v.y)); }
+vec3 slPreciseAcos(vec3 v) { return vec3(slPreciseAcos(v.xy), slPreciseAcos(v.z)); }
+vec4 slPreciseAcos(vec4 v) { return vec4(slPreciseAcos(v.xy), slPreciseAcos(v.zw)); }
+vec2 slPreciseAsin(vec2 v) { return vec2(slPreciseAsin(v.x), slPreciseAsin(v.y)); }
+vec3 slPreciseAsin(vec3 v) { return vec3(slPreciseAsin(v.xy), slPreciseAsin(v.z)); }
+vec4 slPreciseAsin(vec4 v) { return vec4(slPreciseAsin(v.xy), slPreciseAsin(v.zw)); }
+
+#endif
+
+#ifndef SL_PRECISE_ONLY
 #ifndef SHADELAB_MATH_GLSL
 #define SHADELAB_MATH_GLSL
 
@@ -17,4 +152,5 @@ vec3 safeNormalize(vec3 v, vec3 fallback)
 
 bool isFinite(vec3 v) { return !any(isnan(v)) && !any(isinf(v)); }
 
+#endif
 #endif

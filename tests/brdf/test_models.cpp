@@ -247,7 +247,15 @@ TEST_P(BrdfModelTest, IsFiniteForDegenerateInputsAndParameterExtremes)
                                 << s.V.x << "," << s.V.y << "," << s.V.z << ") gives " << gpu[i].x << "," << gpu[i].y << ","
                                 << gpu[i].z;
     if (physical[s.set]) {
-      EXPECT_GE(std::min({gpu[i].x, gpu[i].y, gpu[i].z}), 0.0f) << m.name << " is negative at sample " << i;
+      // Non-negative wherever the formula is: Oren-Nayar's full model is not at grazing opposite
+      // directions for large sigma (sigma = 1.5, rho = 0.8: C2 tan(b) -> 0.43 * 6/pi, the direct term
+      // -0.26, f_r -0.0013; docs/brdfs.md), and the device then agrees with it.
+      const glm::dvec3 ref = shadelab::reference::brdf(m, sets[s.set], s.L, s.V, s.N, s.X, s.Y);
+      if (!(std::min({ref.x, ref.y, ref.z}) < -1e-9))  // (not the reference's own rounding, -1e-79)
+        EXPECT_GE(std::min({gpu[i].x, gpu[i].y, gpu[i].z}), 0.0f) << m.name << " is negative at sample " << i;
+      else
+        std::printf("[ negative ] %s set %u sample %zu: the formula gives %.4g, the device %.4g\n", m.name.c_str(), s.set, i,
+                    std::min({ref.x, ref.y, ref.z}), double(std::min({gpu[i].x, gpu[i].y, gpu[i].z})));
     }
     if (glm::dot(s.N, s.L) <= 0.0f || glm::dot(s.N, s.V) <= 0.0f) {
       EXPECT_EQ(gpu[i], glm::vec3(0.0f)) << m.name << ": nonzero below the horizon at sample " << i;

@@ -1,5 +1,9 @@
 // The compatibility rewrites (renderer/brdf/compat.h): desktop-GL-4.1 GLSL compiles unchanged, the
 // user's definitions win where GL lets them hide a built-in, and errors keep their .brdf lines.
+#include <cmath>
+#include <cstdio>
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "brdf/compat.h"
@@ -117,13 +121,112 @@ TEST_F(BrdfCompatTest, ErrorsKeepTheirBrdfLine)
   EXPECT_NE(c.notes[1].find("compat.brdf:6:"), std::string::npos) << c.notes[1];
 }
 
-// Built-in models take the same road and need no rewrite.
+// Built-in models take the same road and need no rewrite; their pow() and log() calls get the
+// precise versions like a user's.
 TEST(BrdfCompat, BuiltinModelsNeedNoRewrite)
 {
   for (const BrdfModel& m : builtinModels()) {
     const BrdfCompat c = brdfCompat(m);
     EXPECT_TRUE(c.renamed.empty()) << m.name;
-    EXPECT_TRUE(c.notes.empty()) << m.name;
+    EXPECT_EQ(c.notes.size(), c.precise.size()) << m.name;  // only the precision notes
     EXPECT_EQ(c.shader, m.shader) << m.name;
   }
+}
+
+// acos, asin, atan, log, log2 and pow in a model's code are shadelab's precise versions
+// (shaders/common/math.glsl): within a few ulp of the double-precision functions on the device,
+// where llvmpipe's own are off by up to 1.6e-4 rad (acos), 3.9e-4 rad (asin) and thousands of ulp
+// (log2 near 1, which pow multiplies by its exponent). docs/brdf-files.md, "Precision".
+TEST_F(BrdfCompatTest, InverseTrigLogAndPowArePrecise)
+{
+  const BrdfModel m = model("float f 0 1 0\n",
+                            "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
+                            "  if (f == 0.0) return vec3(acos(L.x), asin(L.x), atan(L.y, L.z));\n"
+                            "  if (f == 1.0) return vec3(atan(L.y), log(L.z), log2(L.z));\n"
+                            "  return vec3(pow(L.x, L.y), pow(vec2(L.x), vec2(V.x)).y, acos(vec3(L.x)).z);\n}\n");
+  const BrdfCompat c = brdfCompat(m);
+  EXPECT_EQ(c.precise, (std::vector<std::string>{"acos", "asin", "atan", "log", "log2", "pow"}));
+  EXPECT_TRUE(c.renamed.empty());
+  ASSERT_EQ(c.notes.size(), 6u);
+  EXPECT_NE(c.notes[0].find("compat.brdf:8: acos() compiled as slPreciseAcos()"), std::string::npos) << c.notes[0];
+  expectCompilesEverywhere(m);
+
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<BrdfSample> samples;
+  for (uint32_t set = 0; set < 3; ++set)
+    for (int i = 0; i < 4000; ++i) {
+      const double t = u(rng);
+      // x: cosines over [-1, 1], denser near +-1; y, z: angles' sides over many magnitudes; the
+      // pow exponents in [-8, 300] with integers among them.
+      const float x = float(i % 2 ? 1.0 - std::pow(t, 4.0) * 2.0 : std::cos(3.14159265 * t));
+      const float y = float((i % 3 ? 1.0 : -1.0) * std::pow(10.0, -6.0 + 7.0 * u(rng)));
+      const float z = float((i % 5 ? 1.0 : -1.0) * std::pow(10.0, -6.0 + 7.0 * u(rng)));
+      const float px = float(i % 2 ? 0.9 + 0.2 * u(rng) : std::pow(10.0, -3.0 + 4.0 * u(rng)));
+      const float py = float(i % 7 == 0 ? std::floor(1.0 + 5.0 * u(rng)) : (i % 3 ? 300.0 * u(rng) : -8.0 * u(rng)));
+      const float lz = float(i % 2 ? 0.5 + u(rng) : std::pow(10.0, -20.0 + 30.0 * u(rng)));
+      if (set == 0)
+        samples.push_back({.L = {x, y, z}, .set = set});
+      else if (set == 1)
+        samples.push_back({.L = {0.0f, y, lz}, .set = set});
+      else
+        samples.push_back({.L = {px, py, 0.0f}, .V = {py, 0.0f, 0.0f}, .set = set});
+    }
+  std::vector<ParamValues> sets;
+  for (const char* f : {"f=0", "f=1", "f=0.5"}) {  // the acos/asin/atan2, atan/log/log2 and pow branches
+    ParamValues v = defaultValues(m);
+    applyParamAssignment(m, v, f);
+    sets.push_back(v);
+  }
+  BrdfEvaluator e(ctx(), m);
+  const std::vector<glm::vec3> got = e.evaluate(samples, sets);
+  auto ulps = [](double got, double want) {  // |got - want| in ulp of want as a float
+    if (got == want)
+      return 0.0;
+    int ex;
+    std::frexp(want, &ex);
+    return std::abs(got - want) / std::ldexp(1.0, std::max(ex, -125) - 24);
+  };
+  // Per output: set 0 acos, asin, atan2; set 1 atan, log, log2; set 2 pow, pow(vec2), acos(vec3).
+  const char* names[3][3] = {{"acos", "asin", "atan2"}, {"atan", "log", "log2"}, {"pow", "pow vec2", "acos vec3"}};
+  double worst[3][3] = {};
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const glm::dvec3 L(samples[i].L);
+    const uint32_t set = samples[i].set;
+    const double p = std::pow(L.x, L.y);
+    double want[3][3] = {{std::acos(L.x), std::asin(L.x), std::atan2(L.y, L.z)},
+                         {std::atan(L.y), std::log(L.z), std::log2(L.z)},
+                         {p, p, std::acos(L.x)}};
+    if (set == 2 && !(p > 1e-30 && p < 1e30))
+      continue;  // outside float's normal range
+    for (int c = 0; c < 3; ++c) {
+      if (set == 2 && c == 2 && !(std::abs(L.x) <= 1.0))
+        continue;  // acos outside [-1, 1]: NaN on both
+      // pow's error grows with |y log2 x| (math.glsl): measured in units of 3 + 0.7 |y log2 x| ulp
+      const double scale = set == 2 && c < 2 ? 3.0 + 0.7 * std::abs(L.y * std::log2(L.x)) : 1.0;
+      const double err = ulps(double(got[i][c]), want[set][c]) / scale;
+      worst[set][c] = std::max(worst[set][c], std::isnan(err) ? INFINITY : err);
+    }
+  }
+  for (int set = 0; set < 3; ++set)
+    for (int c = 0; c < 3; ++c) {
+      std::printf("[ precise ] %-10s max %.2f %s\n", names[set][c], worst[set][c],
+                  set == 2 && c < 2 ? "x (3 + 0.7 |y log2 x|) ulp" : "ulp");
+      EXPECT_LE(worst[set][c], 4.0) << names[set][c];
+    }
+}
+
+// A model's own definition of such a name is the model's: renamed, not substituted.
+TEST_F(BrdfCompatTest, UserDefinitionOfAPreciseNameWins)
+{
+  const BrdfModel m = model("", "float acos(float x) { return 2.0 * x; }\n#define pow(a, b) (a + b)\n"
+                                "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(acos(0.25), asin(1.0), pow(1.0, 2.0)); }\n");
+  const BrdfCompat c = brdfCompat(m);
+  EXPECT_EQ(c.renamed, std::vector<std::string>{"acos"});
+  EXPECT_EQ(c.precise, std::vector<std::string>{"asin"});
+  expectCompilesEverywhere(m);
+  const glm::vec3 f = evalAt(ctx(), m, {0, 0, 1}, {0, 0, 1}, {});
+  EXPECT_FLOAT_EQ(f.x, 0.5f);
+  EXPECT_NEAR(f.y, 1.5707963f, 2e-7f);
+  EXPECT_FLOAT_EQ(f.z, 3.0f);
 }

@@ -164,8 +164,15 @@ TEST_F(BrdfCorpus, EveryFileParsesCompilesAndRendersAtEveryShadingFrequency)
       ADD_FAILURE() << e.what();
     }
     std::string rewrites;
-    for (const std::string& n : brdfCompat(model).renamed)
+    const BrdfCompat compat = brdfCompat(model);
+    for (const std::string& n : compat.renamed)
       rewrites += (rewrites.empty() ? "" : ", ") + n + " → sl_user_" + n;
+    if (!compat.precise.empty()) {  // shadelab's precise versions (docs/brdf-files.md, "Precision")
+      std::string names;
+      for (const std::string& n : compat.precise)
+        names += (names.empty() ? "" : ", ") + n;
+      rewrites += (rewrites.empty() ? "precise " : "; precise ") + names;
+    }
     table += row + std::to_string(rendered) + "/3 | " + counts + " | " + (rewrites.empty() ? "none" : rewrites) + " |\n";
   }
   std::printf("[ corpus table ] %zu files, 64x48 default scene (12 rings), validation on\n%s", files.size(), table.c_str());
