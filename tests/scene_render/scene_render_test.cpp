@@ -314,9 +314,9 @@ protected:
   LightCase renderLit(const nlohmann::json& light, const nlohmann::json& lightNode, const std::string& stem)
   {
     GltfWriter w;
-    w.doc["materials"] = {whiteMaterial()};
+    w.doc["materials"] = nlohmann::json::array({whiteMaterial()});
     w.doc["extensionsUsed"] = {"KHR_lights_punctual"};
-    w.doc["extensions"]["KHR_lights_punctual"]["lights"] = {light};
+    w.doc["extensions"]["KHR_lights_punctual"]["lights"] = nlohmann::json::array({light});
     nlohmann::json node = lightNode;
     node["extensions"] = {{"KHR_lights_punctual", {{"light", 0}}}};
     const int plane = w.addNode({{"mesh", addQuad(w, 3.0f, 0)}});
@@ -476,7 +476,7 @@ void texturedQuad(const std::vector<uint8_t>& texels, const std::string& alphaMo
   nlohmann::json m = whiteMaterial();
   m["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
   m["alphaMode"] = alphaMode;
-  w.doc["materials"] = {m};
+  w.doc["materials"] = nlohmann::json::array({m});
   w.doc["extensionsUsed"] = {"KHR_lights_punctual"};
   w.doc["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "directional"}, {"intensity", M_PI}}};
   w.setScene({w.addNode({{"mesh", addQuad(w, 1.0f, 0)}}), w.addNode({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}})});
