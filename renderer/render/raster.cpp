@@ -111,7 +111,13 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
       }
   // ... and, through specialisation constants, on the light count and on each parameter's {map}
   // tag when all instances share it.
-  std::vector<uint32_t> specialization = {scene_->lightCount};
+  uint32_t kinds = 0;
+  for (uint32_t i = 0; i < std::min<size_t>(scene.lights.size(), SL_LIGHT_KINDS_KNOWN); ++i) {
+    const Light& l = scene.lights[i];
+    const uint32_t type = l.type == Light::Type::Directional ? LIGHT_DIRECTIONAL : l.type == Light::Type::Point ? LIGHT_POINT : LIGHT_SPOT;
+    kinds |= (1u + type + 3u * (l.range.value_or(0.0f) > 0.0f ? 1u : 0u)) << (SL_LIGHT_KIND_BITS * i);
+  }
+  std::vector<uint32_t> specialization = {scene_->lightCount, kinds};
   for (size_t slot = 0; slot < model.params.size(); ++slot) {
     std::optional<uint32_t> tag;
     for (const ParamValues& values : perInstance) {
@@ -194,10 +200,10 @@ const vk::raii::Pipeline& RasterRenderer::pipeline(const Variant& variant, vk::F
     modules[stage] = vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo{
       .codeSize = r.spirv.size() * sizeof(uint32_t), .pCode = r.spirv.data()});
   }
+  static_assert(SL_SPEC_LIGHT_COUNT == 0 && SL_SPEC_LIGHT_KINDS == 1 && SL_SPEC_PARAM_TAGS == 2, "specialization_ is by id");
   std::vector<vk::SpecializationMapEntry> entries;
   for (uint32_t i = 0; i < specialization_.size(); ++i)
-    entries.push_back({.constantID = i == 0 ? uint32_t(SL_SPEC_LIGHT_COUNT) : SL_SPEC_PARAM_TAGS + i - 1,
-                       .offset = uint32_t(i * sizeof(uint32_t)), .size = sizeof(uint32_t)});
+    entries.push_back({.constantID = i, .offset = uint32_t(i * sizeof(uint32_t)), .size = sizeof(uint32_t)});
   const vk::SpecializationInfo specialization{.mapEntryCount = uint32_t(entries.size()), .pMapEntries = entries.data(),
                                               .dataSize = specialization_.size() * sizeof(uint32_t),
                                               .pData = specialization_.data()};

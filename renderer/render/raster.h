@@ -97,7 +97,8 @@ private:
   glm::vec3 sceneAmbient_{0.0f};
   std::optional<BrdfModel> model_;
   SceneFeatures features_;
-  // Specialisation constants of every pipeline: SL_SPEC_LIGHT_COUNT, then each parameter's tag.
+  // Specialisation constants of every pipeline, by constant id: SL_SPEC_LIGHT_COUNT,
+  // SL_SPEC_LIGHT_KINDS, then each parameter's tag.
   std::vector<uint32_t> specialization_;
   std::map<Key, vk::raii::Pipeline> pipelines_;
   uint32_t pipelinesBuilt_ = 0;

@@ -10,6 +10,8 @@ layout(std140, set = 0, binding = BINDING_LIGHTS) uniform SlLightBlock { GpuLigh
 // The scene's light count, a specialisation constant: with a constant trip count llvmpipe unrolls
 // the loop and reads every light at a constant offset, once per draw instead of per pixel.
 layout(constant_id = SL_SPEC_LIGHT_COUNT) const uint slLightCount = 0u;
+// The first lights' types and whether they have a range, so their branches fold too.
+layout(constant_id = SL_SPEC_LIGHT_KINDS) const uint slLightKinds = 0u;
 
 // Set by slShade when it replaced a non-finite value; the raster shaders flag the pixel with it.
 bool slNonFiniteReplaced = false;
@@ -38,9 +40,10 @@ vec3 slViewDirection(vec3 P)
 // Radiance-like factor E arriving at P from light i (so that L_o = f_r * E * N.L) and the unit
 // direction L towards the light. KHR_lights_punctual: inverse-square falloff with the smooth range
 // window (1 - (d/range)^4)^2, spot cone with a squared linear ramp in cos between outer and inner.
-vec3 slIncident(GpuLight light, vec3 P, out vec3 L)
+vec3 slIncident(GpuLight light, uint kind, vec3 P, out vec3 L)
 {
-  int type = int(light.positionType.w);
+  int type = kind == 0u ? int(light.positionType.w) : int((kind - 1u) % 3u);
+  bool ranged = kind == 0u ? light.directionRange.w > 0.0 : kind > 3u;
   if (type == LIGHT_DIRECTIONAL) {
     L = -light.directionRange.xyz;
     return light.radiance.rgb;
@@ -50,7 +53,7 @@ vec3 slIncident(GpuLight light, vec3 P, out vec3 L)
   L = d * inversesqrt(dist2);
   float attenuation = 1.0 / dist2;
   float range = light.directionRange.w;
-  if (range > 0.0) {
+  if (ranged) {
     float r = dist2 / (range * range);  // (d/range)^2
     attenuation *= slWindow(r);
   }
@@ -72,7 +75,8 @@ vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitt
   if (dot(N, V) > 0.0) {
     for (uint i = 0u; i < slLightCount; ++i) {
       vec3 L;
-      vec3 E = slIncident(slLights[i], P, L);
+      uint kind = i < SL_LIGHT_KINDS_KNOWN ? (slLightKinds >> (SL_LIGHT_KIND_BITS * i)) & 7u : 0u;
+      vec3 E = slIncident(slLights[i], kind, P, L);
       float NdotL = dot(N, L);
       if (NdotL <= 0.0)
         continue;

@@ -19,10 +19,15 @@ using uvec4 = glm::uvec4;
 // draw, storage buffers once per pixel and lane.
 #define SL_MAX_LIGHTS 256
 
-// Specialisation constant ids of the raster pipelines: the light count, then one {map} tag per
-// model parameter (sl_brdf_model.glsl).
+// Specialisation constant ids of the raster pipelines: the light count, the first lights' kinds,
+// then one {map} tag per model parameter (sl_brdf_model.glsl).
 #define SL_SPEC_LIGHT_COUNT 0
-#define SL_SPEC_PARAM_TAGS 1
+#define SL_SPEC_LIGHT_KINDS 1
+#define SL_SPEC_PARAM_TAGS 2
+// SL_SPEC_LIGHT_KINDS holds 3 bits for each of the first 10 lights: 0 unknown (read the light),
+// else 1 + type + 3 * (1 if it has a range).
+#define SL_LIGHT_KIND_BITS 3u
+#define SL_LIGHT_KINDS_KNOWN 10u
 
 // A pixel whose lighting had a non-finite value replaced leaves the raster pass with this alpha
 // (covered pixels otherwise have 1, empty ones 0); the readback counts and resets them.
