@@ -123,22 +123,13 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
   g.instanceStride = roundUp(sizeof(gpu::GpuInstance));
   std::vector<Vertex> vertices;
   std::vector<uint32_t> indices;
-  std::vector<gpu::GpuFace> faces;
   for (const Mesh& mesh : scene.meshes) {
     GpuMeshRange r;
     r.firstIndex = uint32_t(indices.size());
     r.indexCount = uint32_t(mesh.indices.size());
     r.vertexOffset = int32_t(vertices.size());
-    r.firstFace = uint32_t(faces.size());
     vertices.insert(vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
     indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
-    for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
-      const glm::vec3 a = mesh.vertices[mesh.indices[i]].position, b = mesh.vertices[mesh.indices[i + 1]].position,
-                      c = mesh.vertices[mesh.indices[i + 2]].position;
-      const glm::vec3 n = glm::cross(b - a, c - a);
-      const float len = glm::length(n);
-      faces.push_back({glm::vec4((a + b + c) / 3.0f, 1.0f), glm::vec4(len > 0.0f ? n / len : glm::vec3(0, 0, 1), 0.0f)});
-    }
     g.meshes.push_back(r);
   }
 
@@ -156,7 +147,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     gi.baseColor = mat ? mat->baseColor : glm::vec4(1.0f);
     gi.emissive = glm::vec4(mat ? mat->emissive : glm::vec3(0.0f), 0.0f);
     gi.ambient = glm::vec4(mat ? mat->ambient : glm::vec3(0.0f), 0.0f);
-    gi.indices = glm::uvec4(0u, g.meshes[inst.mesh].firstFace,
+    gi.indices = glm::uvec4(0u, 0u,
                             mat && mat->alphaMode == Material::AlphaMode::Mask ? ALPHA_MASK : ALPHA_OPAQUE, 0);
     if (mat) {
       gi.material = glm::vec4(mat->metallic, mat->roughness, mat->alphaCutoff, mat->normalTexture.scale);
@@ -204,7 +195,6 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
   using U = vk::BufferUsageFlagBits;
   g.vertices = createBufferWith<Vertex>(ctx, vertices, U::eVertexBuffer | U::eStorageBuffer);
   g.indices = createBufferWith<uint32_t>(ctx, indices, U::eIndexBuffer | U::eStorageBuffer);
-  g.faces = createBufferWith<gpu::GpuFace>(ctx, faces, U::eStorageBuffer);
   g.instances = createBufferWith<std::byte>(ctx, instances, U::eUniformBuffer);
   g.lights = createBufferWith<gpu::GpuLight>(ctx, lights, U::eUniformBuffer);
   g.brdfParams = createBufferWith<std::byte>(ctx, params, U::eUniformBuffer);

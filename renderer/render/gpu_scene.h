@@ -1,5 +1,5 @@
-// A scene uploaded for drawing: one vertex and one index buffer for all meshes, per-face data for
-// flat shading, the instance table with each instance's BRDF parameters, and the lights.
+// A scene uploaded for drawing: one vertex and one index buffer for all meshes, the instance table
+// with each instance's BRDF parameters, and the lights.
 #pragma once
 
 #include <array>
@@ -13,7 +13,6 @@ namespace shadelab {
 struct GpuMeshRange {
   uint32_t firstIndex = 0, indexCount = 0;
   int32_t vertexOffset = 0;
-  uint32_t firstFace = 0;
 };
 
 // A scene texture on the device: one image with mipmaps, viewed as sRGB (colour slots) and as
@@ -26,7 +25,7 @@ struct GpuTexture {
 };
 
 struct GpuScene {
-  Buffer vertices, indices, faces, instances, lights, brdfParams;
+  Buffer vertices, indices, instances, lights, brdfParams;
   std::vector<GpuTexture> textures;  // Scene::textures[i], then a white texel for absent textures
   // Per instance: texture indices (into `textures`) of base colour, metallic-roughness, normal, emissive.
   std::vector<std::array<uint32_t, 4>> instanceTextures;

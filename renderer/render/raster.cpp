@@ -35,7 +35,6 @@ struct SetBinding {
 constexpr SetBinding kBindings[] = {
   {BINDING_FRAME, vk::DescriptorType::eUniformBuffer}, {BINDING_INSTANCES, vk::DescriptorType::eUniformBufferDynamic},
   {BINDING_LIGHTS, vk::DescriptorType::eUniformBuffer}, {BINDING_BRDF_PARAMS, vk::DescriptorType::eUniformBufferDynamic},
-  {BINDING_FACES, vk::DescriptorType::eStorageBuffer},
   {BINDING_INDICES, vk::DescriptorType::eStorageBuffer}, {BINDING_VERTICES, vk::DescriptorType::eStorageBuffer}};
 struct PushConstants {
   uint32_t firstIndex;
@@ -139,7 +138,7 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   // In kBindings' order; a dynamic buffer's range is one record.
   const vk::DescriptorBufferInfo infos[] = {info(frame_), info(scene_->instances, sizeof(gpu::GpuInstance)),
                                             info(scene_->lights), info(scene_->brdfParams, scene_->paramBytes),
-                                            info(scene_->faces), info(scene_->indices), info(scene_->vertices)};
+                                            info(scene_->indices), info(scene_->vertices)};
   static_assert(std::size(infos) == std::size(kBindings));
   std::vector<vk::WriteDescriptorSet> writes;
   for (size_t i = 0; i < std::size(infos); ++i)
@@ -381,16 +380,16 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   // Pixels whose lighting had a non-finite value replaced carry alpha SL_ALPHA_NONFINITE: count
   // them and give them the alpha of any covered pixel.
   if (t.format == vk::Format::eR32G32B32A32Sfloat) {
-    out.rgba.resize(count);
-    std::memcpy(out.rgba.data(), t.readback.mapped, count * sizeof(float));
+    const float* mapped = static_cast<const float*>(t.readback.mapped);
+    out.rgba.assign(mapped, mapped + count);  // not resize + memcpy: that writes every page twice
     for (size_t i = 3; i < count; i += 4)
       if (out.rgba[i] == float(SL_ALPHA_NONFINITE)) {
         out.rgba[i] = 1.0f;
         ++out.nonFiniteCount;
       }
   } else {
-    out.rgbaHalf.resize(count);
-    std::memcpy(out.rgbaHalf.data(), t.readback.mapped, count * sizeof(uint16_t));
+    const uint16_t* mapped = static_cast<const uint16_t*>(t.readback.mapped);
+    out.rgbaHalf.assign(mapped, mapped + count);
     // Radiance above half's range became Inf in the target: clamp it to the largest finite half.
     for (uint16_t& h : out.rgbaHalf)
       if ((h & 0x7c00u) == 0x7c00u)

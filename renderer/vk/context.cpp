@@ -215,6 +215,7 @@ Context::Context(const ContextOptions& options)
   physicalDevice_ = std::move(physicalDevices[*chosen]);
   info_ = devices[*chosen];
   limits_ = physicalDevice_.getProperties().limits;
+  memoryProperties_ = physicalDevice_.getMemoryProperties();
 
   const auto families = physicalDevice_.getQueueFamilyProperties();
   const auto want = vk::QueueFlagBits::eGraphics | vk::QueueFlagBits::eCompute;
@@ -259,7 +260,7 @@ Context::~Context()
 
 uint32_t Context::findMemoryType(uint32_t typeBits, vk::MemoryPropertyFlags required, vk::MemoryPropertyFlags preferred) const
 {
-  const auto props = physicalDevice_.getMemoryProperties();
+  const vk::PhysicalDeviceMemoryProperties& props = memoryProperties_;
   std::optional<uint32_t> fallback;
   for (uint32_t i = 0; i < props.memoryTypeCount; ++i) {
     if (!(typeBits & (1u << i)) || (props.memoryTypes[i].propertyFlags & required) != required)

@@ -73,6 +73,7 @@ public:
   const vk::raii::Queue& queue() const { return queue_; }
   uint32_t queueFamily() const { return queueFamily_; }
 
+  vk::MemoryPropertyFlags memoryTypeFlags(uint32_t type) const { return memoryProperties_.memoryTypes[type].propertyFlags; }
   // Index of a memory type allowed by typeBits with all of `required`; prefers also `preferred`.
   // Throws Error when none fits.
   uint32_t findMemoryType(uint32_t typeBits, vk::MemoryPropertyFlags required,
@@ -97,6 +98,7 @@ private:
   vk::raii::PhysicalDevice physicalDevice_{nullptr};
   DeviceInfo info_;
   vk::PhysicalDeviceLimits limits_{};
+  vk::PhysicalDeviceMemoryProperties memoryProperties_{};
   std::optional<double> timestampPeriod_;
   bool storesAndAtomics_ = false;
   uint32_t queueFamily_ = 0;

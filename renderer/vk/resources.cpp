@@ -14,13 +14,21 @@ Buffer createBuffer(const Context& ctx, vk::DeviceSize size, vk::BufferUsageFlag
   using M = vk::MemoryPropertyFlagBits;
   uint32_t type = 0;
   switch (use) {
-  case MemoryUse::Device: type = ctx.findMemoryType(req.memoryTypeBits, M::eDeviceLocal); break;
+  case MemoryUse::Device: {
+    // CPU and integrated devices share the host's memory: a mappable device-local type takes
+    // uploads by memcpy, with no staging copy (and half the first-touched pages).
+    const bool unified = ctx.deviceInfo().type == vk::PhysicalDeviceType::eCpu ||
+                         ctx.deviceInfo().type == vk::PhysicalDeviceType::eIntegratedGpu;
+    type = ctx.findMemoryType(req.memoryTypeBits, M::eDeviceLocal, unified ? M::eHostVisible | M::eHostCoherent : M{});
+    break;
+  }
   case MemoryUse::Upload: type = ctx.findMemoryType(req.memoryTypeBits, M::eHostVisible | M::eHostCoherent, M::eDeviceLocal); break;
   case MemoryUse::Readback: type = ctx.findMemoryType(req.memoryTypeBits, M::eHostVisible, M::eHostCached); break;
   }
   b.memory = vk::raii::DeviceMemory(ctx.device(), vk::MemoryAllocateInfo{.allocationSize = req.size, .memoryTypeIndex = type});
   b.buffer.bindMemory(*b.memory, 0);
-  if (use != MemoryUse::Device)
+  const vk::MemoryPropertyFlags flags = ctx.memoryTypeFlags(type);
+  if (use != MemoryUse::Device || (flags & (M::eHostVisible | M::eHostCoherent)) == (M::eHostVisible | M::eHostCoherent))
     b.mapped = b.memory.mapMemory(0, VK_WHOLE_SIZE);
   return b;
 }

@@ -45,7 +45,6 @@ using uvec4 = glm::uvec4;
 #define BINDING_INSTANCES 1
 #define BINDING_LIGHTS 2
 #define BINDING_BRDF_PARAMS 3
-#define BINDING_FACES 5
 #define BINDING_EVAL_INPUT 6
 #define BINDING_EVAL_OUTPUT 7
 #define BINDING_INDICES 8
@@ -86,15 +85,9 @@ SHADELAB_STRUCT(GpuInstance) {
   vec4 baseColor;       // linear rgba (for alpha and COLOR_0 only; BRDF colours live in params)
   vec4 emissive;        // rgb emitted radiance, added after lighting
   vec4 ambient;         // rgb k_a
-  uvec4 indices;        // x unused, y first face of the mesh (flat shading), z alpha mode
+  uvec4 indices;        // z alpha mode (x, y, w unused)
   vec4 material;        // x metallic, y roughness factors, z alpha cutoff, w normal-map scale
   uvec4 textures;       // 1 where the material has a base colour, metallic-roughness, normal, emissive texture
-};
-
-// One flat-shading face: the lighting point and the geometric normal, in object space.
-SHADELAB_STRUCT(GpuFace) {
-  vec4 center;   // the centroid
-  vec4 normal;
 };
 
 #ifdef __cplusplus

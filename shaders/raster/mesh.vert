@@ -12,7 +12,6 @@
 #include "raster/material.glsl"
 
 #if SHADING == SHADING_FLAT
-layout(std430, set = 0, binding = BINDING_FACES) readonly buffer SlFaceBlock { GpuFace slFaces[]; };
 layout(std430, set = 0, binding = BINDING_INDICES) readonly buffer SlIndexBlock { uint slIndices[]; };
 layout(std430, set = 0, binding = BINDING_VERTICES) readonly buffer SlVertexBlock { float slVertexFloats[]; };
 
@@ -60,11 +59,15 @@ void main()
   mat3 normalToWorld = mat3(inst.normalToWorld);
 
 #if SHADING == SHADING_FLAT
-  // A face has one material value: the factors (textures would need a point to sample).
-  uint face = inst.indices.y + uint(gl_VertexIndex) / 3u;
-  vec3 position = slFlatPosition(uint(gl_VertexIndex));
-  vec3 center = vec3(inst.objectToWorld * vec4(slFaces[face].center.xyz, 1.0));
-  vec3 N = slNormalizeOr(normalToWorld * slFaces[face].normal.xyz, vec3(0.0, 0.0, 1.0));
+  // A face has one material value: the factors (textures would need a point to sample). Each
+  // corner pulls the face's three positions and computes its centroid and geometric normal by
+  // the same instructions, so all three light the same point with the same normal.
+  uint corner = uint(gl_VertexIndex), first = corner - corner % 3u;
+  vec3 p0 = slFlatPosition(first), p1 = slFlatPosition(first + 1u), p2 = slFlatPosition(first + 2u);
+  vec3 position = corner == first ? p0 : corner == first + 1u ? p1 : p2;
+  vec3 center = vec3(inst.objectToWorld * vec4((p0 + p1 + p2) / 3.0, 1.0));
+  vec3 faceNormal = slNormalizeOr(cross(p1 - p0, p2 - p0), vec3(0.0, 0.0, 1.0));
+  vec3 N = slNormalizeOr(normalToWorld * faceNormal, vec3(0.0, 0.0, 1.0));
   // Any tangent frame around the face normal: a flat face has no preferred direction.
   vec3 X = slNormalizeOr(cross(abs(N.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0), N), vec3(1.0, 0.0, 0.0));
   vec3 Y = cross(N, X);
