@@ -54,8 +54,9 @@ float slPreciseAsin(float x) { return slPreciseAtan(x, sqrt((1.0 - x) * (1.0 + x
 // absolute error of 1.5e-7, i.e. thousands of ulp near x = 1). x = m 2^e, m in [sqrt(1/2), sqrt(2)),
 // log(m) = log(1 + f) = f - f^2/2 + s (f^2/2 + R(s^2)), s = f/(2 + f) (fdlibm's logf); f = m - 1 is
 // exact. slPrecisePow(x, y) = exp2(y slPreciseLog2(x)): relative error about (3 + 0.7 |y log2 x|)
-// ulp where llvmpipe's pow has 0.7 |y| 1.5e-7 (3e-5 for 0.997^300). Outside x > 0 finite (and for
-// infinite or NaN y) these are GLSL's own log2, log and pow; y = 1, 2, 3, 4 multiply (about 1 ulp).
+// ulp where llvmpipe's pow has 0.7 |y| 1.5e-7 (3e-5 for 0.997^300). Outside x > 0 finite these are
+// GLSL's own log2 and log, and pow is what llvmpipe's computes (0 at x = 0, else exp2(y log2 x));
+// y = 1, 2, 3, 4 multiply (about 1 ulp).
 float slPreciseLog2Parts(float x, out float ln)
 {
   int e;
@@ -93,19 +94,15 @@ float slPreciseLog(float x)
 
 float slPrecisePow(float x, float y)
 {
-  if (!(x > 0.0) || isinf(x) || isinf(y) || isnan(y))
-    return pow(x, y);
-  if (y == 1.0)
-    return x;
-  if (y == 2.0)
-    return x * x;
-  if (y == 3.0)
-    return x * x * x;
-  if (y == 4.0) {
-    float x2 = x * x;
-    return x2 * x2;
-  }
-  return exp2(y * slPreciseLog2(x));
+  // Straight-line code, no call to GLSL's pow: llvmpipe runs both sides of every branch. Outside
+  // x > 0 finite this is what llvmpipe's pow computes (0 at x = 0, else exp2(y log2 x)).
+  float r = x == 0.0 ? 0.0 : exp2(y * slPreciseLog2(x));
+  float x2 = x * x;
+  r = y == 1.0 ? x : r;
+  r = y == 2.0 ? x2 : r;
+  r = y == 3.0 ? x2 * x : r;
+  r = y == 4.0 ? x2 * x2 : r;
+  return r;
 }
 
 vec2 slPreciseLog2(vec2 v) { return vec2(slPreciseLog2(v.x), slPreciseLog2(v.y)); }
