@@ -8,6 +8,7 @@
 #include "error.h"
 #include "shadelab/version.h"
 #include "vk/context.h"
+#include "vk/fatal_signal.h"
 
 int main(int argc, char** argv)
 {
@@ -15,6 +16,7 @@ int main(int argc, char** argv)
   // them in again costs more than the rendering (measured: about 2x frame time).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  shadelab::installFatalSignalReport();
 
   CLI::App app{"shadelab: flat, Gouraud and Phong shading of every lighting model, on any Vulkan device", "shadelab"};
   app.set_version_flag("--version", std::string("shadelab ") + SHADELAB_VERSION + " (" + SHADELAB_GIT_HASH + ")");

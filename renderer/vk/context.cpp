@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "error.h"
+#include "vk/fatal_signal.h"
 
 namespace shadelab {
 namespace {
@@ -303,6 +304,12 @@ void Context::waitFor(const vk::raii::Fence& fence) const
   }
   if (r != vk::Result::eSuccess)
     throw Error("vkWaitForFences failed: " + vk::to_string(r));
+}
+
+void Context::setActivity(std::string activity) const
+{
+  setFatalSignalActivity(activity);
+  activity_ = std::move(activity);
 }
 
 }  // namespace shadelab

@@ -84,8 +84,9 @@ public:
   void submitAndWait(const std::function<void(vk::CommandBuffer)>& record) const;
   // Waits for `fence` with the same timeout.
   void waitFor(const vk::raii::Fence& fence) const;
-  // What the device is doing, named in the timeout message (e.g. "rendering with model x.brdf").
-  void setActivity(std::string activity) const { activity_ = std::move(activity); }
+  // What the device is doing, named in the timeout message and the fatal-signal report
+  // (e.g. "rendering with model x.brdf").
+  void setActivity(std::string activity) const;
 
 private:
   std::unique_ptr<ValidationLog> log_;  // outlives the messenger that writes into it
