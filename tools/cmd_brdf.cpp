@@ -17,6 +17,7 @@ struct EvalArgs {
   std::vector<std::string> params;
   std::string thetaIn, phiIn = "0", thetaOut, phiOut;
   std::string device;
+  bool validate = false;
 };
 
 // "DEG" or "A:B:STEP" (A to B inclusive, STEP > 0) in degrees; UsageError naming the option.
@@ -82,7 +83,7 @@ void runEval(const EvalArgs& a)
         for (double po : phiOut)
           samples.push_back({.L = direction(ti, pi), .V = direction(to, po)});
 
-  Context ctx(ContextOptions{.device = a.device});
+  Context ctx(ContextOptions{.validation = a.validate, .device = a.device});
   BrdfEvaluator eval(ctx, model);
   const std::vector<glm::vec3> f = eval.evaluate(samples, {values});
   std::printf("theta_in,phi_in,theta_out,phi_out,r,g,b\n");
@@ -94,6 +95,8 @@ void runEval(const EvalArgs& a)
           const glm::vec3 v = f[i++];
           std::printf("%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", ti, pi, to, po, double(v.r), double(v.g), double(v.b));
         }
+  if (const uint32_t messages = ctx.validationLog().count; messages > 0)
+    throw Error("the validation layer reported " + std::to_string(messages) + " messages (see above)");
 }
 
 }  // namespace
@@ -113,6 +116,7 @@ void addBrdfCommand(CLI::App& app)
   eval->add_option("--theta-out", args->thetaOut, "Polar angle of V, degrees")->required();
   eval->add_option("--phi-out", args->phiOut, "Azimuth of V, degrees")->required();
   eval->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
+  eval->add_flag("--validate", args->validate, "Enable the Khronos validation layer; any message fails the run");
   eval->callback([args] { runEval(*args); });
 }
 

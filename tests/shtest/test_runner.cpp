@@ -118,34 +118,34 @@ TEST_F(ShtestCli, FilterAndList)
   EXPECT_EQ(list.exitCode, 0) << list.err;
   EXPECT_EQ(list.out, "a.\n  one\n  two  # TEST_GRID 5\nb.\n  three\n");
   EXPECT_EQ(runShadelab("test --list --filter 'a.*-*two' " + f).out, "a.\n  one\n");
-  const auto run = runShadelab("test --filter 'a.*' " + f);
+  const auto run = runShadelab("test --validate --filter 'a.*' " + f);
   EXPECT_EQ(run.exitCode, 0) << run.out;
   EXPECT_TRUE(has(run.out, "Running 2 tests")) << run.out;
   EXPECT_FALSE(has(run.out, "b.three")) << run.out;
-  EXPECT_EQ(runShadelab("test --filter 'b.*' " + f).exitCode, 1);
+  EXPECT_EQ(runShadelab("test --validate --filter 'b.*' " + f).exitCode, 1);
 }
 
 TEST_F(ShtestCli, CompileErrorsPointAtTheShtestLine)
 {
   const std::string syntax = write("syntax.shtest", "// a comment\n\nTEST(a, b) {\n  float x = ;\n}\n");
-  auto r = runShadelab("test " + syntax);
+  auto r = runShadelab("test --validate " + syntax);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_TRUE(has(r.err, syntax + ":4: error:")) << r.err;
   EXPECT_TRUE(has(r.out, "did not compile")) << r.out;
 
   const std::string unknown = write("unknown.shtest", "TEST(a, b) {\n  EXPECT_FOO(1, 2);\n}\n");
-  r = runShadelab("test " + unknown);
+  r = runShadelab("test --validate " + unknown);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_TRUE(has(r.err, unknown + ":2: error: unknown expectation macro EXPECT_FOO")) << r.err;
 
   const std::string missing = write("missing.shtest", "\n#include \"common/no_such_file.glsl\"\nTEST(a, b) {}\n");
-  r = runShadelab("test " + missing);
+  r = runShadelab("test --validate " + missing);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_TRUE(has(r.err, missing + ":2: error:")) << r.err;
   EXPECT_TRUE(has(r.err, "common/no_such_file.glsl")) << r.err;
 
   const std::string types = write("types.shtest", "TEST(a, b) {\n\n  EXPECT_LT(true, false);\n}\n");
-  r = runShadelab("test " + types);
+  r = runShadelab("test --validate " + types);
   EXPECT_TRUE(has(r.err, types + ":3: error: 'EXPECT_LT' : no matching overloaded function")) << r.err;
 }
 
@@ -155,7 +155,7 @@ TEST_F(ShtestCli, TooManyFailuresAreCappedPerCase)
                                               "TEST_GRID(s, flood, 100000) { EXPECT_EQ(i, -1); }\n"
                                               "TEST(s, after) { EXPECT_EQ(3, 4); }\n");
   const std::string json = (dir / "r.json").string();
-  const auto r = runShadelab("test --max-failures 8 --json " + json + " " + f);
+  const auto r = runShadelab("test --validate --max-failures 8 --json " + json + " " + f);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_TRUE(has(r.out, "... and 99992 more failures of s.flood not recorded (100000 in all; the result buffer keeps 8 per case")) << r.out;
   EXPECT_TRUE(failedWith(r.out, f, 1, {"Which is: 2"}));
@@ -178,7 +178,7 @@ TEST_F(ShtestCli, EndlessLoopInTheFileIsStoppedAtItsLine)
 {
   const std::string f = write("loop.shtest", "TEST(s, forever) {\n  uint n = 1u;\n  while (n != 3u) { n = n * 2u; }\n}\n"
                                              "TEST(s, after) { EXPECT_TRUE(true); }\n");
-  const auto r = runShadelab("test " + f);
+  const auto r = runShadelab("test --validate " + f);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_TRUE(failedWith(r.out, f, 3, {"The loop at line 3 ran more than 65000 iterations"}));
   EXPECT_TRUE(has(r.out, "[       OK ] s.after")) << r.out;
@@ -193,7 +193,7 @@ TEST_F(ShtestCli, WatchdogEndsARunawayCase)
                                              "TEST(s, never) { EXPECT_TRUE(true); }\n");
   const std::string json = (dir / "r.json").string();
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = runShadelab("test --timeout 1 --json " + json + " " + f);
+  const auto r = runShadelab("test --validate --timeout 1 --json " + json + " " + f);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
   EXPECT_LT(seconds, 20.0);
@@ -215,7 +215,7 @@ TEST_F(ShtestCli, HundredCasesRunWellUnderASecond)
   const std::string f = write("many.shtest", text);
   std::vector<double> caseMs;
   for (int run = 0; run < 3; ++run) {
-    const auto r = runShadelab("test " + f);
+    const auto r = runShadelab("test --validate " + f);
     ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
     std::smatch m;
     ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(pipelines ([0-9.]+) ms, cases ([0-9.]+) ms)"))) << r.out;
