@@ -2,7 +2,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include <glm/gtc/constants.hpp>
 
 #include "brdf/model.h"
 #include "commands.h"

@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "error.h"
-#include "scene/scene.h"
 #include "common/material_map.h"
 #include "shader/embedded.h"
 

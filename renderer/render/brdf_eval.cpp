@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <map>
 #include <random>
 
 #include "common/shared_layout.h"
@@ -31,37 +30,6 @@ gpu::GpuEvalSample toGpu(glm::vec3 L, glm::vec3 V, glm::vec3 N, glm::vec3 X, glm
           glm::uvec4(set, 0u, 0u, 0u)};
 }
 
-// glslang before 14 (2023) writes every compute shader's size for SPIR-V 1.6 as
-// OpExecutionModeId LocalSizeId, which needs the maintenance4 feature the context does not enable;
-// with literal sizes it is exactly OpExecutionMode LocalSize, so rewrite it in place (same length).
-void useLiteralLocalSize(std::vector<uint32_t>& spirv)
-{
-  constexpr uint32_t kOpConstant = 43, kOpExecutionMode = 16, kOpExecutionModeId = 331;
-  constexpr uint32_t kModeLocalSize = 17, kModeLocalSizeId = 38;
-  std::map<uint32_t, uint32_t> constants;  // result id -> 32-bit value
-  for (size_t i = 5; i < spirv.size();) {
-    const uint32_t words = spirv[i] >> 16, op = spirv[i] & 0xffffu;
-    if (words == 0)
-      break;
-    if (op == kOpConstant && words == 4)
-      constants[spirv[i + 2]] = spirv[i + 3];
-    i += words;
-  }
-  for (size_t i = 5; i < spirv.size();) {
-    const uint32_t words = spirv[i] >> 16, op = spirv[i] & 0xffffu;
-    if (words == 0)
-      break;
-    if (op == kOpExecutionModeId && words == 6 && spirv[i + 2] == kModeLocalSizeId &&
-        constants.count(spirv[i + 3]) && constants.count(spirv[i + 4]) && constants.count(spirv[i + 5])) {
-      spirv[i] = (words << 16) | kOpExecutionMode;
-      spirv[i + 2] = kModeLocalSize;
-      for (size_t d = 3; d < 6; ++d)
-        spirv[i + d] = constants[spirv[i + d]];
-    }
-    i += words;
-  }
-}
-
 }  // namespace
 
 BrdfEvaluator::BrdfEvaluator(const Context& ctx, const BrdfModel& model) : ctx_(ctx), model_(model)
@@ -88,7 +56,6 @@ BrdfEvaluator::BrdfEvaluator(const Context& ctx, const BrdfModel& model) : ctx_(
     CompileResult r = compileEmbedded(path, ShaderStage::Compute, options);
     if (!r.ok())
       throw Error("model '" + model.name + "' does not compile (" + path + "):\n" + r.errorText());
-    useLiteralLocalSize(r.spirv);
     auto p = std::make_unique<Pipeline>();
     p->module = vk::raii::ShaderModule(ctx.device(), vk::ShaderModuleCreateInfo{
       .codeSize = r.spirv.size() * sizeof(uint32_t), .pCode = r.spirv.data()});

@@ -183,6 +183,8 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     gl.radiance = glm::vec4(l.color * l.intensity, 0.0f);
     const float cosOuter = std::cos(l.outerConeAngle), cosInner = std::cos(l.innerConeAngle);
     gl.cone = glm::vec4(cosOuter, 1.0f / std::max(cosInner - cosOuter, 1e-4f), 0.0f, 0.0f);
+    if (lights.size() < SL_LIGHT_KINDS_KNOWN)
+      g.lightKinds |= (1u + uint32_t(type) + 3u * (gl.directionRange.w > 0.0f ? 1u : 0u)) << (SL_LIGHT_KIND_BITS * lights.size());
     lights.push_back(gl);
   }
   g.lightCount = uint32_t(lights.size());

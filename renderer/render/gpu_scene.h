@@ -37,6 +37,7 @@ struct GpuScene {
   // the bytes of one parameter set.
   vk::DeviceSize instanceStride = 0, paramStride = 0, paramBytes = 0;
   uint32_t lightCount = 0;
+  uint32_t lightKinds = 0;                // SL_SPEC_LIGHT_KINDS: the first lights' types and ranges
   uint64_t triangleCount = 0;             // summed over instances
 };
 

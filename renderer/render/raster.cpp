@@ -110,13 +110,7 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
       }
   // ... and, through specialisation constants, on the light count and on each parameter's {map}
   // tag when all instances share it.
-  uint32_t kinds = 0;
-  for (uint32_t i = 0; i < std::min<size_t>(scene.lights.size(), SL_LIGHT_KINDS_KNOWN); ++i) {
-    const Light& l = scene.lights[i];
-    const uint32_t type = l.type == Light::Type::Directional ? LIGHT_DIRECTIONAL : l.type == Light::Type::Point ? LIGHT_POINT : LIGHT_SPOT;
-    kinds |= (1u + type + 3u * (l.range.value_or(0.0f) > 0.0f ? 1u : 0u)) << (SL_LIGHT_KIND_BITS * i);
-  }
-  std::vector<uint32_t> specialization = {scene_->lightCount, kinds};
+  std::vector<uint32_t> specialization = {scene_->lightCount, scene_->lightKinds};
   for (size_t slot = 0; slot < model.params.size(); ++slot) {
     std::optional<uint32_t> tag;
     for (const ParamValues& values : perInstance) {
@@ -274,7 +268,6 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
   frame.cameraPosition = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f);
   frame.cameraForward = glm::vec4(cam.forward, 0.0f);
   frame.ambientLight = glm::vec4(sceneAmbient_, 0.0f);
-  frame.counts = glm::uvec4(scene_->lightCount, 0u, 0u, 0u);
   std::memcpy(frame_.mapped, &frame, sizeof(frame));
 }
 
@@ -391,15 +384,17 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
     const uint16_t* mapped = static_cast<const uint16_t*>(t.readback.mapped);
     out.rgbaHalf.assign(mapped, mapped + count);
     // Radiance above half's range became Inf in the target: clamp it to the largest finite half.
-    for (uint16_t& h : out.rgbaHalf)
+    // (The flag alpha is finite, so the two checks share one pass.)
+    const uint16_t flagged = glm::packHalf1x16(float(SL_ALPHA_NONFINITE)), one = glm::packHalf1x16(1.0f);
+    for (size_t i = 0; i < count; ++i) {
+      uint16_t& h = out.rgbaHalf[i];
       if ((h & 0x7c00u) == 0x7c00u)
         h = (h & 0x03ffu) ? 0 : uint16_t((h & 0x8000u) | 0x7bffu);
-    const uint16_t flagged = glm::packHalf1x16(float(SL_ALPHA_NONFINITE)), one = glm::packHalf1x16(1.0f);
-    for (size_t i = 3; i < count; i += 4)
-      if (out.rgbaHalf[i] == flagged) {
-        out.rgbaHalf[i] = one;
+      else if (i % 4 == 3 && h == flagged) {
+        h = one;
         ++out.nonFiniteCount;
       }
+    }
   }
   out.gpuMilliseconds = readTimestamps();
   return out;

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <unordered_map>
 
 #include "error.h"
 #include "shader/compiler.h"
@@ -19,30 +18,6 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0)
 {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-// glslang writes the workgroup size as LocalSizeId when targeting SPIR-V 1.6, which needs the
-// maintenance4 feature the context does not enable; the literal LocalSize form means the same and
-// has the same length, so patch it in place.
-std::vector<uint32_t> withLiteralLocalSize(std::vector<uint32_t> spirv)
-{
-  constexpr uint32_t kOpExecutionMode = 16, kOpConstant = 43, kOpExecutionModeId = 331;
-  constexpr uint32_t kLocalSize = 17, kLocalSizeId = 38;
-  std::unordered_map<uint32_t, uint32_t> constants;
-  for (size_t at = 5; at < spirv.size() && (spirv[at] >> 16) > 0; at += spirv[at] >> 16)
-    if ((spirv[at] & 0xffffu) == kOpConstant && (spirv[at] >> 16) == 4)
-      constants[spirv[at + 2]] = spirv[at + 3];
-  for (size_t at = 5; at < spirv.size() && (spirv[at] >> 16) > 0; at += spirv[at] >> 16) {
-    if ((spirv[at] & 0xffffu) != kOpExecutionModeId || (spirv[at] >> 16) != 6 || spirv[at + 2] != kLocalSizeId)
-      continue;
-    if (!constants.count(spirv[at + 3]) || !constants.count(spirv[at + 4]) || !constants.count(spirv[at + 5]))
-      continue;
-    spirv[at] = (6u << 16) | kOpExecutionMode;
-    spirv[at + 2] = kLocalSize;
-    for (size_t k = 3; k < 6; ++k)
-      spirv[at + k] = constants[spirv[at + k]];
-  }
-  return spirv;
 }
 
 // The Vulkan objects of one file, in creation order so that they are destroyed in reverse.
@@ -63,8 +38,7 @@ FilePipeline createPipeline(const Context& ctx, const std::vector<uint32_t>& spi
 {
   FilePipeline p;
   const auto& device = ctx.device();
-  const std::vector<uint32_t> code = withLiteralLocalSize(spirv);
-  p.module = vk::raii::ShaderModule(device, vk::ShaderModuleCreateInfo{.codeSize = code.size() * 4, .pCode = code.data()});
+  p.module = vk::raii::ShaderModule(device, vk::ShaderModuleCreateInfo{.codeSize = spirv.size() * 4, .pCode = spirv.data()});
   const vk::DescriptorSetLayoutBinding bindings[] = {
     {.binding = SHTEST_BINDING_COUNTERS, .descriptorType = vk::DescriptorType::eStorageBuffer, .descriptorCount = 1,
      .stageFlags = vk::ShaderStageFlagBits::eCompute},

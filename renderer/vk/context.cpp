@@ -241,10 +241,6 @@ Context::Context(const ContextOptions& options)
   vk::PhysicalDeviceFeatures2 enable{.pNext = &enable12};
   const auto& f10 = features.get<vk::PhysicalDeviceFeatures2>().features;
   enable.features.samplerAnisotropy = f10.samplerAnisotropy;
-  // Shaders count non-finite BRDF values with an atomic where the device allows stores there.
-  storesAndAtomics_ = f10.vertexPipelineStoresAndAtomics && f10.fragmentStoresAndAtomics;
-  enable.features.vertexPipelineStoresAndAtomics = storesAndAtomics_;
-  enable.features.fragmentStoresAndAtomics = storesAndAtomics_;
   device_ = vk::raii::Device(physicalDevice_, vk::DeviceCreateInfo{
     .pNext = &enable, .queueCreateInfoCount = 1, .pQueueCreateInfos = &queueInfo});
   queue_ = device_.getQueue(queueFamily_, 0);

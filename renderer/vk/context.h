@@ -65,7 +65,6 @@ public:
   // Nanoseconds per timestamp tick, or nullopt when the queue has no timestamps.
   std::optional<double> timestampPeriod() const { return timestampPeriod_; }
   // Whether vertex and fragment shaders may write storage buffers (used to count non-finite values).
-  bool storesAndAtomics() const { return storesAndAtomics_; }
 
   const vk::raii::Instance& instance() const { return instance_; }
   const vk::raii::PhysicalDevice& physicalDevice() const { return physicalDevice_; }
@@ -101,7 +100,6 @@ private:
   vk::PhysicalDeviceLimits limits_{};
   vk::PhysicalDeviceMemoryProperties memoryProperties_{};
   std::optional<double> timestampPeriod_;
-  bool storesAndAtomics_ = false;
   uint32_t queueFamily_ = 0;
   vk::raii::Device device_{nullptr};
   vk::raii::Queue queue_{nullptr};

@@ -75,7 +75,7 @@ vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitt
   if (dot(N, V) > 0.0) {
     for (uint i = 0u; i < slLightCount; ++i) {
       vec3 L;
-      uint kind = i < SL_LIGHT_KINDS_KNOWN ? (slLightKinds >> (SL_LIGHT_KIND_BITS * i)) & 7u : 0u;
+      uint kind = i < SL_LIGHT_KINDS_KNOWN ? (slLightKinds >> (SL_LIGHT_KIND_BITS * i)) & ((1u << SL_LIGHT_KIND_BITS) - 1u) : 0u;
       vec3 E = slIncident(slLights[i], kind, P, L);
       float NdotL = dot(N, L);
       if (NdotL <= 0.0)

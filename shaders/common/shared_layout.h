@@ -75,8 +75,7 @@ SHADELAB_STRUCT(GpuFrame) {
   mat4 worldToCamera;
   vec4 cameraPosition;  // xyz world, w 1 for perspective, 0 for orthographic
   vec4 cameraForward;   // xyz world direction the orthographic camera looks
-  vec4 ambientLight;    // rgb I_a
-  uvec4 counts;         // x light count (the pipelines specialise on it: SL_SPEC_LIGHT_COUNT)
+  vec4 ambientLight;    // rgb I_a (the light count is a specialisation constant, SL_SPEC_LIGHT_COUNT)
 };
 
 SHADELAB_STRUCT(GpuInstance) {

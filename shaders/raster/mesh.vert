@@ -101,9 +101,15 @@ void main()
 #else
   vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
   vec3 Y = cross(N, X) * (inTangent.w < 0.0 ? -1.0 : 1.0);
+#if SL_MATERIAL_INPUTS
   slSetMaterial(inst, inUv, slBaseColor(inst, inUv, inColor));
+  vec3 emitted = slEmitted(inst, inUv);
+#else
+  slMaterial = SlMaterialPoint(inst.baseColor.rgb, inst.material.x, inst.material.y);
+  vec3 emitted = inst.emissive.rgb;
+#endif
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
-  vRadiance = slShade(worldPosition, N, X, Y, inst.ambient.rgb, slEmitted(inst, inUv));
+  vRadiance = slShade(worldPosition, N, X, Y, inst.ambient.rgb, emitted);
   vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
   vNormal = N;
 #endif

@@ -1,6 +1,9 @@
 #include "schema_check.h"
 
 #include <algorithm>
+#include <fstream>
+
+#include <gtest/gtest.h>
 
 namespace shadelab::testing {
 
@@ -76,6 +79,13 @@ std::vector<std::string> checkSchema(const nlohmann::json& schema, const nlohman
   std::vector<std::string> errors;
   check(schema, schema, value, "", errors);
   return errors;
+}
+
+nlohmann::json benchSchema()
+{
+  std::ifstream in(SHADELAB_BENCH_SCHEMA);
+  EXPECT_TRUE(in) << SHADELAB_BENCH_SCHEMA;
+  return nlohmann::json::parse(in);
 }
 
 }  // namespace shadelab::testing

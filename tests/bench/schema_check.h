@@ -12,4 +12,7 @@ namespace shadelab::testing {
 // Every violation of `schema` by `value`, as "path: what"; empty when it validates.
 std::vector<std::string> checkSchema(const nlohmann::json& schema, const nlohmann::json& value);
 
+// docs/bench.schema.json (SHADELAB_BENCH_SCHEMA), parsed; a failed expectation when it is missing.
+nlohmann::json benchSchema();
+
 }  // namespace shadelab::testing

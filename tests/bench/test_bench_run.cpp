@@ -32,11 +32,7 @@ BenchSettings tinySettings()
   return s;
 }
 
-json benchSchema()
-{
-  std::ifstream in(SHADELAB_BENCH_SCHEMA);
-  return json::parse(in);
-}
+using testing::benchSchema;
 
 class BenchRun : public shadelab::testing::GpuTest {};
 

@@ -13,12 +13,7 @@ namespace {
 
 using nlohmann::json;
 
-json benchSchema()
-{
-  std::ifstream in(SHADELAB_BENCH_SCHEMA);
-  EXPECT_TRUE(in) << SHADELAB_BENCH_SCHEMA;
-  return json::parse(in);
-}
+using testing::benchSchema;
 
 BenchReport syntheticReport()
 {

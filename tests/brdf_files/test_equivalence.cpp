@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "brdf/model_settings.h"
 #include "corpus_files.h"
 #include "render/brdf_eval.h"
 #include "testing/gpu_fixture.h"
@@ -89,7 +90,8 @@ bool halfVectorCosineUndetermined(const BrdfSample& s)
   return std::max(std::abs(glm::dot(V, H) - half), std::abs(glm::dot(L, H) - half)) > 1e-5 * half;
 }
 
-using Assignments = std::vector<std::string>;
+using shadelab::testing::Assignments;
+using shadelab::testing::valuesFor;
 
 struct Setting {
   Assignments corpus, builtin;
@@ -217,14 +219,6 @@ const std::vector<Pair>& pairs()
      {{{}, {"kd=0", "ks=1", "n=100"}}, {{"n=1"}, {"kd=0", "ks=1", "n=1"}}, {{"n=10", "normalized=0"}, {"kd=0", "ks=1", "n=10", "normalized=0"}}}},
   };
   return p;
-}
-
-ParamValues valuesFor(const BrdfModel& m, const Assignments& a)
-{
-  ParamValues v = defaultValues(m);
-  for (const std::string& s : a)
-    applyParamAssignment(m, v, s);
-  return v;
 }
 
 std::string joined(const Assignments& a)
