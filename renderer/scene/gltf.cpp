@@ -638,7 +638,7 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
       if (depth > 64) throw DepthExceeded{};
       return true;
     });
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for a number beyond double's range
     std::string what = e.what();
     if (const size_t close = what.find("] "); what.starts_with("[json.exception") && close != std::string::npos)
       what = what.substr(close + 2);

@@ -62,6 +62,9 @@ TEST_F(GltfHostile, TruncatedJson)
   }
   testing::writeText(dir / "deep.gltf", std::string(100000, '[') + std::string(100000, ']'));
   expectLoadError(dir / "deep.gltf", {"JSON", "64 levels"});
+  // A number beyond double's range is nlohmann's out_of_range, not a parse_error (found by the fuzzer).
+  testing::writeText(dir / "huge.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"x\": 1" + std::string(400, '0') + "}");
+  expectLoadError(dir / "huge.gltf", {"huge.gltf: JSON: ", "number overflow"});
   testing::writeText(dir / "array.gltf", "[1, 2]");
   expectLoadError(dir / "array.gltf", {"JSON", "not an object"});
   testing::writeText(dir / "noasset.gltf", "{}");
