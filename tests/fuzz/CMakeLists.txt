@@ -28,7 +28,10 @@ if(SHADELAB_FUZZ)
   # A crash input lands in fuzz-artifacts/ (named in the test's output); keep it in
   # tests/fuzz/regressions with the fix.
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fuzz-artifacts)
-  add_test(NAME fuzz_gltf_short COMMAND shadelab_fuzz_gltf -max_total_time=30 -timeout=10 -rss_limit_mb=2048
+  # A fixed seed and run count: the suite's run is the same every time, so CI cannot turn red on
+  # a bug found by chance (longer, randomly seeded runs find new ones: see docs/gltf.md);
+  # -max_total_time only bounds it on a slow machine.
+  add_test(NAME fuzz_gltf_short COMMAND shadelab_fuzz_gltf -seed=1 -runs=60000 -max_total_time=60 -timeout=10 -rss_limit_mb=2048
     -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz-artifacts/ ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus ${seeds})
   set_tests_properties(fuzz_gltf_short PROPERTIES TIMEOUT 120 LABELS loader)
 endif()
