@@ -363,9 +363,11 @@ int main(int argc, char** argv)
   uint32_t w = 1920, h = 1080, frames = 30;
   std::vector<std::string> positional;
   for (size_t i = 0; i < args.size(); ++i) {
-    if ((args[i] == "-W" || args[i] == "-H" || args[i] == "--frames") && i + 1 < args.size())
-      (args[i] == "-W" ? w : args[i] == "-H" ? h : frames) = uint32_t(std::stoul(args[++i]));
-    else
+    if ((args[i] == "-W" || args[i] == "-H" || args[i] == "--frames") && i + 1 < args.size()) {
+      // Named before the value is read: the right side of `=` is evaluated first (C++17).
+      uint32_t& target = args[i] == "-W" ? w : args[i] == "-H" ? h : frames;
+      target = uint32_t(std::stoul(args[++i]));
+    } else
       positional.push_back(args[i]);
   }
   try {

@@ -9,6 +9,7 @@
 #include <regex>
 #include <sstream>
 
+#include "common/shared_layout.h"
 #include "error.h"
 #include "common/material_map.h"
 #include "shader/embedded.h"
@@ -222,6 +223,9 @@ BrdfModel parseBrdf(std::string_view text, const std::string& file, const std::s
       BrdfParam p = parseParamLine(file, lineNo, t);
       if (const int prev = model.find(p.name); prev >= 0)
         fail(file, lineNo, "duplicate parameter '" + p.name + "' (first declared at line " + std::to_string(model.params[size_t(prev)].line) + ")");
+      // Each parameter has four specialisation constant ids (common/shared_layout.h).
+      if (model.params.size() == SL_MAX_PARAMS)
+        fail(file, lineNo, "more than " + std::to_string(SL_MAX_PARAMS) + " parameters");
       model.params.push_back(std::move(p));
       continue;
     }
@@ -415,14 +419,20 @@ std::string brdfModelGlsl(const BrdfModel& model)
   s += "layout(std430, set = 0, binding = BINDING_BRDF_PARAMS) readonly buffer SlBrdfParamBlock { vec4 slBrdfParams[]; };\n";
   s += "#endif\n";
   // A slot's w names the material quantity that sets it (a {map} tag id), 0 for its fixed value.
-  // The raster pipelines also give each slot's tag as a specialisation constant (MAP_PER_INSTANCE
-  // where instances differ), so the mapping compiles to what that tag needs: llvmpipe executes
-  // both sides of every branch whose condition is not a constant. The evaluation pipelines never
-  // map and keep the default, 0.
-  s += "vec3 slParam(vec4 v, uint tag) { if (tag == MAP_PER_INSTANCE) tag = uint(v.w); "
-       "return tag != MAP_NONE ? slMaterialValue(tag) : v.xyz; }\n";
-  for (size_t i = 0; i < model.params.size(); ++i)
-    s += "layout(constant_id = SL_SPEC_PARAM_TAGS + " + std::to_string(i) + ") const uint slParamTag" + std::to_string(i) + " = 0u;\n";
+  // The raster pipelines also give each slot's tag as a specialisation constant, so the mapping
+  // compiles to what that tag needs (llvmpipe executes both sides of every branch whose condition
+  // is not a constant): MAP_PER_INSTANCE where instances differ, MAP_BAKED where every instance
+  // has the same fixed value, which is then a constant too (SL_SPEC_PARAM_VALUES + 3 i + k). The
+  // evaluation pipelines never map and keep the default, 0.
+  s += "vec3 slParam(vec4 v, uint tag, vec3 baked) { if (tag == MAP_BAKED) return baked; "
+       "if (tag == MAP_PER_INSTANCE) tag = uint(v.w); return tag != MAP_NONE ? slMaterialValue(tag) : v.xyz; }\n";
+  for (size_t i = 0; i < model.params.size(); ++i) {
+    const std::string n = std::to_string(i);
+    s += "layout(constant_id = SL_SPEC_PARAM_TAGS + " + n + ") const uint slParamTag" + n + " = 0u;\n";
+    for (int k = 0; k < 3; ++k)
+      s += "layout(constant_id = SL_SPEC_PARAM_VALUES + " + std::to_string(3 * i + size_t(k)) + ") const float slParamValue" + n +
+           "_" + std::to_string(k) + " = 0.0;\n";
+  }
   std::string load = "void slLoadBrdfParams(uint base)\n{\n";
   auto number = [](float f) {
     char buf[32];
@@ -432,7 +442,9 @@ std::string brdfModelGlsl(const BrdfModel& model)
   };
   for (size_t i = 0; i < model.params.size(); ++i) {
     const BrdfParam& p = model.params[i];
-    const std::string slot = "slParam(slBrdfParams[base + " + std::to_string(i) + "u], slParamTag" + std::to_string(i) + ")";
+    const std::string n = std::to_string(i);
+    const std::string slot = "slParam(slBrdfParams[base + " + n + "u], slParamTag" + n + ", vec3(slParamValue" + n + "_0, slParamValue" +
+                             n + "_1, slParamValue" + n + "_2))";
     switch (p.type) {
     case ParamType::Float:
       s += "float " + p.name + ";\n";

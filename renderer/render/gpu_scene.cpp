@@ -168,6 +168,8 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
       throw Error("uploadScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
                   " parameters, the first " + std::to_string(paramCount));
     std::memcpy(params.data() + i * g.paramStride, perInstance[i].data(), perInstance[i].size() * sizeof(glm::vec4));
+    const glm::vec2 factors(gi.material);
+    g.sharedFactors = i == 0 || (g.sharedFactors && *g.sharedFactors == factors) ? std::optional(factors) : std::nullopt;
     std::memcpy(instances.data() + i * g.instanceStride, &gi, sizeof(gi));
     g.instanceMesh.push_back(inst.mesh);
     g.instanceDoubleSided.push_back(mat ? mat->doubleSided : false);
@@ -183,8 +185,8 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     gl.radiance = glm::vec4(l.color * l.intensity, 0.0f);
     const float cosOuter = std::cos(l.outerConeAngle), cosInner = std::cos(l.innerConeAngle);
     gl.cone = glm::vec4(cosOuter, 1.0f / std::max(cosInner - cosOuter, 1e-4f), 0.0f, 0.0f);
-    if (lights.size() < SL_LIGHT_KINDS_KNOWN)
-      g.lightKinds |= (1u + uint32_t(type) + 3u * (gl.directionRange.w > 0.0f ? 1u : 0u)) << (SL_LIGHT_KIND_BITS * lights.size());
+    if (lights.size() < SL_LIGHTS_BAKED)
+      g.bakedLights.push_back(gl);
     lights.push_back(gl);
   }
   g.lightCount = uint32_t(lights.size());

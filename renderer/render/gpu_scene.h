@@ -3,8 +3,10 @@
 #pragma once
 
 #include <array>
+#include <optional>
 
 #include "brdf/model.h"
+#include "common/shared_layout.h"
 #include "scene/scene.h"
 #include "vk/resources.h"
 
@@ -37,7 +39,8 @@ struct GpuScene {
   // the bytes of one parameter set.
   vk::DeviceSize instanceStride = 0, paramStride = 0, paramBytes = 0;
   uint32_t lightCount = 0;
-  uint32_t lightKinds = 0;                // SL_SPEC_LIGHT_KINDS: the first lights' types and ranges
+  std::vector<gpu::GpuLight> bakedLights;   // the first SL_LIGHTS_BAKED lights (specialisation constants)
+  std::optional<glm::vec2> sharedFactors;   // metallic and roughness when every instance has the same
   uint64_t triangleCount = 0;             // summed over instances
 };
 

@@ -1,5 +1,7 @@
 #include "render/raster.h"
 
+#include <algorithm>
+#include <bit>
 #include <chrono>
 
 #include <glm/gtc/packing.hpp>
@@ -19,7 +21,7 @@ struct RasterRenderer::FrameLoop {
 
 struct RasterRenderer::Targets {
   Image color, depth;
-  Buffer readback;
+  Buffer readback;  // made at the first render on devices that cannot import host memory
   vk::Format format{};
   uint32_t width = 0, height = 0;
 };
@@ -48,6 +50,7 @@ CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Va
   options.defines = variantDefines(variant);
   options.defines.emplace_back("SL_MATERIAL_INPUTS", features.materialInputs ? "1" : "0");
   options.defines.emplace_back("SL_ALPHA_MASK", features.alphaMask ? "1" : "0");
+  options.defines.emplace_back("SL_BAKED_LIGHTS", std::to_string(features.bakedLights));
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model));
   return compileEmbedded(fragment ? "raster/mesh.frag" : "raster/mesh.vert",
                          fragment ? ShaderStage::Fragment : ShaderStage::Vertex, options);
@@ -95,7 +98,8 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   scene_.reset();
   scene_ = uploadScene(ctx_, scene, perInstance);
   sceneAmbient_ = scene.ambientLight;
-  // Pipelines specialise on what the scene uses: textures or vertex colours, alpha cut-outs.
+  // Pipelines specialise on what the scene uses: textures or vertex colours, alpha cut-outs, the
+  // number of lights baked in.
   SceneFeatures features;
   for (const Material& m : scene.materials) {
     features.alphaMask |= m.alphaMode == Material::AlphaMode::Mask;
@@ -108,16 +112,34 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
         features.materialInputs = true;
         break;
       }
-  // ... and, through specialisation constants, on the light count and on each parameter's {map}
-  // tag when all instances share it.
-  std::vector<uint32_t> specialization = {scene_->lightCount, scene_->lightKinds};
+  features.bakedLights = uint32_t(scene_->bakedLights.size());
+  // ... and, through specialisation constants, on what every draw shares: the lights, the
+  // metallic and roughness factors when all instances have the same, and per parameter its {map}
+  // tag when all instances share it, or its value when all share a fixed one.
+  std::vector<std::pair<uint32_t, uint32_t>> specialization = {{SL_SPEC_LIGHT_COUNT, scene_->lightCount}};
+  for (size_t i = 0; i < scene_->bakedLights.size(); ++i) {
+    const auto* floats = reinterpret_cast<const float*>(&scene_->bakedLights[i]);
+    for (uint32_t k = 0; k < 16; ++k)
+      specialization.emplace_back(SL_SPEC_LIGHTS + 16 * uint32_t(i) + k, std::bit_cast<uint32_t>(floats[k]));
+  }
+  if (scene_->sharedFactors) {
+    specialization.emplace_back(SL_SPEC_SHARED_FACTORS, VK_TRUE);
+    specialization.emplace_back(SL_SPEC_METALLIC, std::bit_cast<uint32_t>(scene_->sharedFactors->x));
+    specialization.emplace_back(SL_SPEC_ROUGHNESS, std::bit_cast<uint32_t>(scene_->sharedFactors->y));
+  }
   for (size_t slot = 0; slot < model.params.size(); ++slot) {
-    std::optional<uint32_t> tag;
-    for (const ParamValues& values : perInstance) {
-      const uint32_t t = slot < values.size() ? uint32_t(values[slot].w) : MAP_NONE;
-      tag = !tag || *tag == t ? t : MAP_PER_INSTANCE;
-    }
-    specialization.push_back(tag.value_or(MAP_NONE));
+    auto value = [slot](const ParamValues& v) { return slot < v.size() ? v[slot] : glm::vec4(0.0f); };
+    const glm::vec4 first = perInstance.empty() ? glm::vec4(0.0f) : value(perInstance.front());
+    auto all = [&](auto same) { return std::all_of(perInstance.begin(), perInstance.end(), same); };
+    const uint32_t id = SL_SPEC_PARAM_TAGS + uint32_t(slot);
+    if (!all([&](const ParamValues& v) { return value(v).w == first.w; }))
+      specialization.emplace_back(id, MAP_PER_INSTANCE);
+    else if (uint32_t(first.w) == MAP_NONE && !perInstance.empty() && all([&](const ParamValues& v) { return value(v) == first; })) {
+      specialization.emplace_back(id, MAP_BAKED);
+      for (uint32_t k = 0; k < 3; ++k)
+        specialization.emplace_back(SL_SPEC_PARAM_VALUES + 3 * uint32_t(slot) + k, std::bit_cast<uint32_t>(first[int(k)]));
+    } else
+      specialization.emplace_back(id, uint32_t(first.w));
   }
   if (!model_ || model_->file != model.file || model_->shader != model.shader || !(features == features_) ||
       specialization != specialization_)
@@ -193,13 +215,14 @@ const vk::raii::Pipeline& RasterRenderer::pipeline(const Variant& variant, vk::F
     modules[stage] = vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo{
       .codeSize = r.spirv.size() * sizeof(uint32_t), .pCode = r.spirv.data()});
   }
-  static_assert(SL_SPEC_LIGHT_COUNT == 0 && SL_SPEC_LIGHT_KINDS == 1 && SL_SPEC_PARAM_TAGS == 2, "specialization_ is by id");
   std::vector<vk::SpecializationMapEntry> entries;
-  for (uint32_t i = 0; i < specialization_.size(); ++i)
-    entries.push_back({.constantID = i, .offset = uint32_t(i * sizeof(uint32_t)), .size = sizeof(uint32_t)});
+  std::vector<uint32_t> data;
+  for (const auto& [id, bits] : specialization_) {
+    entries.push_back({.constantID = id, .offset = uint32_t(data.size() * sizeof(uint32_t)), .size = sizeof(uint32_t)});
+    data.push_back(bits);
+  }
   const vk::SpecializationInfo specialization{.mapEntryCount = uint32_t(entries.size()), .pMapEntries = entries.data(),
-                                              .dataSize = specialization_.size() * sizeof(uint32_t),
-                                              .pData = specialization_.data()};
+                                              .dataSize = data.size() * sizeof(uint32_t), .pData = data.data()};
   const vk::PipelineShaderStageCreateInfo stages[] = {
     {.stage = vk::ShaderStageFlagBits::eVertex, .module = *modules[0], .pName = "main", .pSpecializationInfo = &specialization},
     {.stage = vk::ShaderStageFlagBits::eFragment, .module = *modules[1], .pName = "main", .pSpecializationInfo = &specialization}};
@@ -251,8 +274,6 @@ void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format c
   using U = vk::ImageUsageFlagBits;
   t->color = createImage(ctx_, {width, height}, colorFormat, U::eColorAttachment | U::eTransferSrc);
   t->depth = createImage(ctx_, {width, height}, kDepthFormat, U::eDepthStencilAttachment, vk::ImageAspectFlagBits::eDepth);
-  t->readback = createBuffer(ctx_, vk::DeviceSize(width) * height * texelSize(colorFormat),
-                             vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback);
   t->format = colorFormat;
   t->width = width;
   t->height = height;
@@ -271,7 +292,7 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
   std::memcpy(frame_.mapped, &frame, sizeof(frame));
 }
 
-void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, bool readback)
+void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, vk::Buffer readbackTo)
 {
   Targets& t = *targets_;
   using P = vk::PipelineStageFlagBits2;
@@ -330,10 +351,10 @@ void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline&
   cmd.endRendering();
   if (*queryPool_)
     cmd.writeTimestamp2(P::eColorAttachmentOutput, *queryPool_, 1);
-  if (readback) {
+  if (readbackTo) {
     transitionImage(cmd, *t.color.image, vk::ImageLayout::eColorAttachmentOptimal, vk::ImageLayout::eTransferSrcOptimal,
                     P::eColorAttachmentOutput, A::eColorAttachmentWrite, P::eCopy, A::eTransferRead);
-    cmd.copyImageToBuffer(*t.color.image, vk::ImageLayout::eTransferSrcOptimal, *t.readback.buffer,
+    cmd.copyImageToBuffer(*t.color.image, vk::ImageLayout::eTransferSrcOptimal, readbackTo,
                           vk::BufferImageCopy{.bufferOffset = 0, .bufferRowLength = 0, .bufferImageHeight = 0,
                                               .imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1},
                                               .imageOffset = {0, 0, 0}, .imageExtent = {t.width, t.height, 1}});
@@ -363,35 +384,52 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   Targets& t = *targets_;
   writeFrameConstants(camera, options);
   ctx_.setActivity("rendering with model " + model_->file);
-  ctx_.submitAndWait([&](vk::CommandBuffer cmd) { recordPass(cmd, pipe, options, true); });
 
   RenderedImage out;
   out.width = t.width;
   out.height = t.height;
-  invalidateForHost(ctx_, t.readback);
   const size_t count = size_t(t.width) * t.height * 4;
+  const bool half = t.format != vk::Format::eR32G32B32A32Sfloat;
+  half ? out.rgbaHalf.resize(count) : out.rgba.resize(count);  // HostVector: not zeroed
+  void* pixels = half ? static_cast<void*>(out.rgbaHalf.data()) : static_cast<void*>(out.rgba.data());
+  const size_t bytes = count * (half ? sizeof(uint16_t) : sizeof(float));
+  // The device copies the image into the returned vectors themselves where it can import host
+  // memory; elsewhere into a readback buffer, copied over after.
+  const std::optional<Buffer> imported = importHostMemory(ctx_, pixels, bytes, vk::BufferUsageFlagBits::eTransferDst);
+  if (!imported && !*t.readback.buffer)
+    t.readback = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback);
+  ctx_.submitAndWait([&](vk::CommandBuffer cmd) { recordPass(cmd, pipe, options, imported ? *imported->buffer : *t.readback.buffer); });
+  if (!imported) {
+    invalidateForHost(ctx_, t.readback);
+    std::memcpy(pixels, t.readback.mapped, bytes);
+  }
+
   // Pixels whose lighting had a non-finite value replaced carry alpha SL_ALPHA_NONFINITE: count
   // them and give them the alpha of any covered pixel.
-  if (t.format == vk::Format::eR32G32B32A32Sfloat) {
-    const float* mapped = static_cast<const float*>(t.readback.mapped);
-    out.rgba.assign(mapped, mapped + count);  // not resize + memcpy: that writes every page twice
+  if (!half) {
     for (size_t i = 3; i < count; i += 4)
       if (out.rgba[i] == float(SL_ALPHA_NONFINITE)) {
         out.rgba[i] = 1.0f;
         ++out.nonFiniteCount;
       }
   } else {
-    const uint16_t* mapped = static_cast<const uint16_t*>(t.readback.mapped);
-    out.rgbaHalf.assign(mapped, mapped + count);
     // Radiance above half's range became Inf in the target: clamp it to the largest finite half.
-    // (The flag alpha is finite, so the two checks share one pass.)
+    // A pixel is four halves in a uint64; most have no all-ones exponent and no flag, which one
+    // test per pixel finds (a 16-bit lane of (p & E) ^ E is zero where the exponent is all ones).
     const uint16_t flagged = glm::packHalf1x16(float(SL_ALPHA_NONFINITE)), one = glm::packHalf1x16(1.0f);
-    for (size_t i = 0; i < count; ++i) {
-      uint16_t& h = out.rgbaHalf[i];
-      if ((h & 0x7c00u) == 0x7c00u)
-        h = (h & 0x03ffu) ? 0 : uint16_t((h & 0x8000u) | 0x7bffu);
-      else if (i % 4 == 3 && h == flagged) {
-        h = one;
+    constexpr uint64_t E = 0x7c007c007c007c00ull, kLow = 0x0001000100010001ull, kHigh = 0x8000800080008000ull;
+    uint16_t* h = out.rgbaHalf.data();
+    for (size_t p = 0; p < count; p += 4) {
+      uint64_t v;
+      std::memcpy(&v, h + p, sizeof(v));
+      const uint64_t x = (v & E) ^ E;
+      if (!((x - kLow) & ~x & kHigh) && h[p + 3] != flagged)
+        continue;
+      for (size_t c = p; c < p + 4; ++c)
+        if ((h[c] & 0x7c00u) == 0x7c00u)
+          h[c] = (h[c] & 0x03ffu) ? 0 : uint16_t((h[c] & 0x8000u) | 0x7bffu);
+      if (h[p + 3] == flagged) {
+        h[p + 3] = one;
         ++out.nonFiniteCount;
       }
     }
@@ -414,7 +452,7 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
     .commandPool = *loop->pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
   loop->fence = vk::raii::Fence(ctx_.device(), vk::FenceCreateInfo{});
   loop->commands.begin(vk::CommandBufferBeginInfo{});
-  recordPass(*loop->commands, pipe, options, false);
+  recordPass(*loop->commands, pipe, options, nullptr);
   loop->commands.end();
   loop_ = std::move(loop);
 }

@@ -28,8 +28,8 @@ struct RenderedImage {
   // Linear radiance, row 0 at the top, alpha 1 where covered: in `rgba` for an RGBA32F target, in
   // `rgbaHalf` (IEEE half bits, non-finite values already replaced) for RGBA16F, so half output
   // goes to the EXR without a round trip through float.
-  std::vector<float> rgba;
-  std::vector<uint16_t> rgbaHalf;
+  HostVector<float> rgba;
+  HostVector<uint16_t> rgbaHalf;
   uint32_t nonFiniteCount = 0;      // pixels whose lighting had a NaN or Inf replaced by 0
   std::optional<double> gpuMilliseconds;  // timestamp queries around the pass, when supported
   glm::vec4 at(uint32_t x, uint32_t y) const;
@@ -44,6 +44,7 @@ struct FrameTiming {
 struct SceneFeatures {
   bool materialInputs = false;  // textures or vertex colours: interpolate uv and COLOR_0 per pixel
   bool alphaMask = false;       // cut-outs: the fragment shader may discard, so no early depth test
+  uint32_t bakedLights = 0;     // lights lit from specialisation constants, at most SL_LIGHTS_BAKED
   bool operator==(const SceneFeatures&) const = default;
 };
 
@@ -76,7 +77,7 @@ private:
   struct Targets;
   struct FrameLoop;
   void writeFrameConstants(const Camera& camera, const RenderOptions& options);
-  void recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, bool readback);
+  void recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, vk::Buffer readbackTo);
   std::optional<double> readTimestamps() const;
   using Key = std::pair<Variant, vk::Format>;
   const vk::raii::Pipeline& pipeline(const Variant& variant, vk::Format colorFormat);
@@ -97,9 +98,9 @@ private:
   glm::vec3 sceneAmbient_{0.0f};
   std::optional<BrdfModel> model_;
   SceneFeatures features_;
-  // Specialisation constants of every pipeline, by constant id: SL_SPEC_LIGHT_COUNT,
-  // SL_SPEC_LIGHT_KINDS, then each parameter's tag.
-  std::vector<uint32_t> specialization_;
+  // Specialisation constants of every pipeline: (constant id, 32-bit value), ids from
+  // common/shared_layout.h.
+  std::vector<std::pair<uint32_t, uint32_t>> specialization_;
   std::map<Key, vk::raii::Pipeline> pipelines_;
   uint32_t pipelinesBuilt_ = 0;
   std::unique_ptr<Targets> targets_;

@@ -241,8 +241,19 @@ Context::Context(const ContextOptions& options)
   vk::PhysicalDeviceFeatures2 enable{.pNext = &enable12};
   const auto& f10 = features.get<vk::PhysicalDeviceFeatures2>().features;
   enable.features.samplerAnisotropy = f10.samplerAnisotropy;
+  // VK_EXT_external_memory_host lets the device copy a rendered image straight into the host
+  // memory the CPU reads (RasterRenderer::render): no staging buffer, no second copy.
+  std::vector<const char*> deviceExtensions;
+  for (const auto& e : physicalDevice_.enumerateDeviceExtensionProperties())
+    if (options.hostImport && std::string_view(e.extensionName) == VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME) {
+      deviceExtensions.push_back(VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME);
+      hostImportAlignment_ = physicalDevice_.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>()
+                               .get<vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>()
+                               .minImportedHostPointerAlignment;
+    }
   device_ = vk::raii::Device(physicalDevice_, vk::DeviceCreateInfo{
-    .pNext = &enable, .queueCreateInfoCount = 1, .pQueueCreateInfos = &queueInfo});
+    .pNext = &enable, .queueCreateInfoCount = 1, .pQueueCreateInfos = &queueInfo,
+    .enabledExtensionCount = uint32_t(deviceExtensions.size()), .ppEnabledExtensionNames = deviceExtensions.data()});
   queue_ = device_.getQueue(queueFamily_, 0);
   commandPool_ = vk::raii::CommandPool(device_, vk::CommandPoolCreateInfo{
     .flags = vk::CommandPoolCreateFlagBits::eResetCommandBuffer, .queueFamilyIndex = queueFamily_});

@@ -39,6 +39,9 @@ struct ContextOptions {
   // user's BRDF) cannot be preempted on lavapipe, and a busy device cannot be destroyed, so past
   // this the wait prints why and ends the process with exit code 1 (std::_Exit).
   double gpuTimeoutSeconds = 120.0;
+  // Enable VK_EXT_external_memory_host where the device has it (results are copied straight into
+  // host vectors, importHostMemory); off, readback goes through a buffer (tests of that path).
+  bool hostImport = true;
 };
 
 // What the debug messenger saw: warnings and errors, counted and kept for the tests to assert on.
@@ -64,7 +67,8 @@ public:
   ValidationLog& validationLog() { return *log_; }
   // Nanoseconds per timestamp tick, or nullopt when the queue has no timestamps.
   std::optional<double> timestampPeriod() const { return timestampPeriod_; }
-  // Whether vertex and fragment shaders may write storage buffers (used to count non-finite values).
+  // minImportedHostPointerAlignment with VK_EXT_external_memory_host enabled, else 0.
+  vk::DeviceSize hostImportAlignment() const { return hostImportAlignment_; }
 
   const vk::raii::Instance& instance() const { return instance_; }
   const vk::raii::PhysicalDevice& physicalDevice() const { return physicalDevice_; }
@@ -101,6 +105,7 @@ private:
   vk::PhysicalDeviceMemoryProperties memoryProperties_{};
   std::optional<double> timestampPeriod_;
   uint32_t queueFamily_ = 0;
+  vk::DeviceSize hostImportAlignment_ = 0;
   vk::raii::Device device_{nullptr};
   vk::raii::Queue queue_{nullptr};
   vk::raii::CommandPool commandPool_{nullptr};

@@ -33,6 +33,34 @@ Buffer createBuffer(const Context& ctx, vk::DeviceSize size, vk::BufferUsageFlag
   return b;
 }
 
+std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::DeviceSize size, vk::BufferUsageFlags usage)
+{
+  const vk::DeviceSize align = ctx.hostImportAlignment();
+  if (align == 0 || kHostBlock % align != 0 || reinterpret_cast<uintptr_t>(data) % kHostBlock != 0)
+    return std::nullopt;
+  size = (size + kHostBlock - 1) / kHostBlock * kHostBlock;  // HostAllocator owns whole blocks
+  constexpr auto kHost = vk::ExternalMemoryHandleTypeFlagBits::eHostAllocationEXT;
+  const vk::ExternalMemoryBufferCreateInfo external{.handleTypes = kHost};
+  Buffer b;
+  b.size = size;
+  b.buffer = vk::raii::Buffer(ctx.device(), vk::BufferCreateInfo{.pNext = &external, .size = size, .usage = usage,
+                                                                 .sharingMode = vk::SharingMode::eExclusive});
+  const uint32_t typeBits = b.buffer.getMemoryRequirements().memoryTypeBits &
+                            ctx.device().getMemoryHostPointerPropertiesEXT(kHost, data).memoryTypeBits;
+  using M = vk::MemoryPropertyFlagBits;
+  std::optional<uint32_t> type;
+  for (uint32_t i = 0; i < 32 && !type; ++i)
+    if ((typeBits & (1u << i)) && (ctx.memoryTypeFlags(i) & (M::eHostVisible | M::eHostCoherent)) == (M::eHostVisible | M::eHostCoherent))
+      type = i;
+  if (!type)
+    return std::nullopt;
+  const vk::ImportMemoryHostPointerInfoEXT import{.handleType = kHost, .pHostPointer = data};
+  b.memory = vk::raii::DeviceMemory(ctx.device(), vk::MemoryAllocateInfo{.pNext = &import, .allocationSize = size, .memoryTypeIndex = *type});
+  b.buffer.bindMemory(*b.memory, 0);
+  b.mapped = data;
+  return b;
+}
+
 void uploadBuffer(const Context& ctx, const Buffer& dst, const void* data, vk::DeviceSize size, vk::DeviceSize offset)
 {
   if (offset + size > dst.size)

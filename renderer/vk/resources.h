@@ -2,7 +2,10 @@
 #pragma once
 
 #include <cstring>
+#include <new>
+#include <optional>
 #include <span>
+#include <vector>
 
 #include "vk/context.h"
 
@@ -40,6 +43,43 @@ Buffer createBufferWith(const Context& ctx, std::span<const T> data, vk::BufferU
 
 // Makes the host see a Readback buffer's contents (invalidates when not coherent).
 void invalidateForHost(const Context& ctx, const Buffer& b);
+
+// Host memory the device writes results into (importHostMemory): aligned and sized to whole
+// kHostBlock blocks, and left uninitialised by resize, because the device writes every byte and
+// zeroing would touch each page once more.
+inline constexpr size_t kHostBlock = size_t(64) << 10;
+
+template <typename T>
+struct HostAllocator {
+  using value_type = T;
+  HostAllocator() = default;
+  template <typename U>
+  HostAllocator(const HostAllocator<U>&) noexcept {}
+  T* allocate(size_t n)
+  {
+    const size_t bytes = (n * sizeof(T) + kHostBlock - 1) / kHostBlock * kHostBlock;
+    return static_cast<T*>(::operator new(bytes, std::align_val_t(kHostBlock)));
+  }
+  void deallocate(T* p, size_t) noexcept { ::operator delete(p, std::align_val_t(kHostBlock)); }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args)
+  {
+    if constexpr (sizeof...(Args) == 0)
+      ::new (static_cast<void*>(p)) U;  // default-initialised: no zeroing
+    else
+      ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+  template <typename U>
+  bool operator==(const HostAllocator<U>&) const noexcept { return true; }
+};
+
+template <typename T>
+using HostVector = std::vector<T, HostAllocator<T>>;
+
+// A buffer over host memory [data, data + size) (VK_EXT_external_memory_host), or nullopt when
+// the device cannot import it: no extension, an alignment kHostBlock does not satisfy, or no
+// host-coherent memory type for it. The memory must outlive the buffer.
+std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::DeviceSize size, vk::BufferUsageFlags usage);
 
 struct Image {
   vk::raii::Image image{nullptr};

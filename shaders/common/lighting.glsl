@@ -7,11 +7,55 @@
 
 layout(std140, set = 0, binding = BINDING_FRAME) uniform SlFrameBlock { GpuFrame slFrame; };
 layout(std140, set = 0, binding = BINDING_LIGHTS) uniform SlLightBlock { GpuLight slLights[SL_MAX_LIGHTS]; };
-// The scene's light count, a specialisation constant: with a constant trip count llvmpipe unrolls
-// the loop and reads every light at a constant offset, once per draw instead of per pixel.
+// The scene's light count, a specialisation constant.
 layout(constant_id = SL_SPEC_LIGHT_COUNT) const uint slLightCount = 0u;
-// The first lights' types and whether they have a range, so their branches fold too.
-layout(constant_id = SL_SPEC_LIGHT_KINDS) const uint slLightKinds = 0u;
+
+// The first SL_BAKED_LIGHTS lights (a define, at most SL_LIGHTS_BAKED: slShade inlines the model
+// once per baked light, so only as many as the scene has) are specialisation constants too
+// (SL_SPEC_LIGHTS + 16 i + k, in GpuLight's order), so llvmpipe folds their type's branches and
+// their arithmetic as if they were written into the shader; the rest are read from the buffer.
+#ifndef SL_BAKED_LIGHTS
+#define SL_BAKED_LIGHTS 0
+#endif
+#define SL_BAKED_FLOAT(i, k) layout(constant_id = SL_SPEC_LIGHTS + 16 * i + k) const float slBakedLight##i##_##k = 0.0;
+#define SL_BAKED_VEC4(i, a, b, c, d) vec4(slBakedLight##i##_##a, slBakedLight##i##_##b, slBakedLight##i##_##c, slBakedLight##i##_##d)
+#define SL_BAKED_LIGHT(i)                                                                                       \
+  SL_BAKED_FLOAT(i, 0) SL_BAKED_FLOAT(i, 1) SL_BAKED_FLOAT(i, 2) SL_BAKED_FLOAT(i, 3)                           \
+  SL_BAKED_FLOAT(i, 4) SL_BAKED_FLOAT(i, 5) SL_BAKED_FLOAT(i, 6) SL_BAKED_FLOAT(i, 7)                           \
+  SL_BAKED_FLOAT(i, 8) SL_BAKED_FLOAT(i, 9) SL_BAKED_FLOAT(i, 10) SL_BAKED_FLOAT(i, 11)                         \
+  SL_BAKED_FLOAT(i, 12) SL_BAKED_FLOAT(i, 13) SL_BAKED_FLOAT(i, 14) SL_BAKED_FLOAT(i, 15)                       \
+  GpuLight slBakedLight##i()                                                                                    \
+  {                                                                                                             \
+    return GpuLight(SL_BAKED_VEC4(i, 0, 1, 2, 3), SL_BAKED_VEC4(i, 4, 5, 6, 7), SL_BAKED_VEC4(i, 8, 9, 10, 11), \
+                    SL_BAKED_VEC4(i, 12, 13, 14, 15));                                                          \
+  }
+#if SL_BAKED_LIGHTS > 0
+SL_BAKED_LIGHT(0)
+#endif
+#if SL_BAKED_LIGHTS > 1
+SL_BAKED_LIGHT(1)
+#endif
+#if SL_BAKED_LIGHTS > 2
+SL_BAKED_LIGHT(2)
+#endif
+#if SL_BAKED_LIGHTS > 3
+SL_BAKED_LIGHT(3)
+#endif
+#if SL_BAKED_LIGHTS > 4
+SL_BAKED_LIGHT(4)
+#endif
+#if SL_BAKED_LIGHTS > 5
+SL_BAKED_LIGHT(5)
+#endif
+#if SL_BAKED_LIGHTS > 6
+SL_BAKED_LIGHT(6)
+#endif
+#if SL_BAKED_LIGHTS > 7
+SL_BAKED_LIGHT(7)
+#endif
+#if SL_LIGHTS_BAKED != 8 || SL_BAKED_LIGHTS > SL_LIGHTS_BAKED
+#error "lighting.glsl bakes up to 8 lights"
+#endif
 
 // Set by slShade when it replaced a non-finite value; the raster shaders flag the pixel with it.
 bool slNonFiniteReplaced = false;
@@ -40,10 +84,9 @@ vec3 slViewDirection(vec3 P)
 // Radiance-like factor E arriving at P from light i (so that L_o = f_r * E * N.L) and the unit
 // direction L towards the light. KHR_lights_punctual: inverse-square falloff with the smooth range
 // window (1 - (d/range)^4)^2, spot cone with a squared linear ramp in cos between outer and inner.
-vec3 slIncident(GpuLight light, uint kind, vec3 P, out vec3 L)
+vec3 slIncident(GpuLight light, vec3 P, out vec3 L)
 {
-  int type = kind == 0u ? int(light.positionType.w) : int((kind - 1u) % 3u);
-  bool ranged = kind == 0u ? light.directionRange.w > 0.0 : kind > 3u;
+  int type = int(light.positionType.w);
   if (type == LIGHT_DIRECTIONAL) {
     L = -light.directionRange.xyz;
     return light.radiance.rgb;
@@ -53,7 +96,7 @@ vec3 slIncident(GpuLight light, uint kind, vec3 P, out vec3 L)
   L = d * inversesqrt(dist2);
   float attenuation = 1.0 / dist2;
   float range = light.directionRange.w;
-  if (ranged) {
+  if (range > 0.0) {
     float r = dist2 / (range * range);  // (d/range)^2
     attenuation *= slWindow(r);
   }
@@ -62,6 +105,21 @@ vec3 slIncident(GpuLight light, uint kind, vec3 P, out vec3 L)
     attenuation *= t * t;
   }
   return light.radiance.rgb * attenuation;
+}
+
+// Adds light's contribution to sum; a non-finite one is dropped and sets nonFinite.
+void slAddLight(GpuLight light, vec3 P, vec3 N, vec3 V, vec3 X, vec3 Y, inout vec3 sum, inout bool nonFinite)
+{
+  vec3 L;
+  vec3 E = slIncident(light, P, L);
+  float NdotL = dot(N, L);
+  if (NdotL <= 0.0)
+    return;
+  vec3 contribution = BRDF(L, V, N, X, Y) * E * NdotL;
+  if (!slIsFinite(contribution))
+    nonFinite = true;
+  else
+    sum += contribution;
 }
 
 // Outgoing radiance at P. N, X, Y: unit shading normal, tangent, bitangent. Non-finite BRDF values
@@ -73,20 +131,35 @@ vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitt
   bool nonFinite = false;
   // Seen from behind its shading normal the surface reflects nothing but the ambient term.
   if (dot(N, V) > 0.0) {
-    for (uint i = 0u; i < slLightCount; ++i) {
-      vec3 L;
-      uint kind = i < SL_LIGHT_KINDS_KNOWN ? (slLightKinds >> (SL_LIGHT_KIND_BITS * i)) & ((1u << SL_LIGHT_KIND_BITS) - 1u) : 0u;
-      vec3 E = slIncident(slLights[i], kind, P, L);
-      float NdotL = dot(N, L);
-      if (NdotL <= 0.0)
-        continue;
-      vec3 contribution = BRDF(L, V, N, X, Y) * E * NdotL;
-      if (!slIsFinite(contribution)) {
-        nonFinite = true;
-        continue;
-      }
-      sum += contribution;
-    }
+    // The baked lights one by one (preprocessed out beyond SL_BAKED_LIGHTS: glslang emits the
+    // code of a constant-false branch), then the rest from the buffer.
+#define SL_ADD_BAKED(i) slAddLight(slBakedLight##i(), P, N, V, X, Y, sum, nonFinite);
+#if SL_BAKED_LIGHTS > 0
+    SL_ADD_BAKED(0)
+#endif
+#if SL_BAKED_LIGHTS > 1
+    SL_ADD_BAKED(1)
+#endif
+#if SL_BAKED_LIGHTS > 2
+    SL_ADD_BAKED(2)
+#endif
+#if SL_BAKED_LIGHTS > 3
+    SL_ADD_BAKED(3)
+#endif
+#if SL_BAKED_LIGHTS > 4
+    SL_ADD_BAKED(4)
+#endif
+#if SL_BAKED_LIGHTS > 5
+    SL_ADD_BAKED(5)
+#endif
+#if SL_BAKED_LIGHTS > 6
+    SL_ADD_BAKED(6)
+#endif
+#if SL_BAKED_LIGHTS > 7
+    SL_ADD_BAKED(7)
+#endif
+    for (uint i = SL_BAKED_LIGHTS; i < slLightCount; ++i)
+      slAddLight(slLights[i], P, N, V, X, Y, sum, nonFinite);
   }
   if (!slIsFinite(sum)) {
     nonFinite = true;

@@ -16,7 +16,10 @@
 #define MAP_IOR 10
 #define MAP_SLOPE_SIGMA 11
 #define MAP_COUNT 12
-// A slot tag meaning "the instances differ: read the tag from the slot's w" (RasterRenderer).
+// Slot tags of the raster pipelines' specialisation constants (RasterRenderer): "every instance
+// has the same fixed value, given as constants" and "the instances differ: read the tag from the
+// slot's w".
+#define MAP_BAKED 254
 #define MAP_PER_INSTANCE 255
 
 #endif

@@ -19,15 +19,22 @@ using uvec4 = glm::uvec4;
 // draw, storage buffers once per pixel and lane.
 #define SL_MAX_LIGHTS 256
 
-// Specialisation constant ids of the raster pipelines: the light count, the first lights' kinds,
-// then one {map} tag per model parameter (sl_brdf_model.glsl).
+// Specialisation constant ids of the raster pipelines (docs/architecture.md, "Per-draw data"):
+// what every draw of a scene shares is a compile-time constant, so llvmpipe folds it.
 #define SL_SPEC_LIGHT_COUNT 0
-#define SL_SPEC_LIGHT_KINDS 1
-#define SL_SPEC_PARAM_TAGS 2
-// SL_SPEC_LIGHT_KINDS holds 3 bits for each of the first 10 lights: 0 unknown (read the light),
-// else 1 + type + 3 * (1 if it has a range).
-#define SL_LIGHT_KIND_BITS 3u
-#define SL_LIGHT_KINDS_KNOWN 10u
+// 1 when every instance has the same metallic and roughness factors, then those two.
+#define SL_SPEC_SHARED_FACTORS 1
+#define SL_SPEC_METALLIC 2
+#define SL_SPEC_ROUGHNESS 3
+// The first SL_LIGHTS_BAKED lights, as GpuLight's 16 floats each: SL_SPEC_LIGHTS + 16 i + k.
+#define SL_SPEC_LIGHTS 16
+#define SL_LIGHTS_BAKED 8
+// Per model parameter i: its {map} tag (or MAP_BAKED, MAP_PER_INSTANCE) at SL_SPEC_PARAM_TAGS + i,
+// its value's components at SL_SPEC_PARAM_VALUES + 3 i + k when the tag is MAP_BAKED. glslang
+// takes ids below 2048, hence the parameter limit.
+#define SL_MAX_PARAMS 256
+#define SL_SPEC_PARAM_TAGS 256
+#define SL_SPEC_PARAM_VALUES 512
 
 // A pixel whose lighting had a non-finite value replaced leaves the raster pass with this alpha
 // (covered pixels otherwise have 1, empty ones 0); the readback counts and resets them.

@@ -8,6 +8,14 @@ layout(set = 1, binding = BINDING_METALLIC_ROUGHNESS_TEXTURE) uniform sampler2D 
 layout(set = 1, binding = BINDING_NORMAL_TEXTURE) uniform sampler2D slNormalTexture;
 layout(set = 1, binding = BINDING_EMISSIVE_TEXTURE) uniform sampler2D slEmissiveTexture;         // sRGB view
 
+// The instance's metallic and roughness factors: specialisation constants when every instance has
+// the same (SL_SPEC_SHARED_FACTORS), so the parameters mapped from them fold to constants.
+layout(constant_id = SL_SPEC_SHARED_FACTORS) const bool slSharedFactors = false;
+layout(constant_id = SL_SPEC_METALLIC) const float slSharedMetallic = 0.0;
+layout(constant_id = SL_SPEC_ROUGHNESS) const float slSharedRoughness = 0.5;
+
+vec2 slFactors(GpuInstance inst) { return slSharedFactors ? vec2(slSharedMetallic, slSharedRoughness) : inst.material.xy; }
+
 // Vertex shaders have no derivatives, so they read the top mip level.
 #ifdef SL_VERTEX_STAGE
 #define SL_SAMPLE(tex, uv) textureLod(tex, uv, 0.0)
@@ -26,7 +34,8 @@ vec4 slBaseColor(GpuInstance inst, vec2 uv, vec4 vertexColor)
 // Sets slMaterial (common/material_map.glsl) for the model's mapped parameters.
 void slSetMaterial(GpuInstance inst, vec2 uv, vec4 baseColor)
 {
-  float metallic = inst.material.x, roughness = inst.material.y;
+  vec2 factors = slFactors(inst);
+  float metallic = factors.x, roughness = factors.y;
   if (inst.textures.y != 0u) {
     vec4 mr = SL_SAMPLE(slMetallicRoughnessTexture, uv);
     roughness *= mr.g;

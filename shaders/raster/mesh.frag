@@ -67,7 +67,7 @@ void main()
   slSetMaterial(inst, vUv, baseColor);
   vec3 emitted = slEmitted(inst, vUv);
 #else
-  slMaterial = SlMaterialPoint(baseColor.rgb, inst.material.x, inst.material.y);
+  slMaterial = SlMaterialPoint(baseColor.rgb, slFactors(inst).x, slFactors(inst).y);
   vec3 emitted = inst.emissive.rgb;
 #endif
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)

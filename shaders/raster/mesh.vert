@@ -71,7 +71,7 @@ void main()
   // Any tangent frame around the face normal: a flat face has no preferred direction.
   vec3 X = slNormalizeOr(cross(abs(N.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0), N), vec3(1.0, 0.0, 0.0));
   vec3 Y = cross(N, X);
-  slMaterial = SlMaterialPoint(inst.baseColor.rgb, inst.material.x, inst.material.y);
+  slMaterial = SlMaterialPoint(inst.baseColor.rgb, slFactors(inst).x, slFactors(inst).y);
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
   vRadiance = slShade(center, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
   vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
@@ -105,7 +105,7 @@ void main()
   slSetMaterial(inst, inUv, slBaseColor(inst, inUv, inColor));
   vec3 emitted = slEmitted(inst, inUv);
 #else
-  slMaterial = SlMaterialPoint(inst.baseColor.rgb, inst.material.x, inst.material.y);
+  slMaterial = SlMaterialPoint(inst.baseColor.rgb, slFactors(inst).x, slFactors(inst).y);
   vec3 emitted = inst.emissive.rgb;
 #endif
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)

@@ -156,8 +156,10 @@ TEST_F(BadBrdf, NanAndInfAreReplacedCountedAndWarned)
                                  "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
                                  "    float z = dot(N, V) - 2.0;\n"  // < 0: sqrt gives NaN, 1/0 Inf
                                  "    return X.x > 0.0 ? vec3(sqrt(z)) : vec3(1.0 / (z - z));\n}\n::end shader\n");
-  for (const char* shading : {"phong", "gouraud", "flat"}) {
-    const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 64 -H 48 --exr-type float --validate --shading " + shading);
+  for (const std::string type : {"float", "half"})
+  for (const std::string shading : {"phong", "gouraud", "flat"}) {
+    SCOPED_TRACE(type + " " + shading);
+    const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 64 -H 48 --exr-type " + type + " --validate --shading " + shading);
     ASSERT_EQ(r.exitCode, 0) << shading << ": " << r.err;
     const size_t at = r.err.find("returned NaN or Inf in ");
     ASSERT_NE(at, std::string::npos) << r.err;
@@ -179,6 +181,26 @@ TEST_F(BadBrdf, NanAndInfAreReplacedCountedAndWarned)
     EXPECT_GT(reported, covered / 2) << shading << ": " << r.err;
     EXPECT_LE(reported, covered) << shading << ": " << r.err;
   }
+}
+
+// Radiance beyond half's range is Inf in the RGBA16F target; the readback clamps it to the
+// largest finite half, 65504, and it is no NaN: no warning.
+TEST_F(BadBrdf, RadianceBeyondHalfIsClampedToTheLargestHalf)
+{
+  const std::string file = write("analytic\n::begin shader\n"
+                                 "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(1e9); }\n::end shader\n");
+  const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 64 -H 48 --validate");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err.find("NaN"), std::string::npos) << r.err;
+  const shadelab::ExrImage img = shadelab::readExr(out());
+  ASSERT_FALSE(img.layers.empty());
+  size_t clamped = 0, bad = 0;
+  for (float v : img.layers.begin()->second) {
+    bad += !std::isfinite(v);
+    clamped += v == 65504.0f;
+  }
+  EXPECT_EQ(bad, 0u);
+  EXPECT_GT(clamped, 64u * 48u / 4u);
 }
 
 // lavapipe cannot preempt a shader: the fence wait gives up after --timeout seconds, the binary

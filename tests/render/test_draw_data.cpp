@@ -1,7 +1,11 @@
 // Per-draw data of the raster pipelines: each draw's instance and parameter set (dynamic uniform
 // buffers), the lights (a uniform buffer of SL_MAX_LIGHTS) and the specialisation constants (the
-// light count, each parameter's {map} tag or MAP_PER_INSTANCE where instances differ).
+// light count and the first lights, shared metallic and roughness factors, each parameter's {map}
+// tag or MAP_PER_INSTANCE where instances differ, and shared fixed values). A value given as a
+// constant must light exactly as the same value read from a buffer.
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
@@ -132,6 +136,97 @@ TEST_F(DrawData, LightCountUpToTheUniformBufferLimit)
     FAIL() << "a scene with " << SL_MAX_LIGHTS + 1 << " lights was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("at most " + std::to_string(SL_MAX_LIGHTS)), std::string::npos) << e.what();
+  }
+}
+
+// Every pixel of a and b left of column xEnd within a relative 1e-5 (the compiler may fold
+// constants differently).
+void expectSameImage(const RenderedImage& a, const RenderedImage& b, const std::string& what, uint32_t xEnd = kW)
+{
+  ASSERT_EQ(a.width, b.width);
+  float peak = 0.0f;
+  int differing = 0;
+  for (uint32_t y = 0; y < a.height; ++y)
+    for (uint32_t x = 0; x < xEnd; ++x) {
+      const glm::vec4 p = a.at(x, y), q = b.at(x, y);
+      for (int c = 0; c < 4; ++c) {
+        peak = std::max(peak, std::abs(p[c]));
+        differing += std::abs(p[c] - q[c]) > 1e-5f * std::max(std::abs(p[c]), 1e-2f) ? 1 : 0;
+      }
+    }
+  EXPECT_EQ(differing, 0) << what;
+  EXPECT_GT(peak, 0.0f) << what << ": nothing lit";
+}
+
+// The first SL_LIGHTS_BAKED lights are specialisation constants, the rest are read from the
+// buffer: each kind of light lights alike either way (light 0 against the same light behind
+// SL_LIGHTS_BAKED black ones), per pixel and per vertex.
+TEST_F(DrawData, BakedLightsLightAsTheBufferedOnes)
+{
+  Light point;
+  point.type = Light::Type::Point;
+  point.position = glm::vec3(0.7f, 0.3f, 1.5f);
+  point.intensity = 3.0f;
+  point.range = 3.0f;
+  Light spot = point;
+  spot.type = Light::Type::Spot;
+  spot.position = glm::vec3(-0.8f, 0.0f, 2.0f);
+  spot.direction = glm::normalize(glm::vec3(0.2f, 0.0f, -1.0f));
+  spot.innerConeAngle = 0.2f;
+  spot.outerConeAngle = 0.5f;
+  Light directional = directionalFromFront(0.7f);
+  directional.direction = glm::normalize(glm::vec3(0.3f, -0.2f, -1.0f));
+  const BrdfModel model = resolveModel("blinn-phong");  // view-dependent, mapped from the material
+  RasterRenderer r(ctx());
+  for (const Light& light : {directional, point, spot}) {
+    Scene baked = twoSquares({0.2f, 0.4f, 0.6f}, {0.9f, 0.1f, 0.3f}, 0);
+    baked.lights = {light};
+    Scene buffered = baked;
+    buffered.lights.assign(SL_LIGHTS_BAKED, directionalFromFront(0.0f));
+    buffered.lights.push_back(light);
+    for (Shading s : {Shading::Gouraud, Shading::Phong}) {
+      r.setScene(baked, model, instanceParams(baked, model));
+      const RenderedImage a = render(r, s);
+      r.setScene(buffered, model, instanceParams(buffered, model));
+      const RenderedImage b = render(r, s);
+      expectSameImage(a, b, "light type " + std::to_string(int(light.type)) + ", " + std::string(toString(s)) + " shading");
+    }
+  }
+}
+
+// Shared metallic and roughness factors, and a fixed value every instance shares, are constants;
+// the left square lights the same when the right one differs and they are read per draw.
+TEST_F(DrawData, SharedFactorsAndValuesLightAsPerDrawOnes)
+{
+  Scene scene = twoSquares({0.2f, 0.4f, 0.6f}, {0.9f, 0.1f, 0.3f}, 0);
+  Light point;
+  point.position = glm::vec3(-0.6f, 0.2f, 1.0f);
+  point.intensity = 2.0f;
+  scene.lights = {point};
+  for (Material& m : scene.materials) {
+    m.roughness = 0.3f;
+    m.metallic = 0.2f;
+  }
+  Scene differing = scene;
+  differing.materials[1].roughness = 0.8f;
+  differing.materials[1].metallic = 0.9f;
+  RasterRenderer r(ctx());
+  for (const char* name : {"blinn-phong", "ggx"}) {
+    const BrdfModel model = resolveModel(name);
+    r.setScene(scene, model, instanceParams(scene, model));
+    const RenderedImage shared = render(r);
+    r.setScene(differing, model, instanceParams(differing, model));
+    expectSameImage(shared, render(r), std::string(name) + ": mapped from shared factors", kW / 2);
+
+    // A fixed value on every instance, against the same value on the left only.
+    std::vector<ParamValues> fixed = instanceParams(scene, model);
+    for (ParamValues& values : fixed)
+      values[1] = glm::vec4(name == std::string("ggx") ? 0.6f : 0.3f, 0.3f, 0.3f, 0.0f);
+    r.setScene(scene, model, fixed);
+    const RenderedImage bakedValue = render(r);
+    fixed[1][1] = glm::vec4(0.9f, 0.9f, 0.9f, 0.0f);
+    r.setScene(scene, model, fixed);
+    expectSameImage(bakedValue, render(r), std::string(name) + ": fixed value", kW / 2);
   }
 }
 
