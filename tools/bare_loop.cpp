@@ -318,6 +318,7 @@ int runClearExr(const std::string& path, uint32_t w, uint32_t h)
 {
   const auto start = Clock::now();
   Device d = createDevice();
+  const auto deviceDone = Clock::now();
   Target image = target(d, w, h, kColor, vk::ImageUsageFlagBits::eTransferDst | vk::ImageUsageFlagBits::eTransferSrc,
                         vk::ImageAspectFlagBits::eColor);
   HostBuffer readback = hostBuffer(d, vk::DeviceSize(w) * h * 8, vk::BufferUsageFlagBits::eTransferDst);
@@ -346,9 +347,12 @@ int runClearExr(const std::string& path, uint32_t w, uint32_t h)
   (void)d.device.waitForFences(*fence, VK_TRUE, UINT64_MAX);
   std::vector<uint16_t> half(size_t(w) * h * 4);
   std::memcpy(half.data(), readback.mapped, half.size() * 2);
+  const auto readbackDone = Clock::now();
   shadelab::writeExr(path, {shadelab::ExrLayer{"", w, h, nullptr, half.data()}}, shadelab::ExrPixelType::Half, {});
-  std::printf("bare clear-exr %ux%u: wrote %s in %.3f s\n", w, h, path.c_str(),
-              std::chrono::duration<double>(Clock::now() - start).count());
+  auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  std::printf("bare clear-exr %ux%u: wrote %s in %.3f s (device %.3f s, clear+readback %.3f s, exr %.3f s)\n", w, h,
+              path.c_str(), seconds(start, Clock::now()), seconds(start, deviceDone), seconds(deviceDone, readbackDone),
+              seconds(readbackDone, Clock::now()));
   return 0;
 }
 

@@ -20,7 +20,8 @@ struct RasterRenderer::FrameLoop {
 };
 
 struct RasterRenderer::Targets {
-  Image color, depth;
+  Image color;  // made when needed: a CPU device's render() draws into the returned pixels instead
+  Image depth;
   Buffer readback;  // made at the first render on devices that cannot import host memory
   vk::Format format{};
   uint32_t width = 0, height = 0;
@@ -264,20 +265,21 @@ const vk::raii::Pipeline& RasterRenderer::pipeline(const Variant& variant, vk::F
   return pipelines_.emplace(key, std::move(p)).first->second;
 }
 
-void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat)
+void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat, bool color)
 {
-  if (targets_ && targets_->width == width && targets_->height == height && targets_->format == colorFormat)
-    return;
-  loop_.reset();  // recorded against the old targets
-  targets_.reset();
-  auto t = std::make_unique<Targets>();
   using U = vk::ImageUsageFlagBits;
-  t->color = createImage(ctx_, {width, height}, colorFormat, U::eColorAttachment | U::eTransferSrc);
-  t->depth = createImage(ctx_, {width, height}, kDepthFormat, U::eDepthStencilAttachment, vk::ImageAspectFlagBits::eDepth);
-  t->format = colorFormat;
-  t->width = width;
-  t->height = height;
-  targets_ = std::move(t);
+  if (!targets_ || targets_->width != width || targets_->height != height || targets_->format != colorFormat) {
+    loop_.reset();  // recorded against the old targets
+    targets_.reset();
+    auto t = std::make_unique<Targets>();
+    t->depth = createImage(ctx_, {width, height}, kDepthFormat, U::eDepthStencilAttachment, vk::ImageAspectFlagBits::eDepth);
+    t->format = colorFormat;
+    t->width = width;
+    t->height = height;
+    targets_ = std::move(t);
+  }
+  if (color && !*targets_->color.image)
+    targets_->color = createImage(ctx_, {width, height}, colorFormat, U::eColorAttachment | U::eTransferSrc);
 }
 
 void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptions& options)
@@ -292,12 +294,13 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
   std::memcpy(frame_.mapped, &frame, sizeof(frame));
 }
 
-void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, vk::Buffer readbackTo)
+void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options,
+                                const Image& color, PassEnd end, vk::Buffer readbackTo)
 {
   Targets& t = *targets_;
   using P = vk::PipelineStageFlagBits2;
   using A = vk::AccessFlagBits2;
-  transitionImage(cmd, *t.color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal,
+  transitionImage(cmd, *color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal,
                   P::eNone, A::eNone, P::eColorAttachmentOutput, A::eColorAttachmentWrite);
   transitionImage(cmd, *t.depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal,
                   P::eNone, A::eNone, P::eEarlyFragmentTests | P::eLateFragmentTests, A::eDepthStencilAttachmentWrite,
@@ -307,7 +310,7 @@ void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline&
     cmd.writeTimestamp2(P::eTopOfPipe, *queryPool_, 0);
   }
   const vk::RenderingAttachmentInfo colorAttachment{
-    .imageView = *t.color.view, .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
+    .imageView = *color.view, .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
     .loadOp = vk::AttachmentLoadOp::eClear, .storeOp = vk::AttachmentStoreOp::eStore,
     .clearValue = vk::ClearValue{.color = vk::ClearColorValue{std::array<float, 4>{0.0f, 0.0f, 0.0f, 0.0f}}}};
   const vk::RenderingAttachmentInfo depthAttachment{
@@ -351,17 +354,22 @@ void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline&
   cmd.endRendering();
   if (*queryPool_)
     cmd.writeTimestamp2(P::eColorAttachmentOutput, *queryPool_, 1);
-  if (readbackTo) {
-    transitionImage(cmd, *t.color.image, vk::ImageLayout::eColorAttachmentOptimal, vk::ImageLayout::eTransferSrcOptimal,
+  using L = vk::ImageLayout;
+  if (end == PassEnd::Copy) {
+    transitionImage(cmd, *color.image, L::eColorAttachmentOptimal, L::eTransferSrcOptimal,
                     P::eColorAttachmentOutput, A::eColorAttachmentWrite, P::eCopy, A::eTransferRead);
-    cmd.copyImageToBuffer(*t.color.image, vk::ImageLayout::eTransferSrcOptimal, readbackTo,
+    cmd.copyImageToBuffer(*color.image, L::eTransferSrcOptimal, readbackTo,
                           vk::BufferImageCopy{.bufferOffset = 0, .bufferRowLength = 0, .bufferImageHeight = 0,
                                               .imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1},
                                               .imageOffset = {0, 0, 0}, .imageExtent = {t.width, t.height, 1}});
+    const vk::MemoryBarrier2 toHost{.srcStageMask = P::eCopy, .srcAccessMask = A::eTransferWrite,
+                                    .dstStageMask = P::eHost, .dstAccessMask = A::eHostRead};
+    cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &toHost});
+  } else if (end == PassEnd::HostRead) {
+    // The host reads a linear image in the General layout.
+    transitionImage(cmd, *color.image, L::eColorAttachmentOptimal, L::eGeneral,
+                    P::eColorAttachmentOutput, A::eColorAttachmentWrite, P::eHost, A::eHostRead);
   }
-  const vk::MemoryBarrier2 toHost{.srcStageMask = P::eCopy, .srcAccessMask = A::eTransferWrite,
-                                  .dstStageMask = P::eHost, .dstAccessMask = A::eHostRead};
-  cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &toHost});
 }
 
 std::optional<double> RasterRenderer::readTimestamps() const
@@ -380,7 +388,7 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   if (!scene_)
     throw Error("RasterRenderer: no scene set");
   const vk::raii::Pipeline& pipe = pipeline(Variant{options.shading, options.interpolation, options.output}, options.colorFormat);
-  ensureTargets(options.width, options.height, options.colorFormat);
+  ensureTargets(options.width, options.height, options.colorFormat, false);
   Targets& t = *targets_;
   writeFrameConstants(camera, options);
   ctx_.setActivity("rendering with model " + model_->file);
@@ -393,15 +401,24 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   half ? out.rgbaHalf.resize(count) : out.rgba.resize(count);  // HostVector: not zeroed
   void* pixels = half ? static_cast<void*>(out.rgbaHalf.data()) : static_cast<void*>(out.rgba.data());
   const size_t bytes = count * (half ? sizeof(uint16_t) : sizeof(float));
-  // The device copies the image into the returned vectors themselves where it can import host
-  // memory; elsewhere into a readback buffer, copied over after.
-  const std::optional<Buffer> imported = importHostMemory(ctx_, pixels, bytes, vk::BufferUsageFlagBits::eTransferDst);
-  if (!imported && !*t.readback.buffer)
-    t.readback = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback);
-  ctx_.submitAndWait([&](vk::CommandBuffer cmd) { recordPass(cmd, pipe, options, imported ? *imported->buffer : *t.readback.buffer); });
-  if (!imported) {
-    invalidateForHost(ctx_, t.readback);
-    std::memcpy(pixels, t.readback.mapped, bytes);
+  // Into the returned vectors themselves where the device can import host memory: a CPU device
+  // draws into them (a linear image over them), others copy the image into them. Elsewhere the
+  // image is copied into a readback buffer, and that into the vectors.
+  const vk::Extent2D extent{t.width, t.height};
+  if (const auto drawn = importHostImage(ctx_, pixels, extent, t.format, vk::ImageUsageFlagBits::eColorAttachment)) {
+    ctx_.submitAndWait([&](vk::CommandBuffer cmd) { recordPass(cmd, pipe, options, *drawn, PassEnd::HostRead); });
+  } else {
+    ensureTargets(options.width, options.height, options.colorFormat, true);
+    const std::optional<Buffer> imported = importHostMemory(ctx_, pixels, bytes, vk::BufferUsageFlagBits::eTransferDst);
+    if (!imported && !*t.readback.buffer)
+      t.readback = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback);
+    ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
+      recordPass(cmd, pipe, options, t.color, PassEnd::Copy, imported ? *imported->buffer : *t.readback.buffer);
+    });
+    if (!imported) {
+      invalidateForHost(ctx_, t.readback);
+      std::memcpy(pixels, t.readback.mapped, bytes);
+    }
   }
 
   // Pixels whose lighting had a non-finite value replaced carry alpha SL_ALPHA_NONFINITE: count
@@ -443,7 +460,7 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
   if (!scene_)
     throw Error("RasterRenderer: no scene set");
   const vk::raii::Pipeline& pipe = pipeline(Variant{options.shading, options.interpolation, options.output}, options.colorFormat);
-  ensureTargets(options.width, options.height, options.colorFormat);
+  ensureTargets(options.width, options.height, options.colorFormat, true);
   writeFrameConstants(camera, options);
   loop_.reset();
   auto loop = std::make_unique<FrameLoop>();
@@ -452,7 +469,7 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
     .commandPool = *loop->pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
   loop->fence = vk::raii::Fence(ctx_.device(), vk::FenceCreateInfo{});
   loop->commands.begin(vk::CommandBufferBeginInfo{});
-  recordPass(*loop->commands, pipe, options, nullptr);
+  recordPass(*loop->commands, pipe, options, targets_->color, PassEnd::None);
   loop->commands.end();
   loop_ = std::move(loop);
 }

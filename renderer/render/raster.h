@@ -77,11 +77,16 @@ private:
   struct Targets;
   struct FrameLoop;
   void writeFrameConstants(const Camera& camera, const RenderOptions& options);
-  void recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, vk::Buffer readbackTo);
+  // How a pass ends: nothing more (the frame loop), a copy of `color` into readbackTo, or `color`
+  // made readable by the host (an image over host memory).
+  enum class PassEnd { None, Copy, HostRead };
+  void recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, const Image& color,
+                  PassEnd end, vk::Buffer readbackTo = nullptr);
   std::optional<double> readTimestamps() const;
   using Key = std::pair<Variant, vk::Format>;
   const vk::raii::Pipeline& pipeline(const Variant& variant, vk::Format colorFormat);
-  void ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat);
+  // The depth target, and the colour target too when `color`.
+  void ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat, bool color);
 
   const Context& ctx_;
   vk::raii::DescriptorSetLayout setLayout_{nullptr};

@@ -33,32 +33,93 @@ Buffer createBuffer(const Context& ctx, vk::DeviceSize size, vk::BufferUsageFlag
   return b;
 }
 
-std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::DeviceSize size, vk::BufferUsageFlags usage)
+namespace {
+
+constexpr auto kHostAllocation = vk::ExternalMemoryHandleTypeFlagBits::eHostAllocationEXT;
+
+bool importable(const Context& ctx, const void* data)
 {
   const vk::DeviceSize align = ctx.hostImportAlignment();
-  if (align == 0 || kHostBlock % align != 0 || reinterpret_cast<uintptr_t>(data) % kHostBlock != 0)
+  return align != 0 && kHostBlock % align == 0 && reinterpret_cast<uintptr_t>(data) % kHostBlock == 0;
+}
+
+// Imports [data, data + size) as memory of one of typeBits that the host sees coherently.
+std::optional<vk::raii::DeviceMemory> importMemory(const Context& ctx, void* data, vk::DeviceSize size, uint32_t typeBits)
+{
+  typeBits &= ctx.device().getMemoryHostPointerPropertiesEXT(kHostAllocation, data).memoryTypeBits;
+  using M = vk::MemoryPropertyFlagBits;
+  for (uint32_t i = 0; i < 32; ++i)
+    if ((typeBits & (1u << i)) && (ctx.memoryTypeFlags(i) & (M::eHostVisible | M::eHostCoherent)) == (M::eHostVisible | M::eHostCoherent)) {
+      const vk::ImportMemoryHostPointerInfoEXT import{.handleType = kHostAllocation, .pHostPointer = data};
+      return vk::raii::DeviceMemory(ctx.device(), vk::MemoryAllocateInfo{.pNext = &import, .allocationSize = size, .memoryTypeIndex = i});
+    }
+  return std::nullopt;
+}
+
+vk::DeviceSize wholeBlocks(vk::DeviceSize size) { return (size + kHostBlock - 1) / kHostBlock * kHostBlock; }
+
+}  // namespace
+
+std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::DeviceSize size, vk::BufferUsageFlags usage)
+{
+  if (!importable(ctx, data))
     return std::nullopt;
-  size = (size + kHostBlock - 1) / kHostBlock * kHostBlock;  // HostAllocator owns whole blocks
-  constexpr auto kHost = vk::ExternalMemoryHandleTypeFlagBits::eHostAllocationEXT;
-  const vk::ExternalMemoryBufferCreateInfo external{.handleTypes = kHost};
+  size = wholeBlocks(size);  // HostAllocator owns whole blocks
+  const vk::ExternalMemoryBufferCreateInfo external{.handleTypes = kHostAllocation};
   Buffer b;
   b.size = size;
   b.buffer = vk::raii::Buffer(ctx.device(), vk::BufferCreateInfo{.pNext = &external, .size = size, .usage = usage,
                                                                  .sharingMode = vk::SharingMode::eExclusive});
-  const uint32_t typeBits = b.buffer.getMemoryRequirements().memoryTypeBits &
-                            ctx.device().getMemoryHostPointerPropertiesEXT(kHost, data).memoryTypeBits;
-  using M = vk::MemoryPropertyFlagBits;
-  std::optional<uint32_t> type;
-  for (uint32_t i = 0; i < 32 && !type; ++i)
-    if ((typeBits & (1u << i)) && (ctx.memoryTypeFlags(i) & (M::eHostVisible | M::eHostCoherent)) == (M::eHostVisible | M::eHostCoherent))
-      type = i;
-  if (!type)
+  auto memory = importMemory(ctx, data, size, b.buffer.getMemoryRequirements().memoryTypeBits);
+  if (!memory)
     return std::nullopt;
-  const vk::ImportMemoryHostPointerInfoEXT import{.handleType = kHost, .pHostPointer = data};
-  b.memory = vk::raii::DeviceMemory(ctx.device(), vk::MemoryAllocateInfo{.pNext = &import, .allocationSize = size, .memoryTypeIndex = *type});
+  b.memory = std::move(*memory);
   b.buffer.bindMemory(*b.memory, 0);
   b.mapped = data;
   return b;
+}
+
+std::optional<Image> importHostImage(const Context& ctx, void* data, vk::Extent2D extent, vk::Format format, vk::ImageUsageFlags usage)
+{
+  // Linear tiling is a CPU device's own layout; a GPU would draw into it slowly.
+  if (ctx.deviceInfo().type != vk::PhysicalDeviceType::eCpu || !importable(ctx, data) ||
+      !(ctx.physicalDevice().getFormatProperties(format).linearTilingFeatures & vk::FormatFeatureFlagBits::eColorAttachment))
+    return std::nullopt;
+  const vk::PhysicalDeviceExternalImageFormatInfo externalInfo{.handleType = kHostAllocation};
+  const vk::PhysicalDeviceImageFormatInfo2 formatInfo{.pNext = &externalInfo, .format = format, .type = vk::ImageType::e2D,
+                                                      .tiling = vk::ImageTiling::eLinear, .usage = usage};
+  try {
+    const auto props = ctx.physicalDevice().getImageFormatProperties2<vk::ImageFormatProperties2, vk::ExternalImageFormatProperties>(formatInfo);
+    if (!(props.get<vk::ExternalImageFormatProperties>().externalMemoryProperties.externalMemoryFeatures &
+          vk::ExternalMemoryFeatureFlagBits::eImportable))
+      return std::nullopt;
+  } catch (const vk::SystemError&) {
+    return std::nullopt;  // not as a linear, importable image of this usage
+  }
+  const vk::ExternalMemoryImageCreateInfo external{.handleTypes = kHostAllocation};
+  Image img;
+  img.format = format;
+  img.extent = extent;
+  img.image = vk::raii::Image(ctx.device(), vk::ImageCreateInfo{
+    .pNext = &external, .imageType = vk::ImageType::e2D, .format = format, .extent = {extent.width, extent.height, 1},
+    .mipLevels = 1, .arrayLayers = 1, .samples = vk::SampleCountFlagBits::e1, .tiling = vk::ImageTiling::eLinear,
+    .usage = usage, .sharingMode = vk::SharingMode::eExclusive, .initialLayout = vk::ImageLayout::eUndefined});
+  // The host reads the rows as one packed array.
+  const vk::SubresourceLayout layout = img.image.getSubresourceLayout({vk::ImageAspectFlagBits::eColor, 0, 0});
+  const vk::DeviceSize rowBytes = vk::DeviceSize(extent.width) * texelSize(format);
+  const auto req = img.image.getMemoryRequirements();
+  const vk::DeviceSize size = wholeBlocks(rowBytes * extent.height);
+  if (layout.offset != 0 || layout.rowPitch != rowBytes || req.size > size)
+    return std::nullopt;
+  auto memory = importMemory(ctx, data, size, req.memoryTypeBits);
+  if (!memory)
+    return std::nullopt;
+  img.memory = std::move(*memory);
+  img.image.bindMemory(*img.memory, 0);
+  img.view = vk::raii::ImageView(ctx.device(), vk::ImageViewCreateInfo{
+    .image = *img.image, .viewType = vk::ImageViewType::e2D, .format = format,
+    .subresourceRange = {.aspectMask = vk::ImageAspectFlagBits::eColor, .baseMipLevel = 0, .levelCount = 1, .baseArrayLayer = 0, .layerCount = 1}});
+  return img;
 }
 
 void uploadBuffer(const Context& ctx, const Buffer& dst, const void* data, vk::DeviceSize size, vk::DeviceSize offset)

@@ -44,6 +44,15 @@ Buffer createBufferWith(const Context& ctx, std::span<const T> data, vk::BufferU
 // Makes the host see a Readback buffer's contents (invalidates when not coherent).
 void invalidateForHost(const Context& ctx, const Buffer& b);
 
+struct Image {
+  vk::raii::Image image{nullptr};
+  vk::raii::DeviceMemory memory{nullptr};
+  vk::raii::ImageView view{nullptr};
+  vk::Format format{};
+  vk::Extent2D extent{};
+  uint32_t mipLevels = 1;
+};
+
 // Host memory the device writes results into (importHostMemory): aligned and sized to whole
 // kHostBlock blocks, and left uninitialised by resize, because the device writes every byte and
 // zeroing would touch each page once more.
@@ -81,14 +90,11 @@ using HostVector = std::vector<T, HostAllocator<T>>;
 // host-coherent memory type for it. The memory must outlive the buffer.
 std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::DeviceSize size, vk::BufferUsageFlags usage);
 
-struct Image {
-  vk::raii::Image image{nullptr};
-  vk::raii::DeviceMemory memory{nullptr};
-  vk::raii::ImageView view{nullptr};
-  vk::Format format{};
-  vk::Extent2D extent{};
-  uint32_t mipLevels = 1;
-};
+// A linear colour image over host memory at data (whole rows, no padding), on CPU devices, where
+// linear is the device's own layout; nullopt elsewhere, or where the device cannot import it.
+// The host reads it in the General layout once the device is done. The memory must outlive it.
+std::optional<Image> importHostImage(const Context& ctx, void* data, vk::Extent2D extent, vk::Format format, vk::ImageUsageFlags usage);
+
 
 // A device-local 2D image with a view over all mip levels. Throws Error on failure.
 Image createImage(const Context& ctx, vk::Extent2D extent, vk::Format format, vk::ImageUsageFlags usage,
