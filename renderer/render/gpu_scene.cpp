@@ -185,7 +185,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     gl.radiance = glm::vec4(l.color * l.intensity, 0.0f);
     const float cosOuter = std::cos(l.outerConeAngle), cosInner = std::cos(l.innerConeAngle);
     gl.cone = glm::vec4(cosOuter, 1.0f / std::max(cosInner - cosOuter, 1e-4f), 0.0f, 0.0f);
-    if (lights.size() < SL_LIGHTS_BAKED)
+    if (lights.size() < SL_MAX_BAKED_LIGHTS)
       g.bakedLights.push_back(gl);
     lights.push_back(gl);
   }

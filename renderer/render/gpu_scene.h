@@ -39,7 +39,7 @@ struct GpuScene {
   // the bytes of one parameter set.
   vk::DeviceSize instanceStride = 0, paramStride = 0, paramBytes = 0;
   uint32_t lightCount = 0;
-  std::vector<gpu::GpuLight> bakedLights;   // the first SL_LIGHTS_BAKED lights (specialisation constants)
+  std::vector<gpu::GpuLight> bakedLights;   // the first SL_MAX_BAKED_LIGHTS lights (specialisation constants)
   std::optional<glm::vec2> sharedFactors;   // metallic and roughness when every instance has the same
   uint64_t triangleCount = 0;             // summed over instances
 };

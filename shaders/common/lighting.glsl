@@ -10,7 +10,7 @@ layout(std140, set = 0, binding = BINDING_LIGHTS) uniform SlLightBlock { GpuLigh
 // The scene's light count, a specialisation constant.
 layout(constant_id = SL_SPEC_LIGHT_COUNT) const uint slLightCount = 0u;
 
-// The first SL_BAKED_LIGHTS lights (a define, at most SL_LIGHTS_BAKED: slShade inlines the model
+// The first SL_BAKED_LIGHTS lights (a define, at most SL_MAX_BAKED_LIGHTS: slShade inlines the model
 // once per baked light, so only as many as the scene has) are specialisation constants too
 // (SL_SPEC_LIGHTS + 16 i + k, in GpuLight's order), so llvmpipe folds their type's branches and
 // their arithmetic as if they were written into the shader; the rest are read from the buffer.
@@ -53,7 +53,7 @@ SL_BAKED_LIGHT(6)
 #if SL_BAKED_LIGHTS > 7
 SL_BAKED_LIGHT(7)
 #endif
-#if SL_LIGHTS_BAKED != 8 || SL_BAKED_LIGHTS > SL_LIGHTS_BAKED
+#if SL_MAX_BAKED_LIGHTS != 8 || SL_BAKED_LIGHTS > SL_MAX_BAKED_LIGHTS
 #error "lighting.glsl bakes up to 8 lights"
 #endif
 

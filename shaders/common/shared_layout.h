@@ -26,9 +26,9 @@ using uvec4 = glm::uvec4;
 #define SL_SPEC_SHARED_FACTORS 1
 #define SL_SPEC_METALLIC 2
 #define SL_SPEC_ROUGHNESS 3
-// The first SL_LIGHTS_BAKED lights, as GpuLight's 16 floats each: SL_SPEC_LIGHTS + 16 i + k.
+// The first SL_MAX_BAKED_LIGHTS lights, as GpuLight's 16 floats each: SL_SPEC_LIGHTS + 16 i + k.
 #define SL_SPEC_LIGHTS 16
-#define SL_LIGHTS_BAKED 8
+#define SL_MAX_BAKED_LIGHTS 8
 // Per model parameter i: its {map} tag (or MAP_BAKED, MAP_PER_INSTANCE) at SL_SPEC_PARAM_TAGS + i,
 // its value's components at SL_SPEC_PARAM_VALUES + 3 i + k when the tag is MAP_BAKED. glslang
 // takes ids below 2048, hence the parameter limit.

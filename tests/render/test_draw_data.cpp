@@ -158,9 +158,9 @@ void expectSameImage(const RenderedImage& a, const RenderedImage& b, const std::
   EXPECT_GT(peak, 0.0f) << what << ": nothing lit";
 }
 
-// The first SL_LIGHTS_BAKED lights are specialisation constants, the rest are read from the
+// The first SL_MAX_BAKED_LIGHTS lights are specialisation constants, the rest are read from the
 // buffer: each kind of light lights alike either way (light 0 against the same light behind
-// SL_LIGHTS_BAKED black ones), per pixel and per vertex.
+// SL_MAX_BAKED_LIGHTS black ones), per pixel and per vertex.
 TEST_F(DrawData, BakedLightsLightAsTheBufferedOnes)
 {
   Light point;
@@ -182,7 +182,7 @@ TEST_F(DrawData, BakedLightsLightAsTheBufferedOnes)
     Scene baked = twoSquares({0.2f, 0.4f, 0.6f}, {0.9f, 0.1f, 0.3f}, 0);
     baked.lights = {light};
     Scene buffered = baked;
-    buffered.lights.assign(SL_LIGHTS_BAKED, directionalFromFront(0.0f));
+    buffered.lights.assign(SL_MAX_BAKED_LIGHTS, directionalFromFront(0.0f));
     buffered.lights.push_back(light);
     for (Shading s : {Shading::Gouraud, Shading::Phong}) {
       r.setScene(baked, model, instanceParams(baked, model));
