@@ -2,6 +2,8 @@
 // image straight into RenderedImage's vectors; elsewhere through a readback buffer. Both give the
 // same pixels, in half and in float.
 #include <cstdint>
+#include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -13,13 +15,13 @@ using namespace shadelab;
 
 namespace {
 
-RenderedImage renderDefault(const Context& ctx, vk::Format format)
+RenderedImage renderDefault(const Context& ctx, vk::Format format, uint32_t w, uint32_t h)
 {
   const Scene scene = makeDefaultScene();
   const BrdfModel model = resolveModel("blinn-phong");
   RasterRenderer r(ctx);
   r.setScene(scene, model, instanceParams(scene, model));
-  return r.render(scene.cameras[0], RenderOptions{.width = 96, .height = 54, .colorFormat = format});
+  return r.render(scene.cameras[0], RenderOptions{.width = w, .height = h, .colorFormat = format});
 }
 
 class Readback : public shadelab::testing::GpuTest {};
@@ -37,12 +39,16 @@ TEST_F(Readback, ImportedAndBufferedGiveTheSamePixels)
   EXPECT_EQ(buffered.hostImportAlignment(), 0u);
   if (imported.hostImportAlignment() == 0)
     GTEST_SKIP() << imported.deviceInfo().name << " has no VK_EXT_external_memory_host; only the buffer path exists";
-  for (vk::Format format : {vk::Format::eR16G16B16A16Sfloat, vk::Format::eR32G32B32A32Sfloat}) {
-    const RenderedImage a = renderDefault(imported, format), b = renderDefault(buffered, format);
-    EXPECT_EQ(a.rgbaHalf, b.rgbaHalf) << vk::to_string(format);
-    EXPECT_EQ(a.rgba, b.rgba) << vk::to_string(format);
-    EXPECT_FALSE(a.rgbaHalf.empty() && a.rgba.empty());
-  }
+  // Rows of 96 and of 33 pixels (264 bytes in half: where the device pads a linear image's rows,
+  // render() copies instead of drawing into the vector).
+  for (vk::Format format : {vk::Format::eR16G16B16A16Sfloat, vk::Format::eR32G32B32A32Sfloat})
+    for (auto [w, h] : {std::pair(96u, 54u), std::pair(33u, 17u)}) {
+      SCOPED_TRACE(vk::to_string(format) + " " + std::to_string(w) + "x" + std::to_string(h));
+      const RenderedImage a = renderDefault(imported, format, w, h), b = renderDefault(buffered, format, w, h);
+      EXPECT_EQ(a.rgbaHalf, b.rgbaHalf);
+      EXPECT_EQ(a.rgba, b.rgba);
+      EXPECT_EQ(a.rgbaHalf.size() + a.rgba.size(), size_t(w) * h * 4);
+    }
   EXPECT_EQ(buffered.validationLog().count, 0u);
 }
 
