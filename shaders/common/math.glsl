@@ -54,9 +54,9 @@ float slPreciseAsin(float x) { return slPreciseAtan(x, sqrt((1.0 - x) * (1.0 + x
 // absolute error of 1.5e-7, i.e. thousands of ulp near x = 1). x = m 2^e, m in [sqrt(1/2), sqrt(2)),
 // log(m) = log(1 + f) = f - f^2/2 + s (f^2/2 + R(s^2)), s = f/(2 + f) (fdlibm's logf); f = m - 1 is
 // exact. slPrecisePow(x, y) = exp2(y slPreciseLog2(x)): relative error about (3 + 0.7 |y log2 x|)
-// ulp where llvmpipe's pow has 0.7 |y| 1.5e-7 (3e-5 for 0.997^300). Outside x > 0 finite these are
-// GLSL's own log2 and log, and pow is what llvmpipe's computes (0 at x = 0, else exp2(y log2 x));
-// y = 1, 2, 3, 4 multiply (about 1 ulp).
+// ulp where llvmpipe's pow has 0.7 |y| 1.5e-7 (3e-5 for 0.997^300). Outside x > 0 finite log2 and
+// log are C's (and llvmpipe's): -Inf at 0, +Inf at +Inf, NaN below 0 and at NaN; pow is what
+// llvmpipe's computes (0 at x = 0, else exp2(y log2 x)); y = 1, 2, 3, 4 multiply (about 1 ulp).
 float slPreciseLog2Parts(float x, out float ln)
 {
   int e;
@@ -74,22 +74,25 @@ float slPreciseLog2Parts(float x, out float ln)
   return float(e);
 }
 
+// log and log2 outside x > 0 finite, as constants: a call to GLSL's log2 there would run for every
+// x (llvmpipe executes both sides of a branch), a quarter of slPrecisePow's cost.
+float slLogSpecial(float x)
+{
+  return x == 0.0 ? uintBitsToFloat(0xff800000u) : x > 0.0 ? x : uintBitsToFloat(0x7fc00000u);
+}
+
 float slPreciseLog2(float x)
 {
-  if (!(x > 0.0) || isinf(x))
-    return log2(x);
   float ln;
   float e = slPreciseLog2Parts(x, ln);
-  return e + ln * 1.44269504088896341;
+  return x > 0.0 && !isinf(x) ? e + ln * 1.44269504088896341 : slLogSpecial(x);
 }
 
 float slPreciseLog(float x)
 {
-  if (!(x > 0.0) || isinf(x))
-    return log(x);
   float ln;
   float e = slPreciseLog2Parts(x, ln);
-  return e * 0.69314718055994531 + ln;
+  return x > 0.0 && !isinf(x) ? e * 0.69314718055994531 + ln : slLogSpecial(x);
 }
 
 float slPrecisePow(float x, float y)
