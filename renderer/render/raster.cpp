@@ -288,8 +288,7 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
   gpu::GpuFrame frame{};
   frame.worldToClip = cam.worldToClip;
   frame.worldToCamera = cam.worldToCamera;
-  frame.cameraPosition = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f);
-  frame.cameraForward = glm::vec4(cam.forward, 0.0f);
+  frame.toViewer = cam.perspective ? glm::vec4(cam.position, 1.0f) : glm::vec4(-cam.forward, 0.0f);
   frame.ambientLight = glm::vec4(sceneAmbient_, 0.0f);
   std::memcpy(frame_.mapped, &frame, sizeof(frame));
 }

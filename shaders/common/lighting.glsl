@@ -74,11 +74,12 @@ float slWindow(float r2)
 
 bool slIsFinite(vec3 v) { return !any(isnan(v)) && !any(isinf(v)); }
 
-// Unit vector from the surface towards the viewer.
+// Unit vector from the surface towards the viewer, one formula for both projections (a select on
+// the camera type would run both sides per pixel). At the eye itself it is 0, which lights nothing.
 vec3 slViewDirection(vec3 P)
 {
-  return slFrame.cameraPosition.w > 0.5 ? slNormalizeOr(slFrame.cameraPosition.xyz - P, -slFrame.cameraForward.xyz)
-                                        : -slFrame.cameraForward.xyz;
+  vec3 d = slFrame.toViewer.xyz - slFrame.toViewer.w * P;
+  return d * inversesqrt(max(dot(d, d), 1e-30));
 }
 
 // Radiance-like factor E arriving at P from light i (so that L_o = f_r * E * N.L) and the unit

@@ -80,8 +80,9 @@ SHADELAB_STRUCT(GpuLight) {
 SHADELAB_STRUCT(GpuFrame) {
   mat4 worldToClip;
   mat4 worldToCamera;
-  vec4 cameraPosition;  // xyz world, w 1 for perspective, 0 for orthographic
-  vec4 cameraForward;   // xyz world direction the orthographic camera looks
+  // The direction towards the viewer at P is toViewer.xyz - toViewer.w P, normalised: the camera
+  // position and 1 (perspective), the direction opposite the view and 0 (orthographic).
+  vec4 toViewer;
   vec4 ambientLight;    // rgb I_a (the light count is a specialisation constant, SL_SPEC_LIGHT_COUNT)
 };
 
