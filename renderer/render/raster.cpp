@@ -118,6 +118,7 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   // metallic and roughness factors when all instances have the same, and per parameter its {map}
   // tag when all instances share it, or its value when all share a fixed one.
   std::vector<std::pair<uint32_t, uint32_t>> specialization = {{SL_SPEC_LIGHT_COUNT, scene_->lightCount}};
+  static_assert(sizeof(gpu::GpuLight) == 16 * sizeof(float), "SL_SPEC_LIGHTS takes 16 floats per light");
   for (size_t i = 0; i < scene_->bakedLights.size(); ++i) {
     const auto* floats = reinterpret_cast<const float*>(&scene_->bakedLights[i]);
     for (uint32_t k = 0; k < 16; ++k)
