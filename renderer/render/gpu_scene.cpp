@@ -33,11 +33,16 @@ vk::SamplerAddressMode addressMode(Texture::Wrap w)
   return vk::SamplerAddressMode::eRepeat;
 }
 
-// Uploads RGBA8 texels and builds the mip chain with linear blits.
-GpuTexture uploadTexture(const Context& ctx, const Texture& tex)
+// Records the upload of tex's RGBA8 texels into cmd and the mip chain's linear blits; the staging
+// buffer joins `staging`, which must outlive the submission. A texture whose texels do not match
+// its size is one white texel.
+GpuTexture uploadTexture(const Context& ctx, const Texture& tex, vk::CommandBuffer cmd, std::vector<Buffer>& staging)
 {
   GpuTexture g;
-  const uint32_t w = std::max(tex.width, 1u), h = std::max(tex.height, 1u);
+  static const std::vector<uint8_t> white(4, 255);
+  const bool whole = tex.width > 0 && tex.height > 0 && tex.rgba8.size() == size_t(tex.width) * tex.height * 4;
+  const std::vector<uint8_t>& texels = whole ? tex.rgba8 : white;
+  const uint32_t w = whole ? tex.width : 1, h = whole ? tex.height : 1;
   const uint32_t levels = tex.mipmaps ? uint32_t(std::floor(std::log2(float(std::max(w, h))))) + 1 : 1;
   const vk::Format formats[] = {vk::Format::eR8G8B8A8Unorm, vk::Format::eR8G8B8A8Srgb};
   const vk::ImageFormatListCreateInfo formatList{.viewFormatCount = 2, .pViewFormats = formats};
@@ -53,11 +58,9 @@ GpuTexture uploadTexture(const Context& ctx, const Texture& tex)
     .allocationSize = req.size, .memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, vk::MemoryPropertyFlagBits::eDeviceLocal)});
   g.image.bindMemory(*g.memory, 0);
 
-  const std::vector<uint8_t> white(4, 255);
-  const std::vector<uint8_t>& texels = tex.rgba8.size() == size_t(w) * h * 4 ? tex.rgba8 : white;
-  Buffer staging = createBuffer(ctx, texels.size(), vk::BufferUsageFlagBits::eTransferSrc, MemoryUse::Upload);
-  std::memcpy(staging.mapped, texels.data(), texels.size());
-  ctx.submitAndWait([&](vk::CommandBuffer cmd) {
+  Buffer& source = staging.emplace_back(createBuffer(ctx, texels.size(), vk::BufferUsageFlagBits::eTransferSrc, MemoryUse::Upload));
+  std::memcpy(source.mapped, texels.data(), texels.size());
+  {
     using P = vk::PipelineStageFlagBits2;
     using A = vk::AccessFlagBits2;
     auto barrier = [&](uint32_t level, vk::ImageLayout from, vk::ImageLayout to, vk::PipelineStageFlags2 srcStage,
@@ -70,7 +73,7 @@ GpuTexture uploadTexture(const Context& ctx, const Texture& tex)
     };
     for (uint32_t l = 0; l < levels; ++l)
       barrier(l, vk::ImageLayout::eUndefined, vk::ImageLayout::eTransferDstOptimal, P::eNone, A::eNone, P::eAllTransfer, A::eTransferWrite);
-    cmd.copyBufferToImage(*staging.buffer, *g.image, vk::ImageLayout::eTransferDstOptimal,
+    cmd.copyBufferToImage(*source.buffer, *g.image, vk::ImageLayout::eTransferDstOptimal,
                           vk::BufferImageCopy{.imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1}, .imageExtent = {w, h, 1}});
     int32_t mw = int32_t(w), mh = int32_t(h);
     for (uint32_t l = 1; l < levels; ++l) {
@@ -89,7 +92,7 @@ GpuTexture uploadTexture(const Context& ctx, const Texture& tex)
     }
     barrier(levels - 1, vk::ImageLayout::eTransferDstOptimal, vk::ImageLayout::eShaderReadOnlyOptimal, P::eAllTransfer,
             A::eTransferWrite, P::eVertexShader | P::eFragmentShader, A::eShaderSampledRead);
-  });
+  }
   for (auto [view, format] : {std::pair{&g.linear, formats[0]}, std::pair{&g.srgb, formats[1]}})
     *view = vk::raii::ImageView(ctx.device(), vk::ImageViewCreateInfo{
       .image = *g.image, .viewType = vk::ImageViewType::e2D, .format = format,
@@ -192,9 +195,14 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
   g.lightCount = uint32_t(lights.size());
   lights.resize(SL_MAX_LIGHTS);
 
-  for (const Texture& t : scene.textures)
-    g.textures.push_back(uploadTexture(ctx, t));
-  g.textures.push_back(uploadTexture(ctx, Texture{.name = "white", .width = 1, .height = 1, .rgba8 = {255, 255, 255, 255}, .mipmaps = false}));
+  // Every texture in one submission (one wait, not one per texture).
+  std::vector<Buffer> staging;
+  ctx.submitAndWait([&](vk::CommandBuffer cmd) {
+    for (const Texture& t : scene.textures)
+      g.textures.push_back(uploadTexture(ctx, t, cmd, staging));
+    g.textures.push_back(uploadTexture(ctx, Texture{.name = "white", .width = 1, .height = 1, .rgba8 = {255, 255, 255, 255}, .mipmaps = false},
+                                       cmd, staging));
+  });
 
   using U = vk::BufferUsageFlagBits;
   g.vertices = createBufferWith<Vertex>(ctx, vertices, U::eVertexBuffer | U::eStorageBuffer);

@@ -231,3 +231,21 @@ TEST_F(DrawData, SharedFactorsAndValuesLightAsPerDrawOnes)
 }
 
 }  // namespace
+
+namespace {
+
+// A texture whose texel array does not match its size (the loader never makes one, a program may)
+// uploads as a white texel: no read past the texels, no validation message, lit as untextured.
+TEST_F(DrawData, ATextureWithTheWrongTexelCountIsWhite)
+{
+  Scene scene = twoSquares({0.2f, 0.4f, 0.6f}, {0.9f, 0.1f, 0.3f});
+  scene.textures.push_back(Texture{.name = "short", .width = 64, .height = 64, .rgba8 = {255, 0, 0, 255}});
+  scene.materials[0].baseColorTexture.texture = 0;
+  const BrdfModel model = resolveModel("lambert");
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  const RenderedImage img = render(r);
+  expectNear(img.at(kW / 4, kH / 2), glm::vec3(0.2f, 0.4f, 0.6f) / kPi, "left (white texture)");
+}
+
+}  // namespace
