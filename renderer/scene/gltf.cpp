@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <numeric>
+#include <optional>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -143,6 +145,34 @@ bool jpegHuffmanTablesSane(const unsigned char* p, size_t n)
   return true;
 }
 
+// stb_image 2.27 copies a zero-length IDAT chunk that comes before any image data through a null
+// pointer (memcpy(NULL, p, 0): undefined behaviour, reported by UBSan in the fuzz run). Such a
+// chunk holds nothing, so a PNG with empty IDAT chunks is decoded from a copy without them;
+// nullopt for any other data (stb then reports what is wrong with it, if anything).
+std::optional<std::vector<unsigned char>> pngWithoutEmptyIdat(const unsigned char* p, size_t n)
+{
+  static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (n < 8 || std::memcmp(p, signature, 8) != 0)
+    return std::nullopt;
+  std::vector<unsigned char> out(p, p + 8);
+  bool dropped = false;
+  size_t i = 8;
+  while (i + 12 <= n) {
+    const size_t length = size_t(p[i]) << 24 | size_t(p[i + 1]) << 16 | size_t(p[i + 2]) << 8 | p[i + 3];
+    if (length > n - i - 12)
+      break;
+    const bool emptyIdat = std::memcmp(p + i, "\0\0\0\0IDAT", 8) == 0;
+    if (!emptyIdat)
+      out.insert(out.end(), p + i, p + i + 12 + length);
+    dropped |= emptyIdat;
+    i += 12 + length;
+  }
+  if (!dropped)
+    return std::nullopt;
+  out.insert(out.end(), p + i, p + n);  // a cut-off tail as it was
+  return out;
+}
+
 // tinygltf's image callback: bytes from a data URI, an approved file, or a bufferView whose range
 // validateJson checked. Decodes to RGBA8 within the pixel limit; undecodable data is a warning.
 bool loadImage(tinygltf::Image* image, const int index, std::string*, std::string*, int, int,
@@ -155,6 +185,11 @@ bool loadImage(tinygltf::Image* image, const int index, std::string*, std::strin
   if (size >= 2 && bytes[0] == 0xFF && !jpegHuffmanTablesSane(bytes, size_t(size))) {
     state.ctx->warn(path, "invalid JPEG (a Huffman table with more than 256 codes, or cut off); textures using it are ignored");
     return true;
+  }
+  const std::optional<std::vector<unsigned char>> png = size > 0 ? pngWithoutEmptyIdat(bytes, size_t(size)) : std::nullopt;
+  if (png) {
+    bytes = png->data();
+    size = int(png->size());
   }
   int w = 0, h = 0, comp = 0;
   if (size <= 0 || !stbi_info_from_memory(bytes, size, &w, &h, &comp)) {

@@ -338,6 +338,36 @@ TEST_F(GltfHostile, JpegHuffmanTablesStbWouldOverflow)
   }
 }
 
+// stb_image 2.27 copies a zero-length IDAT chunk before the image data through a null pointer
+// (UBSan, found by the CI fuzz run): the loader decodes such a PNG without its empty chunks, to
+// the same pixels.
+TEST_F(GltfHostile, PngWithEmptyIdatChunksDecodes)
+{
+  auto chunk = [](std::vector<uint8_t>& png, const char* type, std::vector<uint8_t> data) {
+    const uint32_t n = uint32_t(data.size());
+    png.insert(png.end(), {uint8_t(n >> 24), uint8_t(n >> 16), uint8_t(n >> 8), uint8_t(n)});
+    png.insert(png.end(), type, type + 4);
+    png.insert(png.end(), data.begin(), data.end());
+    png.insert(png.end(), 4, 0);  // CRC: stb does not check it
+  };
+  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  chunk(png, "IHDR", {0, 0, 0, 1, 0, 0, 0, 1, 8, 6, 0, 0, 0});  // 1 x 1 RGBA8
+  chunk(png, "IDAT", {});
+  // zlib: one stored block holding the scanline (filter 0, then RGBA), and its Adler-32.
+  chunk(png, "IDAT", {0x78, 0x01, 0x01, 0x05, 0x00, 0xFA, 0xFF, 0, 10, 20, 30, 255, 0x01, 0xA4, 0x01, 0x3C});
+  chunk(png, "IDAT", {});
+  chunk(png, "IEND", {});
+  GltfWriter w = triangle();
+  w.doc["images"] = json::array({{{"uri", "data:image/png;base64," + testing::base64(png)}}});
+  w.doc["textures"] = json::array({{{"source", 0}}});
+  w.doc["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+  w.doc["meshes"][0]["primitives"][0]["material"] = 0;
+  const Scene s = loadGltf(write(w));
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+  ASSERT_EQ(s.textures.size(), 1u);
+  EXPECT_EQ(s.textures[0].rgba8, (std::vector<uint8_t>{10, 20, 30, 255}));
+}
+
 TEST_F(GltfHostile, MissingSceneFile)
 {
   expectLoadError(dir / "nothing.gltf", {"no such file"});
