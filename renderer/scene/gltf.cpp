@@ -138,8 +138,24 @@ bool jpegHuffmanTablesSane(const unsigned char* p, size_t n)
       }
     }
     i = end;
-    if (marker == 0xDA) {  // entropy-coded data up to the next marker that is not a restart
-      while (i + 1 < n && !(p[i] == 0xFF && p[i + 1] != 0x00 && !(p[i + 1] >= 0xD0 && p[i + 1] <= 0xD7))) ++i;
+    if (marker == 0xDA) {
+      // Entropy-coded data, read as stb reads it: after 0xFF and any more 0xFF, a 0x00 is a data
+      // byte and a restart marker goes on; any other byte is the next marker (found by the fuzzer:
+      // 0xFF 0xFF 0x00 is data to stb, not a marker 0x00 that ends the walk).
+      while (i < n) {
+        if (p[i] != 0xFF) {
+          ++i;
+          continue;
+        }
+        size_t j = i + 1;
+        while (j < n && p[j] == 0xFF) ++j;
+        if (j < n && (p[j] == 0x00 || (p[j] >= 0xD0 && p[j] <= 0xD7))) {
+          i = j + 1;
+          continue;
+        }
+        i = j - 1;  // the 0xFF before the marker (or the end)
+        break;
+      }
     }
   }
   return true;
