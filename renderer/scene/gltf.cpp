@@ -170,21 +170,27 @@ std::optional<std::vector<unsigned char>> pngWithoutEmptyIdat(const unsigned cha
   static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   if (n < 8 || std::memcmp(p, signature, 8) != 0)
     return std::nullopt;
+  // Whole chunks from offset 8: f(offset, length, empty IDAT) for each; returns where they end.
+  auto chunks = [&](auto&& f) {
+    size_t i = 8;
+    while (i + 12 <= n) {
+      const size_t length = size_t(p[i]) << 24 | size_t(p[i + 1]) << 16 | size_t(p[i + 2]) << 8 | p[i + 3];
+      if (length > n - i - 12)
+        break;
+      f(i, length, std::memcmp(p + i, "\0\0\0\0IDAT", 8) == 0);
+      i += 12 + length;
+    }
+    return i;
+  };
+  bool any = false;
+  chunks([&](size_t, size_t, bool emptyIdat) { any |= emptyIdat; });
+  if (!any)
+    return std::nullopt;  // the common case: no copy
   std::vector<unsigned char> out(p, p + 8);
-  bool dropped = false;
-  size_t i = 8;
-  while (i + 12 <= n) {
-    const size_t length = size_t(p[i]) << 24 | size_t(p[i + 1]) << 16 | size_t(p[i + 2]) << 8 | p[i + 3];
-    if (length > n - i - 12)
-      break;
-    const bool emptyIdat = std::memcmp(p + i, "\0\0\0\0IDAT", 8) == 0;
+  const size_t i = chunks([&](size_t at, size_t length, bool emptyIdat) {
     if (!emptyIdat)
-      out.insert(out.end(), p + i, p + i + 12 + length);
-    dropped |= emptyIdat;
-    i += 12 + length;
-  }
-  if (!dropped)
-    return std::nullopt;
+      out.insert(out.end(), p + at, p + at + 12 + length);
+  });
   out.insert(out.end(), p + i, p + n);  // a cut-off tail as it was
   return out;
 }
