@@ -108,33 +108,29 @@ vec3 slIncident(GpuLight light, vec3 P, out vec3 L)
   return light.radiance.rgb * attenuation;
 }
 
-// Adds light's contribution to sum; a non-finite one is dropped and sets nonFinite.
-void slAddLight(GpuLight light, vec3 P, vec3 N, vec3 V, vec3 X, vec3 Y, inout vec3 sum, inout bool nonFinite)
+// Adds light's contribution to sum. Not tested for NaN and Inf here: slShade tests the total once.
+void slAddLight(GpuLight light, vec3 P, vec3 N, vec3 V, vec3 X, vec3 Y, inout vec3 sum)
 {
   vec3 L;
   vec3 E = slIncident(light, P, L);
   float NdotL = dot(N, L);
   if (NdotL <= 0.0)
     return;
-  vec3 contribution = BRDF(L, V, N, X, Y) * E * NdotL;
-  if (!slIsFinite(contribution))
-    nonFinite = true;
-  else
-    sum += contribution;
+  sum += BRDF(L, V, N, X, Y) * E * NdotL;
 }
 
-// Outgoing radiance at P. N, X, Y: unit shading normal, tangent, bitangent. Non-finite BRDF values
-// are replaced by 0 and slNonFiniteReplaced is set, so no NaN reaches the image.
+// Outgoing radiance at P. N, X, Y: unit shading normal, tangent, bitangent. Where the lights give a
+// NaN or an Inf, the point keeps only its ambient and emitted terms and slNonFiniteReplaced is set,
+// so no NaN reaches the image (those two terms are the scene's finite factors).
 vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitted)
 {
   vec3 V = slViewDirection(P);
-  vec3 sum = ambientReflectance * slFrame.ambientLight.rgb + emitted;
-  bool nonFinite = false;
+  vec3 lit = vec3(0.0);
   // Seen from behind its shading normal the surface reflects nothing but the ambient term.
   if (dot(N, V) > 0.0) {
     // The baked lights one by one (preprocessed out beyond SL_BAKED_LIGHTS: glslang emits the
     // code of a constant-false branch), then the rest from the buffer.
-#define SL_ADD_BAKED(i) slAddLight(slBakedLight##i(), P, N, V, X, Y, sum, nonFinite);
+#define SL_ADD_BAKED(i) slAddLight(slBakedLight##i(), P, N, V, X, Y, lit);
 #if SL_BAKED_LIGHTS > 0
     SL_ADD_BAKED(0)
 #endif
@@ -160,14 +156,18 @@ vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitt
     SL_ADD_BAKED(7)
 #endif
     for (uint i = SL_BAKED_LIGHTS; i < slLightCount; ++i)
-      slAddLight(slLights[i], P, N, V, X, Y, sum, nonFinite);
+      slAddLight(slLights[i], P, N, V, X, Y, lit);
   }
-  if (!slIsFinite(sum)) {
+  // One test per point, not one per light: on lavapipe a test and branch per light cost 8 ms of
+  // a 48 ms 1080p Blinn-Phong frame, and the ambient term computed before the lights 3 ms more
+  // (docs/bench.md).
+  bool nonFinite = false;
+  if (!slIsFinite(lit)) {
     nonFinite = true;
-    sum = vec3(0.0);
+    lit = vec3(0.0);
   }
   slNonFiniteReplaced = slNonFiniteReplaced || nonFinite;
-  return sum;
+  return ambientReflectance * slFrame.ambientLight.rgb + emitted + lit;
 }
 
 #endif

@@ -249,3 +249,27 @@ TEST_F(DrawData, ATextureWithTheWrongTexelCountIsWhite)
 }
 
 }  // namespace
+
+// A NaN from the lights leaves the point its ambient and emitted terms and flags it; slShade tests
+// the lit total once rather than each light (docs/architecture.md, "Non-finite values").
+TEST_F(DrawData, NanFromALightLeavesTheAmbientAndEmittedTerms)
+{
+  Scene scene = twoSquares({0.2f, 0.4f, 0.6f}, {0.9f, 0.1f, 0.3f}, 2);
+  scene.ambientLight = glm::vec3(0.5f);
+  scene.materials[0].ambient = glm::vec3(0.2f, 0.4f, 0.6f);
+  scene.materials[1].emissive = glm::vec3(0.25f, 0.5f, 1.0f);
+  // NaN for every light (sqrt of a negative number), at every pixel that sees one.
+  const BrdfModel model = parseBrdf("analytic\n::begin shader\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n"
+                                    "{ return vec3(sqrt(dot(N, L) - 2.0)); }\n::end shader\n",
+                                    "nan.brdf", "nan");
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+    SCOPED_TRACE(toString(s));
+    const RenderedImage img = render(r, s);
+    expectNear(img.at(kW / 4, kH / 2), glm::vec3(0.1f, 0.2f, 0.3f), "left: ambient");
+    expectNear(img.at(3 * kW / 4, kH / 2), glm::vec3(0.25f, 0.5f, 1.0f), "right: emitted");
+    EXPECT_EQ(img.nonFiniteCount, uint64_t(kW) * kH);
+    EXPECT_FLOAT_EQ(img.at(kW / 4, kH / 2).a, 1.0f);  // the flag is reset once counted
+  }
+}
