@@ -199,7 +199,7 @@ void runRender(const RenderArgs& a)
   renderer.setScene(scene, model, params);
   timer.mark("scene");
   const auto renderStart = Clock::now();
-  renderer.preparePipeline(Variant{*shading, *interpolation, *output},
+  renderer.preparePipeline(camera, Variant{*shading, *interpolation, *output},
                            floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat);
   timer.mark("pipeline");
   RenderOptions options{.width = uint32_t(a.width), .height = uint32_t(a.height), .shading = *shading,

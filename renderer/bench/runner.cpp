@@ -153,7 +153,7 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
                           c.isNull ? Output::Uv : Output::Radiance};
     BenchCaseResult result;
     result.benchCase = c;
-    result.pipelineSeconds = renderer.preparePipeline(variant, format);
+    result.pipelineSeconds = renderer.preparePipeline(camera, variant, format);
     renderer.prepareFrameLoop(camera, RenderOptions{.width = c.width, .height = c.height, .shading = variant.shading,
                                                     .interpolation = variant.interpolation, .output = variant.output,
                                                     .colorFormat = format});

@@ -149,7 +149,8 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     gi.normalToWorld = glm::mat4(glm::transpose(glm::inverse(glm::mat3(inst.transform))));
     gi.baseColor = mat ? mat->baseColor : glm::vec4(1.0f);
     gi.emissive = glm::vec4(mat ? mat->emissive : glm::vec3(0.0f), 0.0f);
-    gi.ambient = glm::vec4(mat ? mat->ambient : glm::vec3(0.0f), 0.0f);
+    gi.ambient = glm::vec4(mat ? mat->ambient * scene.ambientLight : glm::vec3(0.0f), 0.0f);
+    gi.unlit = gi.ambient + gi.emissive;
     gi.indices = glm::uvec4(0u, 0u,
                             mat && mat->alphaMode == Material::AlphaMode::Mask ? ALPHA_MASK : ALPHA_OPAQUE, 0);
     if (mat) {
@@ -171,8 +172,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
       throw Error("uploadScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
                   " parameters, the first " + std::to_string(paramCount));
     std::memcpy(params.data() + i * g.paramStride, perInstance[i].data(), perInstance[i].size() * sizeof(glm::vec4));
-    const glm::vec2 factors(gi.material);
-    g.sharedFactors = i == 0 || (g.sharedFactors && *g.sharedFactors == factors) ? std::optional(factors) : std::nullopt;
+    g.instanceFactors.emplace_back(gi.material);
     std::memcpy(instances.data() + i * g.instanceStride, &gi, sizeof(gi));
     g.instanceMesh.push_back(inst.mesh);
     g.instanceDoubleSided.push_back(mat ? mat->doubleSided : false);

@@ -40,7 +40,7 @@ struct GpuScene {
   vk::DeviceSize instanceStride = 0, paramStride = 0, paramBytes = 0;
   uint32_t lightCount = 0;
   std::vector<gpu::GpuLight> bakedLights;   // the first SL_MAX_BAKED_LIGHTS lights (specialisation constants)
-  std::optional<glm::vec2> sharedFactors;   // metallic and roughness when every instance has the same
+  std::vector<glm::vec2> instanceFactors;  // metallic and roughness factors of each instance
   uint64_t triangleCount = 0;             // summed over instances
 };
 

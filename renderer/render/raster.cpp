@@ -98,7 +98,6 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   loop_.reset();  // recorded against the old buffers
   scene_.reset();
   scene_ = uploadScene(ctx_, scene, perInstance);
-  sceneAmbient_ = scene.ambientLight;
   // Pipelines specialise on what the scene uses: textures or vertex colours, alpha cut-outs, the
   // number of lights baked in.
   SceneFeatures features;
@@ -124,11 +123,6 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
     for (uint32_t k = 0; k < 16; ++k)
       specialization.emplace_back(SL_SPEC_LIGHTS + 16 * uint32_t(i) + k, std::bit_cast<uint32_t>(floats[k]));
   }
-  if (scene_->sharedFactors) {
-    specialization.emplace_back(SL_SPEC_SHARED_FACTORS, VK_TRUE);
-    specialization.emplace_back(SL_SPEC_METALLIC, std::bit_cast<uint32_t>(scene_->sharedFactors->x));
-    specialization.emplace_back(SL_SPEC_ROUGHNESS, std::bit_cast<uint32_t>(scene_->sharedFactors->y));
-  }
   for (size_t slot = 0; slot < model.params.size(); ++slot) {
     auto value = [slot](const ParamValues& v) { return slot < v.size() ? v[slot] : glm::vec4(0.0f); };
     const glm::vec4 first = perInstance.empty() ? glm::vec4(0.0f) : value(perInstance.front());
@@ -143,10 +137,38 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
     } else
       specialization.emplace_back(id, uint32_t(first.w));
   }
+  // Draw groups: the instances of each distinct (metallic, roughness) pair, in the order of their
+  // first instance, each drawn by its own pipelines with the pair as constants (the parameters
+  // mapped from them then fold: 3 ms of the default scene's 1080p Blinn-Phong frame on lavapipe).
+  // Beyond maxFactorGroups_ pairs, one group reads them per draw.
+  std::vector<std::vector<uint32_t>> groupInstances;
+  std::vector<std::optional<glm::vec2>> groupFactors;
+  for (uint32_t i = 0; i < scene_->instanceFactors.size(); ++i) {
+    const glm::vec2 f = scene_->instanceFactors[i];
+    auto it = std::find(groupFactors.begin(), groupFactors.end(), std::optional(f));
+    if (it == groupFactors.end()) {
+      groupFactors.emplace_back(f);
+      groupInstances.emplace_back();
+      it = groupFactors.end() - 1;
+    }
+    groupInstances[size_t(it - groupFactors.begin())].push_back(i);
+  }
+  if (groupFactors.size() > std::max(maxFactorGroups_, 1u)) {
+    groupFactors = {std::nullopt};
+    groupInstances = {{}};
+    for (uint32_t i = 0; i < scene_->instanceFactors.size(); ++i)
+      groupInstances[0].push_back(i);
+  }
+  if (groupFactors.empty()) {  // no instances: one group that draws nothing
+    groupFactors = {std::nullopt};
+    groupInstances = {{}};
+  }
   if (!model_ || model_->file != model.file || model_->shader != model.shader || !(features == features_) ||
-      specialization != specialization_)
+      specialization != specialization_ || groupFactors != groupFactors_)
     pipelines_.clear();
   specialization_ = std::move(specialization);
+  groupFactors_ = std::move(groupFactors);
+  groupInstances_ = std::move(groupInstances);
   model_ = model;
   features_ = features;
 
@@ -194,40 +216,38 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   }
 }
 
-double RasterRenderer::preparePipeline(const Variant& variant, vk::Format colorFormat)
+double RasterRenderer::preparePipeline(const Camera& camera, const Variant& variant, vk::Format colorFormat)
 {
   const auto start = std::chrono::steady_clock::now();
-  pipeline(variant, colorFormat);
+  pipelines(variant, colorFormat, camera);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-const vk::raii::Pipeline& RasterRenderer::pipeline(const Variant& variant, vk::Format colorFormat)
+const std::vector<vk::raii::Pipeline>& RasterRenderer::pipelines(const Variant& variant, vk::Format colorFormat, const Camera& camera)
 {
   if (!model_)
     throw Error("RasterRenderer: no scene set");
-  const Key key{variant, colorFormat};
-  if (auto it = pipelines_.find(key); it != pipelines_.end())
-    return it->second;
-
-  vk::raii::ShaderModule modules[2] = {nullptr, nullptr};
-  for (int stage = 0; stage < 2; ++stage) {
-    const CompileResult r = compileRasterStage(*model_, stage == 1, variant, features_);
-    if (!r.ok())
-      throw Error("model '" + model_->name + "' does not compile (" + std::string(toString(variant.shading)) + " shading):\n" + r.errorText());
-    modules[stage] = vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo{
-      .codeSize = r.spirv.size() * sizeof(uint32_t), .pCode = r.spirv.data()});
+  const CameraMatrices cam = cameraMatrices(camera, 1.0f);
+  const glm::vec4 viewer = cam.perspective ? glm::vec4(cam.position, 1.0f) : glm::vec4(-cam.forward, 0.0f);
+  VariantPipelines& v = pipelines_[Key{variant, colorFormat}];
+  if (!v.groups.empty() && v.viewer == viewer)
+    return v.groups;
+  v.groups.clear();
+  v.viewer = viewer;
+  if (!*v.vertex) {
+    vk::raii::ShaderModule modules[2] = {nullptr, nullptr};
+    for (int stage = 0; stage < 2; ++stage) {
+      const CompileResult r = compileRasterStage(*model_, stage == 1, variant, features_);
+      if (!r.ok()) {
+        pipelines_.erase(Key{variant, colorFormat});
+        throw Error("model '" + model_->name + "' does not compile (" + std::string(toString(variant.shading)) + " shading):\n" + r.errorText());
+      }
+      modules[stage] = vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo{
+        .codeSize = r.spirv.size() * sizeof(uint32_t), .pCode = r.spirv.data()});
+    }
+    v.vertex = std::move(modules[0]);
+    v.fragment = std::move(modules[1]);
   }
-  std::vector<vk::SpecializationMapEntry> entries;
-  std::vector<uint32_t> data;
-  for (const auto& [id, bits] : specialization_) {
-    entries.push_back({.constantID = id, .offset = uint32_t(data.size() * sizeof(uint32_t)), .size = sizeof(uint32_t)});
-    data.push_back(bits);
-  }
-  const vk::SpecializationInfo specialization{.mapEntryCount = uint32_t(entries.size()), .pMapEntries = entries.data(),
-                                              .dataSize = data.size() * sizeof(uint32_t), .pData = data.data()};
-  const vk::PipelineShaderStageCreateInfo stages[] = {
-    {.stage = vk::ShaderStageFlagBits::eVertex, .module = *modules[0], .pName = "main", .pSpecializationInfo = &specialization},
-    {.stage = vk::ShaderStageFlagBits::eFragment, .module = *modules[1], .pName = "main", .pSpecializationInfo = &specialization}};
 
   const vk::VertexInputBindingDescription binding{.binding = 0, .stride = sizeof(Vertex), .inputRate = vk::VertexInputRate::eVertex};
   const vk::VertexInputAttributeDescription attributes[] = {
@@ -257,13 +277,34 @@ const vk::raii::Pipeline& RasterRenderer::pipeline(const Variant& variant, vk::F
   const vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = uint32_t(std::size(dynamicStates)), .pDynamicStates = dynamicStates};
   const vk::PipelineRenderingCreateInfo rendering{.colorAttachmentCount = 1, .pColorAttachmentFormats = &colorFormat,
                                                   .depthAttachmentFormat = kDepthFormat};
-  vk::raii::Pipeline p(ctx_.device(), nullptr, vk::GraphicsPipelineCreateInfo{
-    .pNext = &rendering, .stageCount = 2, .pStages = stages, .pVertexInputState = &vertexInput,
-    .pInputAssemblyState = &inputAssembly, .pViewportState = &viewport, .pRasterizationState = &raster,
-    .pMultisampleState = &multisample, .pDepthStencilState = &depth, .pColorBlendState = &blend,
-    .pDynamicState = &dynamic, .layout = *pipelineLayout_});
-  ++pipelinesBuilt_;
-  return pipelines_.emplace(key, std::move(p)).first->second;
+  for (const std::optional<glm::vec2>& factors : groupFactors_) {
+    std::vector<std::pair<uint32_t, uint32_t>> constants = specialization_;
+    for (uint32_t k = 0; k < 4; ++k)
+      constants.emplace_back(SL_SPEC_VIEWER + k, std::bit_cast<uint32_t>(viewer[int(k)]));
+    if (factors) {
+      constants.emplace_back(SL_SPEC_SHARED_FACTORS, VK_TRUE);
+      constants.emplace_back(SL_SPEC_METALLIC, std::bit_cast<uint32_t>(factors->x));
+      constants.emplace_back(SL_SPEC_ROUGHNESS, std::bit_cast<uint32_t>(factors->y));
+    }
+    std::vector<vk::SpecializationMapEntry> entries;
+    std::vector<uint32_t> data;
+    for (const auto& [id, bits] : constants) {
+      entries.push_back({.constantID = id, .offset = uint32_t(data.size() * sizeof(uint32_t)), .size = sizeof(uint32_t)});
+      data.push_back(bits);
+    }
+    const vk::SpecializationInfo specialization{.mapEntryCount = uint32_t(entries.size()), .pMapEntries = entries.data(),
+                                                .dataSize = data.size() * sizeof(uint32_t), .pData = data.data()};
+    const vk::PipelineShaderStageCreateInfo stages[] = {
+      {.stage = vk::ShaderStageFlagBits::eVertex, .module = *v.vertex, .pName = "main", .pSpecializationInfo = &specialization},
+      {.stage = vk::ShaderStageFlagBits::eFragment, .module = *v.fragment, .pName = "main", .pSpecializationInfo = &specialization}};
+    v.groups.emplace_back(ctx_.device(), nullptr, vk::GraphicsPipelineCreateInfo{
+      .pNext = &rendering, .stageCount = 2, .pStages = stages, .pVertexInputState = &vertexInput,
+      .pInputAssemblyState = &inputAssembly, .pViewportState = &viewport, .pRasterizationState = &raster,
+      .pMultisampleState = &multisample, .pDepthStencilState = &depth, .pColorBlendState = &blend,
+      .pDynamicState = &dynamic, .layout = *pipelineLayout_});
+    ++pipelinesBuilt_;
+  }
+  return v.groups;
 }
 
 void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat, bool color)
@@ -289,12 +330,10 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
   gpu::GpuFrame frame{};
   frame.worldToClip = cam.worldToClip;
   frame.worldToCamera = cam.worldToCamera;
-  frame.toViewer = cam.perspective ? glm::vec4(cam.position, 1.0f) : glm::vec4(-cam.forward, 0.0f);
-  frame.ambientLight = glm::vec4(sceneAmbient_, 0.0f);
   std::memcpy(frame_.mapped, &frame, sizeof(frame));
 }
 
-void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options,
+void RasterRenderer::recordPass(vk::CommandBuffer cmd, const std::vector<vk::raii::Pipeline>& pipes, const RenderOptions& options,
                                 const Image& color, PassEnd end, vk::Buffer readbackTo)
 {
   Targets& t = *targets_;
@@ -322,7 +361,6 @@ void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline&
                                        .pDepthAttachment = &depthAttachment});
   cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
   cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
-  cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipe);
   const bool pulled = options.shading == Shading::Flat;
   if (!pulled) {
     cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
@@ -330,26 +368,30 @@ void RasterRenderer::recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline&
   }
   std::optional<vk::CullModeFlags> cull;
   std::optional<uint32_t> boundSet;
-  for (uint32_t i = 0; i < scene_->instanceMesh.size(); ++i) {
-    const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
-    if (m.indexCount == 0)
-      continue;
-    if (boundSet != instanceMaterialSet_[i])
-      cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 1, *materialSets_[instanceMaterialSet_[i]], {});
-    boundSet = instanceMaterialSet_[i];
-    const vk::CullModeFlags want = scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack;
-    if (cull != want)
-      cmd.setCullMode(want);
-    cull = want;
-    // Dynamic offsets in binding order: the instance, then its parameter set.
-    const uint32_t offsets[] = {uint32_t(i * scene_->instanceStride), uint32_t(i * scene_->paramStride)};
-    cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);
-    const PushConstants push{m.firstIndex, m.vertexOffset};
-    cmd.pushConstants<PushConstants>(*pipelineLayout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
-    if (pulled)
-      cmd.draw(m.indexCount, 1, 0, 0);
-    else
-      cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
+  for (size_t g = 0; g < pipes.size(); ++g) {
+    // Each group's pipeline; the bound sets and the cull mode stay (one pipeline layout).
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipes[g]);
+    for (uint32_t i : groupInstances_[g]) {
+      const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
+      if (m.indexCount == 0)
+        continue;
+      if (boundSet != instanceMaterialSet_[i])
+        cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 1, *materialSets_[instanceMaterialSet_[i]], {});
+      boundSet = instanceMaterialSet_[i];
+      const vk::CullModeFlags want = scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack;
+      if (cull != want)
+        cmd.setCullMode(want);
+      cull = want;
+      // Dynamic offsets in binding order: the instance, then its parameter set.
+      const uint32_t offsets[] = {uint32_t(i * scene_->instanceStride), uint32_t(i * scene_->paramStride)};
+      cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);
+      const PushConstants push{m.firstIndex, m.vertexOffset};
+      cmd.pushConstants<PushConstants>(*pipelineLayout_, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
+      if (pulled)
+        cmd.draw(m.indexCount, 1, 0, 0);
+      else
+        cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
+    }
   }
   cmd.endRendering();
   if (*queryPool_)
@@ -387,7 +429,7 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
 {
   if (!scene_)
     throw Error("RasterRenderer: no scene set");
-  const vk::raii::Pipeline& pipe = pipeline(Variant{options.shading, options.interpolation, options.output}, options.colorFormat);
+  const auto& pipes = pipelines(Variant{options.shading, options.interpolation, options.output}, options.colorFormat, camera);
   ensureTargets(options.width, options.height, options.colorFormat, false);
   Targets& t = *targets_;
   writeFrameConstants(camera, options);
@@ -406,14 +448,14 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   // image is copied into a readback buffer, and that into the vectors.
   const vk::Extent2D extent{t.width, t.height};
   if (const auto drawn = importHostImage(ctx_, pixels, extent, t.format, vk::ImageUsageFlagBits::eColorAttachment)) {
-    ctx_.submitAndWait([&](vk::CommandBuffer cmd) { recordPass(cmd, pipe, options, *drawn, PassEnd::HostRead); });
+    ctx_.submitAndWait([&](vk::CommandBuffer cmd) { recordPass(cmd, pipes, options, *drawn, PassEnd::HostRead); });
   } else {
     ensureTargets(options.width, options.height, options.colorFormat, true);
     const std::optional<Buffer> imported = importHostMemory(ctx_, pixels, bytes, vk::BufferUsageFlagBits::eTransferDst);
     if (!imported && !*t.readback.buffer)
       t.readback = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback);
     ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
-      recordPass(cmd, pipe, options, t.color, PassEnd::Copy, imported ? *imported->buffer : *t.readback.buffer);
+      recordPass(cmd, pipes, options, t.color, PassEnd::Copy, imported ? *imported->buffer : *t.readback.buffer);
     });
     if (!imported) {
       invalidateForHost(ctx_, t.readback);
@@ -459,7 +501,7 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
 {
   if (!scene_)
     throw Error("RasterRenderer: no scene set");
-  const vk::raii::Pipeline& pipe = pipeline(Variant{options.shading, options.interpolation, options.output}, options.colorFormat);
+  const auto& pipes = pipelines(Variant{options.shading, options.interpolation, options.output}, options.colorFormat, camera);
   ensureTargets(options.width, options.height, options.colorFormat, true);
   writeFrameConstants(camera, options);
   loop_.reset();
@@ -469,7 +511,7 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
     .commandPool = *loop->pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
   loop->fence = vk::raii::Fence(ctx_.device(), vk::FenceCreateInfo{});
   loop->commands.begin(vk::CommandBufferBeginInfo{});
-  recordPass(*loop->commands, pipe, options, targets_->color, PassEnd::None);
+  recordPass(*loop->commands, pipes, options, targets_->color, PassEnd::None);
   loop->commands.end();
   loop_ = std::move(loop);
 }

@@ -67,11 +67,18 @@ public:
   void prepareFrameLoop(const Camera& camera, const RenderOptions& options);
   FrameTiming submitFrame();
 
-  // Builds (or finds) the pipeline of a variant without drawing; returns the seconds it took.
-  double preparePipeline(const Variant& variant, vk::Format colorFormat);
+  // Builds (or finds) the pipelines of a variant for a viewpoint without drawing; returns the
+  // seconds it took.
+  double preparePipeline(const Camera& camera, const Variant& variant, vk::Format colorFormat);
+
+  // Instances are drawn in groups of equal metallic and roughness factors, each with its own
+  // pipeline in which the two are constants. A scene with more distinct pairs than this (the next
+  // setScene) is drawn as one group that reads them per draw. Default 4.
+  void setMaxFactorGroups(uint32_t groups) { maxFactorGroups_ = groups; }
 
   const GpuScene& gpuScene() const { return *scene_; }
   uint32_t pipelinesBuilt() const { return pipelinesBuilt_; }
+  uint32_t drawGroups() const { return uint32_t(groupInstances_.size()); }  // pipelines per variant
 
 private:
   struct Targets;
@@ -80,11 +87,18 @@ private:
   // How a pass ends: nothing more (the frame loop), a copy of `color` into readbackTo, or `color`
   // made readable by the host (an image over host memory).
   enum class PassEnd { None, Copy, HostRead };
-  void recordPass(vk::CommandBuffer cmd, const vk::raii::Pipeline& pipe, const RenderOptions& options, const Image& color,
+  void recordPass(vk::CommandBuffer cmd, const std::vector<vk::raii::Pipeline>& pipes, const RenderOptions& options, const Image& color,
                   PassEnd end, vk::Buffer readbackTo = nullptr);
   std::optional<double> readTimestamps() const;
   using Key = std::pair<Variant, vk::Format>;
-  const vk::raii::Pipeline& pipeline(const Variant& variant, vk::Format colorFormat);
+  // A variant's shader modules and its pipelines, one per draw group, for the viewpoint `viewer`
+  // (SL_SPEC_VIEWER): another viewpoint rebuilds the pipelines, not the modules.
+  struct VariantPipelines {
+    vk::raii::ShaderModule vertex{nullptr}, fragment{nullptr};
+    glm::vec4 viewer{0.0f};
+    std::vector<vk::raii::Pipeline> groups;
+  };
+  const std::vector<vk::raii::Pipeline>& pipelines(const Variant& variant, vk::Format colorFormat, const Camera& camera);
   // The depth target, and the colour target too when `color`.
   void ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat, bool color);
 
@@ -100,13 +114,16 @@ private:
   vk::raii::DescriptorPool materialPool_{nullptr};
   vk::raii::DescriptorSets materialSets_{nullptr};
   std::vector<uint32_t> instanceMaterialSet_;
-  glm::vec3 sceneAmbient_{0.0f};
   std::optional<BrdfModel> model_;
   SceneFeatures features_;
   // Specialisation constants of every pipeline: (constant id, 32-bit value), ids from
   // common/shared_layout.h.
   std::vector<std::pair<uint32_t, uint32_t>> specialization_;
-  std::map<Key, vk::raii::Pipeline> pipelines_;
+  // Per draw group: its instances in draw order, and its factors (none: read per draw).
+  std::vector<std::vector<uint32_t>> groupInstances_;
+  std::vector<std::optional<glm::vec2>> groupFactors_;
+  uint32_t maxFactorGroups_ = 4;
+  std::map<Key, VariantPipelines> pipelines_;
   uint32_t pipelinesBuilt_ = 0;
   std::unique_ptr<Targets> targets_;
   std::unique_ptr<FrameLoop> loop_;  // recorded against targets_: declared after it, destroyed first

@@ -74,11 +74,18 @@ float slWindow(float r2)
 
 bool slIsFinite(vec3 v) { return !any(isnan(v)) && !any(isinf(v)); }
 
+// The viewpoint (SL_SPEC_VIEWER): constants, because on lavapipe reading it from the frame's
+// uniform buffer cost 2.5 ms of a 1080p Blinn-Phong frame (docs/bench.md).
+layout(constant_id = SL_SPEC_VIEWER + 0) const float slViewerX = 0.0;
+layout(constant_id = SL_SPEC_VIEWER + 1) const float slViewerY = 0.0;
+layout(constant_id = SL_SPEC_VIEWER + 2) const float slViewerZ = 1.0;
+layout(constant_id = SL_SPEC_VIEWER + 3) const float slViewerW = 0.0;
+
 // Unit vector from the surface towards the viewer, one formula for both projections (a select on
 // the camera type would run both sides per pixel). At the eye itself it is 0, which lights nothing.
 vec3 slViewDirection(vec3 P)
 {
-  vec3 d = slFrame.toViewer.xyz - slFrame.toViewer.w * P;
+  vec3 d = vec3(slViewerX, slViewerY, slViewerZ) - slViewerW * P;
   return d * inversesqrt(max(dot(d, d), 1e-30));
 }
 
@@ -119,10 +126,11 @@ void slAddLight(GpuLight light, vec3 P, vec3 N, vec3 V, vec3 X, vec3 Y, inout ve
   sum += BRDF(L, V, N, X, Y) * E * NdotL;
 }
 
-// Outgoing radiance at P. N, X, Y: unit shading normal, tangent, bitangent. Where the lights give a
-// NaN or an Inf, the point keeps only its ambient and emitted terms and slNonFiniteReplaced is set,
-// so no NaN reaches the image (those two terms are the scene's finite factors).
-vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitted)
+// Outgoing radiance at P: `unlit` (the ambient term k_a I_a plus emission) and the lights. N, X, Y:
+// unit shading normal, tangent, bitangent. Where the lights give a NaN or an Inf, the point keeps
+// only `unlit` (the scene's finite factors) and slNonFiniteReplaced is set, so no NaN reaches the
+// image.
+vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 unlit)
 {
   vec3 V = slViewDirection(P);
   vec3 lit = vec3(0.0);
@@ -167,7 +175,7 @@ vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 ambientReflectance, vec3 emitt
     lit = vec3(0.0);
   }
   slNonFiniteReplaced = slNonFiniteReplaced || nonFinite;
-  return ambientReflectance * slFrame.ambientLight.rgb + emitted + lit;
+  return unlit + lit;
 }
 
 #endif

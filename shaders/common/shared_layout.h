@@ -26,6 +26,9 @@ using uvec4 = glm::uvec4;
 #define SL_SPEC_SHARED_FACTORS 1
 #define SL_SPEC_METALLIC 2
 #define SL_SPEC_ROUGHNESS 3
+// The viewpoint: V at P is normalize(xyz - w P) with (xyz, w) = (camera position, 1) in
+// perspective, (direction opposite the view, 0) in orthographic projection.
+#define SL_SPEC_VIEWER 4
 // The first SL_MAX_BAKED_LIGHTS lights, as GpuLight's 16 floats each: SL_SPEC_LIGHTS + 16 i + k.
 #define SL_SPEC_LIGHTS 16
 #define SL_MAX_BAKED_LIGHTS 8
@@ -79,19 +82,18 @@ SHADELAB_STRUCT(GpuLight) {
 
 SHADELAB_STRUCT(GpuFrame) {
   mat4 worldToClip;
-  mat4 worldToCamera;
-  // The direction towards the viewer at P is toViewer.xyz - toViewer.w P, normalised: the camera
-  // position and 1 (perspective), the direction opposite the view and 0 (orthographic).
-  vec4 toViewer;
-  vec4 ambientLight;    // rgb I_a (the light count is a specialisation constant, SL_SPEC_LIGHT_COUNT)
+  mat4 worldToCamera;  // (the viewpoint is a specialisation constant, SL_SPEC_VIEWER)
 };
 
 SHADELAB_STRUCT(GpuInstance) {
   mat4 objectToWorld;
   mat4 normalToWorld;   // inverse transpose of objectToWorld's upper 3x3, in a mat4
   vec4 baseColor;       // linear rgba (for alpha and COLOR_0 only; BRDF colours live in params)
-  vec4 emissive;        // rgb emitted radiance, added after lighting
-  vec4 ambient;         // rgb k_a
+  vec4 emissive;        // rgb emitted radiance (the factor; times the emissive texture where there is one)
+  vec4 ambient;         // rgb the lecture's ambient term k_a I_a, the scene's I_a applied
+  // rgb ambient + emissive: all the radiance the lights do not give, where no emissive texture
+  // changes it. One value, because on lavapipe every uniform a pixel reads costs (docs/bench.md).
+  vec4 unlit;
   uvec4 indices;        // z alpha mode (x, y, w unused)
   vec4 material;        // x metallic, y roughness factors, z alpha cutoff, w normal-map scale
   uvec4 textures;       // 1 where the material has a base colour, metallic-roughness, normal, emissive texture

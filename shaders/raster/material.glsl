@@ -44,12 +44,13 @@ void slSetMaterial(GpuInstance inst, vec2 uv, vec4 baseColor)
   slMaterial = SlMaterialPoint(baseColor.rgb, metallic, roughness);
 }
 
-vec3 slEmitted(GpuInstance inst, vec2 uv)
+// The ambient term plus emission, the emissive texture applied.
+vec3 slUnlit(GpuInstance inst, vec2 uv)
 {
   vec3 e = inst.emissive.rgb;
-  if (inst.textures.w != 0u && any(greaterThan(e, vec3(0.0))))
-    e *= SL_SAMPLE(slEmissiveTexture, uv).rgb;
-  return e;
+  if (inst.textures.w == 0u || !any(greaterThan(e, vec3(0.0))))
+    return inst.unlit.rgb;
+  return inst.ambient.rgb + e * SL_SAMPLE(slEmissiveTexture, uv).rgb;
 }
 
 // The normal map's normal in the frame (X, Y, N), or N without one.

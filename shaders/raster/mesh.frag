@@ -65,13 +65,13 @@ void main()
   X = slNormalizeOr(X - N * dot(N, X), X);
   Y = cross(N, X) * (vTangent.w < 0.0 ? -1.0 : 1.0);
   slSetMaterial(inst, vUv, baseColor);
-  vec3 emitted = slEmitted(inst, vUv);
+  vec3 unlit = slUnlit(inst, vUv);
 #else
   slMaterial = SlMaterialPoint(baseColor.rgb, slFactors(inst).x, slFactors(inst).y);
-  vec3 emitted = inst.emissive.rgb;
+  vec3 unlit = inst.unlit.rgb;
 #endif
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
-  outRadiance = vec4(slShade(vWorldPosition, N, X, Y, inst.ambient.rgb, emitted), slNonFiniteReplaced ? SL_ALPHA_NONFINITE : 1.0);
+  outRadiance = vec4(slShade(vWorldPosition, N, X, Y, unlit), slNonFiniteReplaced ? SL_ALPHA_NONFINITE : 1.0);
 #else
   outRadiance = vec4(vRadiance, vNonFinite > 0.0 ? SL_ALPHA_NONFINITE : 1.0);
 #endif

@@ -73,7 +73,7 @@ void main()
   vec3 Y = cross(N, X);
   slMaterial = SlMaterialPoint(inst.baseColor.rgb, slFactors(inst).x, slFactors(inst).y);
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
-  vRadiance = slShade(center, N, X, Y, inst.ambient.rgb, inst.emissive.rgb);
+  vRadiance = slShade(center, N, X, Y, inst.unlit.rgb);
   vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
   vNormal = N;
 #if SL_NEEDS_UV
@@ -103,13 +103,13 @@ void main()
   vec3 Y = cross(N, X) * (inTangent.w < 0.0 ? -1.0 : 1.0);
 #if SL_MATERIAL_INPUTS
   slSetMaterial(inst, inUv, slBaseColor(inst, inUv, inColor));
-  vec3 emitted = slEmitted(inst, inUv);
+  vec3 unlit = slUnlit(inst, inUv);
 #else
   slMaterial = SlMaterialPoint(inst.baseColor.rgb, slFactors(inst).x, slFactors(inst).y);
-  vec3 emitted = inst.emissive.rgb;
+  vec3 unlit = inst.unlit.rgb;
 #endif
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
-  vRadiance = slShade(worldPosition, N, X, Y, inst.ambient.rgb, emitted);
+  vRadiance = slShade(worldPosition, N, X, Y, unlit);
   vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
   vNormal = N;
 #endif

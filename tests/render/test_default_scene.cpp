@@ -114,7 +114,31 @@ TEST_F(RasterTest, PipelinesAreBuiltOncePerVariant)
   for (int i = 0; i < 2; ++i)
     for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong})
       r.render(scene.cameras[0], RenderOptions{.width = 16, .height = 16, .shading = s});
-  EXPECT_EQ(r.pipelinesBuilt(), 3u);
+  // One per variant and draw group: the spheres' factors and the back plane's.
+  EXPECT_EQ(r.drawGroups(), 2u);
+  EXPECT_EQ(r.pipelinesBuilt(), 3u * 2u);
+}
+
+// The viewpoint is a constant of the pipelines: another camera rebuilds them (from the same
+// shader modules) and lights as a renderer that only ever saw that camera.
+TEST_F(RasterTest, AnotherViewpointRebuildsThePipelines)
+{
+  const Scene scene = makeDefaultScene({.tessellation = 8});
+  const BrdfModel model = resolveModel("blinn-phong");
+  Camera side = scene.cameras[0];
+  side.cameraToWorld = glm::inverse(glm::lookAt(glm::vec3(3.0f, 1.0f, 5.0f), glm::vec3(0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+  const RenderOptions options{.width = 48, .height = 32};
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  (void)r.render(scene.cameras[0], options);
+  const RenderedImage moved = r.render(side, options);
+  EXPECT_EQ(r.pipelinesBuilt(), 2u * r.drawGroups());
+  RasterRenderer fresh(ctx());
+  fresh.setScene(scene, model, instanceParams(scene, model));
+  const RenderedImage want = fresh.render(side, options);
+  ASSERT_EQ(moved.rgba.size(), want.rgba.size());
+  for (size_t i = 0; i < want.rgba.size(); ++i)
+    ASSERT_EQ(moved.rgba[i], want.rgba[i]) << "float " << i;
 }
 
 // The benchmark loop replays one recorded pass; its image equals a normal render's.
@@ -132,7 +156,7 @@ TEST_F(RasterTest, FrameLoopReplaysThePass)
     if (ctx().timestampPeriod())
       EXPECT_TRUE(t.gpuMilliseconds.has_value());
   }
-  EXPECT_EQ(r.pipelinesBuilt(), 1u);
+  EXPECT_EQ(r.pipelinesBuilt(), r.drawGroups());
   const RenderedImage img = r.render(scene.cameras[0], options);
   EXPECT_EQ(img.at(32, 24).a, 1.0f);
 }

@@ -194,8 +194,10 @@ TEST_F(DrawData, BakedLightsLightAsTheBufferedOnes)
   }
 }
 
-// Shared metallic and roughness factors, and a fixed value every instance shares, are constants;
-// the left square lights the same when the right one differs and they are read per draw.
+// Metallic and roughness factors are constants of each draw group's pipelines, and a fixed value
+// every instance shares is a constant; the left square lights the same when they are read per draw
+// (one group for more distinct factors than setMaxFactorGroups allows, and values that differ).
+// Each instance is its own group when their factors differ.
 TEST_F(DrawData, SharedFactorsAndValuesLightAsPerDrawOnes)
 {
   Scene scene = twoSquares({0.2f, 0.4f, 0.6f}, {0.9f, 0.1f, 0.3f}, 0);
@@ -216,7 +218,13 @@ TEST_F(DrawData, SharedFactorsAndValuesLightAsPerDrawOnes)
     r.setScene(scene, model, instanceParams(scene, model));
     const RenderedImage shared = render(r);
     r.setScene(differing, model, instanceParams(differing, model));
-    expectSameImage(shared, render(r), std::string(name) + ": mapped from shared factors", kW / 2);
+    EXPECT_EQ(r.drawGroups(), 2u);
+    expectSameImage(shared, render(r), std::string(name) + ": factors of two groups", kW / 2);
+    r.setMaxFactorGroups(1);
+    r.setScene(differing, model, instanceParams(differing, model));
+    EXPECT_EQ(r.drawGroups(), 1u);
+    expectSameImage(shared, render(r), std::string(name) + ": factors read per draw", kW / 2);
+    r.setMaxFactorGroups(4);
 
     // A fixed value on every instance, against the same value on the left only.
     std::vector<ParamValues> fixed = instanceParams(scene, model);

@@ -297,7 +297,7 @@ TEST_P(EveryVariant, RendersTheDefaultScene)
       EXPECT_EQ(img.nonFiniteCount, 0u) << toString(s) << " " << toString(i);
       EXPECT_GT(lit, 100) << toString(s) << " " << toString(i);
     }
-  EXPECT_EQ(r.pipelinesBuilt(), 6u);
+  EXPECT_EQ(r.pipelinesBuilt(), 6u * r.drawGroups());
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, EveryVariant, ::testing::ValuesIn([] {
