@@ -269,6 +269,23 @@ BrdfModel parseBrdf(std::string_view text, const std::string& file, const std::s
     }
     fail(file, at, "the shader defines no function 'vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)'");
   }
+  // The definition's names for X and Y: the last word of its 4th and 5th parameters.
+  std::vector<std::string> names;
+  const std::string signature = m.str(0);
+  const std::string list = signature.substr(signature.find('(') + 1, signature.rfind(')') - signature.find('(') - 1);
+  static const std::regex lastWord(R"((\w+)\s*$)");
+  for (size_t from = 0; from <= list.size();) {
+    const size_t to = std::min(list.find(',', from), list.size());
+    const std::string piece = list.substr(from, to - from);
+    std::smatch w;
+    if (std::regex_search(piece, w, lastWord))
+      names.push_back(w.str(1));
+    from = to + 1;
+  }
+  const std::string rest = code.substr(0, size_t(m.position(0))) + code.substr(size_t(m.position(0) + m.length(0)));
+  model.readsTangentFrame = false;
+  for (size_t k = 3; k < names.size(); ++k)
+    model.readsTangentFrame |= std::regex_search(rest, std::regex("\\b" + names[k] + "\\b"));
   return model;
 }
 

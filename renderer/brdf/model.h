@@ -33,6 +33,10 @@ struct BrdfModel {
   std::string shader;   // the GLSL between ::begin shader and ::end shader
   int shaderLine = 0;   // line of the file where `shader` starts
   std::vector<std::string> notes;  // e.g. skipped sections, for the CLI to print
+  // Whether the code names BRDF's tangent X or bitangent Y anywhere but in the definition's
+  // parameter list: a model that does not, the raster pipelines give no tangent frame (lavapipe
+  // interpolates every varying a fragment shader declares).
+  bool readsTangentFrame = true;
 
   // Index of the parameter called `name`, or -1.
   int find(std::string_view paramName) const;

@@ -45,6 +45,7 @@ struct SceneFeatures {
   bool materialInputs = false;  // textures or vertex colours: interpolate uv and COLOR_0 per pixel
   bool alphaMask = false;       // cut-outs: the fragment shader may discard, so no early depth test
   uint32_t bakedLights = 0;     // lights lit from specialisation constants, at most SL_MAX_BAKED_LIGHTS
+  bool tangentFrame = true;     // the model reads X or Y, or a normal map bends N: interpolate tangents
   bool operator==(const SceneFeatures&) const = default;
 };
 

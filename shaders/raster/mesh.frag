@@ -13,7 +13,9 @@
 #if SHADING == SHADING_PHONG
 layout(location = 0) SL_VARYING in vec3 vWorldPosition;
 layout(location = 1) SL_VARYING in vec3 vNormal;
+#if SL_NEEDS_TANGENT
 layout(location = 2) SL_VARYING in vec4 vTangent;
+#endif
 #if SL_NEEDS_UV
 layout(location = 3) SL_VARYING in vec2 vUv;
 #endif
@@ -57,13 +59,19 @@ void main()
   vec3 N = slNormalizeOr(vNormal, vec3(0.0, 0.0, 1.0));
   if (!gl_FrontFacing)
     N = -N;  // the back of a double-sided surface
+#if SL_NEEDS_TANGENT
   vec3 T = vTangent.xyz;
   vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
   vec3 Y = cross(N, X) * (vTangent.w < 0.0 ? -1.0 : 1.0);
+#else
+  const vec3 X = vec3(0.0), Y = vec3(0.0);  // nothing reads them
+#endif
 #if SL_MATERIAL_INPUTS
+#if SL_NEEDS_TANGENT
   N = slMappedNormal(inst, vUv, N, X, Y);
   X = slNormalizeOr(X - N * dot(N, X), X);
   Y = cross(N, X) * (vTangent.w < 0.0 ? -1.0 : 1.0);
+#endif
   slSetMaterial(inst, vUv, baseColor);
   vec3 unlit = slUnlit(inst, vUv);
 #else

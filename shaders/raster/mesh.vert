@@ -32,7 +32,9 @@ layout(location = 4) in vec4 inColor;
 #if SHADING == SHADING_PHONG
 layout(location = 0) SL_VARYING out vec3 vWorldPosition;
 layout(location = 1) SL_VARYING out vec3 vNormal;
+#if SL_NEEDS_TANGENT
 layout(location = 2) SL_VARYING out vec4 vTangent;
+#endif
 #if SL_NEEDS_UV
 layout(location = 3) SL_VARYING out vec2 vUv;
 #endif
@@ -97,7 +99,9 @@ void main()
 #if SHADING == SHADING_PHONG
   vWorldPosition = worldPosition;
   vNormal = N;
+#if SL_NEEDS_TANGENT
   vTangent = vec4(T, inTangent.w);
+#endif
 #else
   vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
   vec3 Y = cross(N, X) * (inTangent.w < 0.0 ? -1.0 : 1.0);

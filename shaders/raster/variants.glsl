@@ -31,7 +31,11 @@
 #ifndef SL_ALPHA_MASK
 #define SL_ALPHA_MASK 1
 #endif
-// Varyings only a variant reads are declared: lavapipe interpolates whatever is declared.
+// Varyings only a variant reads are declared: lavapipe interpolates whatever is declared. The
+// tangent frame only where the model reads X or Y or a normal map bends N (SL_NEEDS_TANGENT).
+#ifndef SL_NEEDS_TANGENT
+#define SL_NEEDS_TANGENT 1
+#endif
 #define SL_NEEDS_UV (SL_MATERIAL_INPUTS || SL_OUTPUT == SL_OUTPUT_UV)
 #define SL_NEEDS_COLOR SL_MATERIAL_INPUTS
 

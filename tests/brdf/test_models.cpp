@@ -133,6 +133,25 @@ TEST(BrdfLibrary, HasEveryModelOfTheIssue)
   EXPECT_EQ(builtinModels().size(), 11u);
 }
 
+// The anisotropic models read the tangent frame; the raster pipelines interpolate it only for
+// those (and for normal maps). Any use of the definition's own names for X and Y counts, comments
+// do not.
+TEST(BrdfLibrary, KnowsWhichModelsReadTheTangentFrame)
+{
+  for (const BrdfModel& m : builtinModels()) {
+    const bool anisotropic = m.name == "ward" || m.name == "ashikhmin-shirley" || m.name == "disney";
+    EXPECT_EQ(m.readsTangentFrame, anisotropic) << m.name;
+  }
+  auto reads = [](const std::string& code) {
+    return parseBrdf("analytic\n::begin shader\n" + code + "\n::end shader\n", "t.brdf", "t").readsTangentFrame;
+  };
+  EXPECT_FALSE(reads("vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(dot(N, L)); } // X, Y"));
+  EXPECT_TRUE(reads("vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(dot(X, L)); }"));
+  EXPECT_TRUE(reads("vec3 BRDF(in vec3 l, in vec3 v, in vec3 n, in vec3 t, const vec3 b) { return b; }"));
+  EXPECT_FALSE(reads("vec3 BRDF(vec3 l, vec3 v, vec3 n, vec3 t, vec3 b) { /* t */ return vec3(tb); }"));
+  EXPECT_TRUE(reads("#define F(a) dot(a, Y)\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(F(L)); }"));
+}
+
 TEST_P(BrdfModelTest, MatchesTheCpuReference)
 {
   const BrdfModel& m = model();
