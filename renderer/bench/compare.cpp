@@ -74,13 +74,17 @@ ReportComparison compareReports(const BenchReport& a, const BenchReport& b)
 std::string formatComparison(const ReportComparison& c, const std::string& nameA, const std::string& nameB)
 {
   std::string out;
-  char line[512];
-  std::snprintf(line, sizeof line, "A = %s, B = %s\n%-44s %10s %10s %8s %7s  %s\n", nameA.c_str(), nameB.c_str(),
-                "case", "A ms", "B ms", "A/B", "noise", "verdict");
+  char line[1024];
+  int width = 44;  // the case column fits the longest key
+  for (const CaseComparison& k : c.cases)
+    width = std::max(width, int(std::min<size_t>(k.key.size(), 200)));
+  std::snprintf(line, sizeof line, "A = %s, B = %s\n", nameA.c_str(), nameB.c_str());
+  out += line;
+  std::snprintf(line, sizeof line, "%-*s %10s %10s %8s %7s  %s\n", width, "case", "A ms", "B ms", "A/B", "noise", "verdict");
   out += line;
   for (const CaseComparison& k : c.cases) {
     const char* verdict = !k.significant ? "same within noise" : k.speedup > 1.0 ? "B FASTER" : "B SLOWER";
-    std::snprintf(line, sizeof line, "%-44s %10.3f %10.3f %8.3f %6.1f%%  %s\n", k.key.c_str(), k.millisecondsA,
+    std::snprintf(line, sizeof line, "%-*s %10.3f %10.3f %8.3f %6.1f%%  %s\n", width, k.key.c_str(), k.millisecondsA,
                   k.millisecondsB, k.speedup, k.noise * 100.0, verdict);
     out += line;
   }

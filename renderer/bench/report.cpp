@@ -1,5 +1,6 @@
 #include "bench/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -186,11 +187,14 @@ std::string formatReport(const BenchReport& r)
                 (unsigned long long)r.triangles, r.lightCount, s.width, s.height, s.colorFormat.c_str(),
                 r.timeSource.c_str(), s.durationSeconds > 0 ? format("%.3g s per case", s.durationSeconds).c_str()
                                                             : format("%u frames per case", s.frames).c_str());
-  out += format("%-44s %9s %9s %9s %9s %9s %6s %9s %9s %7s\n", "case (brdf/shading/interpolation/size)", "pipe ms",
+  int width = 44;  // the case column fits the longest key
+  for (const BenchCaseResult& c : r.cases)
+    width = std::max(width, int(std::min<size_t>(c.benchCase.key().size(), 200)));
+  out += format("%-*s %9s %9s %9s %9s %9s %6s %9s %9s %7s\n", width, "case (brdf/shading/interpolation/size)", "pipe ms",
                 "first ms", "median ms", "min ms", "p95 ms", "CV %", "Mpix/s", "Mtri/s", "x null");
   for (const BenchCaseResult& c : r.cases) {
     const SampleStats& t = c.gpuMilliseconds ? *c.gpuMilliseconds : c.cpuMilliseconds;
-    out += format("%-44s %9.1f %9.1f %9.3f %9.3f %9.3f %6.1f %9.1f %9.2f %7.2f\n", c.benchCase.key().c_str(),
+    out += format("%-*s %9.1f %9.1f %9.3f %9.3f %9.3f %6.1f %9.1f %9.2f %7.2f\n", width, c.benchCase.key().c_str(),
                   c.pipelineSeconds * 1e3, c.firstDrawMilliseconds, t.median, t.min, t.p95, t.cv * 100.0,
                   c.mpixelsPerSecond, c.mtrianglesPerSecond, c.ratioToNull);
   }
