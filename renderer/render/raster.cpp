@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <bit>
 #include <chrono>
+#include <exception>
+#include <future>
 
 #include <glm/gtc/packing.hpp>
 
@@ -280,7 +282,9 @@ const std::vector<vk::raii::Pipeline>& RasterRenderer::pipelines(const Variant& 
   const vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = uint32_t(std::size(dynamicStates)), .pDynamicStates = dynamicStates};
   const vk::PipelineRenderingCreateInfo rendering{.colorAttachmentCount = 1, .pColorAttachmentFormats = &colorFormat,
                                                   .depthAttachmentFormat = kDepthFormat};
-  for (const std::optional<glm::vec2>& factors : groupFactors_) {
+  // One pipeline per group, created on threads of their own: lavapipe spends about 30 ms turning
+  // each into NIR (even with its disk cache warm), and the groups differ only in constants.
+  auto create = [&](const std::optional<glm::vec2>& factors) {
     std::vector<std::pair<uint32_t, uint32_t>> constants = specialization_;
     for (uint32_t k = 0; k < 4; ++k)
       constants.emplace_back(SL_SPEC_VIEWER + k, std::bit_cast<uint32_t>(viewer[int(k)]));
@@ -300,13 +304,36 @@ const std::vector<vk::raii::Pipeline>& RasterRenderer::pipelines(const Variant& 
     const vk::PipelineShaderStageCreateInfo stages[] = {
       {.stage = vk::ShaderStageFlagBits::eVertex, .module = *v.vertex, .pName = "main", .pSpecializationInfo = &specialization},
       {.stage = vk::ShaderStageFlagBits::eFragment, .module = *v.fragment, .pName = "main", .pSpecializationInfo = &specialization}};
-    v.groups.emplace_back(ctx_.device(), nullptr, vk::GraphicsPipelineCreateInfo{
+    return vk::raii::Pipeline(ctx_.device(), nullptr, vk::GraphicsPipelineCreateInfo{
       .pNext = &rendering, .stageCount = 2, .pStages = stages, .pVertexInputState = &vertexInput,
       .pInputAssemblyState = &inputAssembly, .pViewportState = &viewport, .pRasterizationState = &raster,
       .pMultisampleState = &multisample, .pDepthStencilState = &depth, .pColorBlendState = &blend,
       .pDynamicState = &dynamic, .layout = *pipelineLayout_});
-    ++pipelinesBuilt_;
+  };
+  std::vector<std::future<vk::raii::Pipeline>> others;
+  for (size_t g = 1; g < groupFactors_.size(); ++g)
+    others.push_back(std::async(std::launch::async, create, std::cref(groupFactors_[g])));
+  std::optional<vk::raii::Pipeline> first;
+  std::exception_ptr failed;
+  try {
+    first.emplace(create(groupFactors_[0]));
+  } catch (...) {
+    failed = std::current_exception();
   }
+  std::vector<vk::raii::Pipeline> built;
+  for (auto& f : others) {  // every thread joins before anything is thrown
+    try {
+      built.push_back(f.get());
+    } catch (...) {
+      failed = failed ? failed : std::current_exception();
+    }
+  }
+  if (failed)
+    std::rethrow_exception(failed);
+  v.groups.push_back(std::move(*first));
+  for (vk::raii::Pipeline& p : built)
+    v.groups.push_back(std::move(p));
+  pipelinesBuilt_ += uint32_t(v.groups.size());
   return v.groups;
 }
 
