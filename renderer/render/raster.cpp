@@ -55,6 +55,7 @@ CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Va
   options.defines.emplace_back("SL_ALPHA_MASK", features.alphaMask ? "1" : "0");
   options.defines.emplace_back("SL_BAKED_LIGHTS", std::to_string(features.bakedLights));
   options.defines.emplace_back("SL_NEEDS_TANGENT", features.tangentFrame ? "1" : "0");
+  options.defines.emplace_back("SL_DOUBLE_SIDED", features.doubleSided ? "1" : "0");
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model));
   return compileEmbedded(fragment ? "raster/mesh.frag" : "raster/mesh.vert",
                          fragment ? ShaderStage::Fragment : ShaderStage::Vertex, options);
@@ -102,10 +103,12 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   scene_.reset();
   scene_ = uploadScene(ctx_, scene, perInstance);
   // Pipelines specialise on what the scene and the model use: textures or vertex colours, alpha
-  // cut-outs, the number of lights baked in, a tangent frame.
+  // cut-outs, the number of lights baked in, a tangent frame, double-sided surfaces.
   SceneFeatures features;
   features.tangentFrame = model.readsTangentFrame;
+  features.doubleSided = false;
   for (const Material& m : scene.materials) {
+    features.doubleSided |= m.doubleSided;
     features.tangentFrame |= m.normalTexture.texture >= 0;
     features.alphaMask |= m.alphaMode == Material::AlphaMode::Mask;
     features.materialInputs |= m.baseColorTexture.texture >= 0 || m.metallicRoughnessTexture.texture >= 0 ||

@@ -46,6 +46,7 @@ struct SceneFeatures {
   bool alphaMask = false;       // cut-outs: the fragment shader may discard, so no early depth test
   uint32_t bakedLights = 0;     // lights lit from specialisation constants, at most SL_MAX_BAKED_LIGHTS
   bool tangentFrame = true;     // the model reads X or Y, or a normal map bends N: interpolate tangents
+  bool doubleSided = true;      // a double-sided material: back faces are drawn, their normal flipped
   bool operator==(const SceneFeatures&) const = default;
 };
 

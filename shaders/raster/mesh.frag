@@ -57,8 +57,10 @@ void main()
   outRadiance = vec4(slNormalizeOr(vNormal, vec3(0.0)) * 0.5 + 0.5, 1.0);
 #elif SHADING == SHADING_PHONG
   vec3 N = slNormalizeOr(vNormal, vec3(0.0, 0.0, 1.0));
+#if SL_DOUBLE_SIDED
   if (!gl_FrontFacing)
     N = -N;  // the back of a double-sided surface
+#endif
 #if SL_NEEDS_TANGENT
   vec3 T = vTangent.xyz;
   vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));

@@ -31,6 +31,11 @@
 #ifndef SL_ALPHA_MASK
 #define SL_ALPHA_MASK 1
 #endif
+// Double-sided surfaces: back faces are drawn (no culling) and shaded with the normal flipped.
+// Without them every drawn face is a front face.
+#ifndef SL_DOUBLE_SIDED
+#define SL_DOUBLE_SIDED 1
+#endif
 // Varyings only a variant reads are declared: lavapipe interpolates whatever is declared. The
 // tangent frame only where the model reads X or Y or a normal map bends N (SL_NEEDS_TANGENT).
 #ifndef SL_NEEDS_TANGENT

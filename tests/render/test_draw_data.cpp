@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include <glm/gtc/constants.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
@@ -280,4 +281,25 @@ TEST_F(DrawData, NanFromALightLeavesTheAmbientAndEmittedTerms)
     EXPECT_EQ(img.nonFiniteCount, uint64_t(kW) * kH);
     EXPECT_FLOAT_EQ(img.at(kW / 4, kH / 2).a, 1.0f);  // the flag is reset once counted
   }
+}
+
+// At Phong shading the back of a double-sided surface is shaded with its normal flipped: squares
+// turned away from the camera and the light (about their own centres) light as their fronts do
+// (SL_DOUBLE_SIDED; single-sided scenes compile without the flip, their back faces culled).
+TEST_F(DrawData, TheBackOfADoubleSidedSurfaceLightsLikeItsFront)
+{
+  Scene scene = twoSquares({0.2f, 0.4f, 0.6f}, {0.9f, 0.1f, 0.3f});
+  const BrdfModel model = resolveModel("lambert");
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  const RenderedImage front = render(r);
+  for (Material& m : scene.materials)
+    m.doubleSided = true;
+  for (Instance& inst : scene.instances)
+    inst.transform = glm::rotate(inst.transform, glm::pi<float>(), glm::vec3(0.0f, 1.0f, 0.0f));
+  r.setScene(scene, model, instanceParams(scene, model));
+  const RenderedImage back = render(r, Shading::Phong);
+  ASSERT_EQ(back.at(kW / 4, kH / 2).a, 1.0f) << "not drawn";
+  expectNear(back.at(kW / 4, kH / 2), glm::vec3(front.at(kW / 4, kH / 2)), "left");
+  expectNear(back.at(3 * kW / 4, kH / 2), glm::vec3(front.at(3 * kW / 4, kH / 2)), "right");
 }
