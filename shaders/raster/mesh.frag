@@ -26,6 +26,9 @@ layout(location = 4) SL_VARYING in vec4 vColor;
 layout(location = 0) SL_VARYING in vec3 vRadiance;
 layout(location = 1) SL_VARYING in vec3 vNormal;
 layout(location = 2) SL_VARYING in float vNonFinite;
+#if SL_DOUBLE_SIDED
+layout(location = 5) SL_VARYING in vec4 vBack;  // the back of a double-sided face
+#endif
 #if SL_NEEDS_UV
 layout(location = 3) SL_VARYING in vec2 vUv;
 #endif
@@ -83,6 +86,14 @@ void main()
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
   outRadiance = vec4(slShade(vWorldPosition, N, X, Y, unlit), slNonFiniteReplaced ? SL_ALPHA_NONFINITE : 1.0);
 #else
-  outRadiance = vec4(vRadiance, vNonFinite > 0.0 ? SL_ALPHA_NONFINITE : 1.0);
+  vec3 radiance = vRadiance;
+  float nonFinite = vNonFinite;
+#if SL_DOUBLE_SIDED
+  if (!gl_FrontFacing) {
+    radiance = vBack.rgb;
+    nonFinite = vBack.w;
+  }
+#endif
+  outRadiance = vec4(radiance, nonFinite > 0.0 ? SL_ALPHA_NONFINITE : 1.0);
 #endif
 }

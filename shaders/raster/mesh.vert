@@ -47,6 +47,11 @@ layout(location = 1) SL_VARYING out vec3 vNormal;
 // 1 where the vertex's lighting had a non-finite value replaced: interpolated, so every pixel of a
 // triangle with such a corner is flagged.
 layout(location = 2) SL_VARYING out float vNonFinite;
+#if SL_DOUBLE_SIDED
+// The same for the back of a double-sided face, lit with the flipped normal (rgb, w the flag); the
+// fragment shader picks by gl_FrontFacing, which a vertex cannot know.
+layout(location = 5) SL_VARYING out vec4 vBack;
+#endif
 #if SL_NEEDS_UV
 layout(location = 3) SL_VARYING out vec2 vUv;
 #endif
@@ -77,6 +82,10 @@ void main()
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
   vRadiance = slShade(center, N, X, Y, inst.unlit.rgb);
   vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
+#if SL_DOUBLE_SIDED
+  slNonFiniteReplaced = false;
+  vBack = vec4(slShade(center, -N, X, -Y, inst.unlit.rgb), slNonFiniteReplaced ? 1.0 : 0.0);
+#endif
   vNormal = N;
 #if SL_NEEDS_UV
   vUv = vec2(0.0);
@@ -115,6 +124,10 @@ void main()
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
   vRadiance = slShade(worldPosition, N, X, Y, unlit);
   vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
+#if SL_DOUBLE_SIDED
+  slNonFiniteReplaced = false;
+  vBack = vec4(slShade(worldPosition, -N, X, -Y, unlit), slNonFiniteReplaced ? 1.0 : 0.0);
+#endif
   vNormal = N;
 #endif
 #endif

@@ -283,23 +283,28 @@ TEST_F(DrawData, NanFromALightLeavesTheAmbientAndEmittedTerms)
   }
 }
 
-// At Phong shading the back of a double-sided surface is shaded with its normal flipped: squares
-// turned away from the camera and the light (about their own centres) light as their fronts do
-// (SL_DOUBLE_SIDED; single-sided scenes compile without the flip, their back faces culled).
+// The back of a double-sided surface is lit with its normal flipped, at every shading frequency
+// (Gouraud and flat light both sides per vertex): squares turned away from the camera and the
+// light (about their own centres) light as their fronts do. Single-sided scenes compile without
+// any of it (SL_DOUBLE_SIDED), their back faces culled.
 TEST_F(DrawData, TheBackOfADoubleSidedSurfaceLightsLikeItsFront)
 {
-  Scene scene = twoSquares({0.2f, 0.4f, 0.6f}, {0.9f, 0.1f, 0.3f});
-  const BrdfModel model = resolveModel("lambert");
-  RasterRenderer r(ctx());
-  r.setScene(scene, model, instanceParams(scene, model));
-  const RenderedImage front = render(r);
-  for (Material& m : scene.materials)
+  const Scene scene = twoSquares({0.2f, 0.4f, 0.6f}, {0.9f, 0.1f, 0.3f});
+  Scene turned = scene;
+  for (Material& m : turned.materials)
     m.doubleSided = true;
-  for (Instance& inst : scene.instances)
+  for (Instance& inst : turned.instances)
     inst.transform = glm::rotate(inst.transform, glm::pi<float>(), glm::vec3(0.0f, 1.0f, 0.0f));
-  r.setScene(scene, model, instanceParams(scene, model));
-  const RenderedImage back = render(r, Shading::Phong);
-  ASSERT_EQ(back.at(kW / 4, kH / 2).a, 1.0f) << "not drawn";
-  expectNear(back.at(kW / 4, kH / 2), glm::vec3(front.at(kW / 4, kH / 2)), "left");
-  expectNear(back.at(3 * kW / 4, kH / 2), glm::vec3(front.at(3 * kW / 4, kH / 2)), "right");
+  const BrdfModel model = resolveModel("lambert");
+  RasterRenderer front(ctx()), back(ctx());
+  front.setScene(scene, model, instanceParams(scene, model));
+  back.setScene(turned, model, instanceParams(turned, model));
+  for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+    SCOPED_TRACE(toString(s));
+    const RenderedImage want = render(front, s), got = render(back, s);
+    ASSERT_EQ(got.at(kW / 4, kH / 2).a, 1.0f) << "not drawn";
+    expectNear(got.at(kW / 4, kH / 2), glm::vec3(want.at(kW / 4, kH / 2)), "left");
+    expectNear(got.at(3 * kW / 4, kH / 2), glm::vec3(want.at(3 * kW / 4, kH / 2)), "right");
+    EXPECT_GT(want.at(kW / 4, kH / 2).r, 0.0f);
+  }
 }
