@@ -47,6 +47,17 @@ execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_
 if(NOT SHADELAB_GIT_HASH)
   set(SHADELAB_GIT_HASH unknown)
 endif()
+# A commit or checkout moves HEAD or the branch it names: configure again then, so the hash is the
+# built commit's, not the one the tree was first configured at.
+execute_process(COMMAND git symbolic-ref -q HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE SHADELAB_GIT_BRANCH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+foreach(ref HEAD ${SHADELAB_GIT_BRANCH} packed-refs)
+  execute_process(COMMAND git rev-parse --path-format=absolute --git-path ${ref} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(path AND EXISTS "${path}")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${path}")
+  endif()
+endforeach()
 configure_file(cmake/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/shadelab/version.h @ONLY)
 
 add_subdirectory(renderer)
