@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <bit>
 #include <chrono>
-#include <exception>
 #include <future>
+#include <numeric>
 
 #include <glm/gtc/packing.hpp>
 
@@ -161,15 +161,10 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
     }
     groupInstances[size_t(it - groupFactors.begin())].push_back(i);
   }
-  if (groupFactors.size() > std::max(maxFactorGroups_, 1u)) {
+  if (groupFactors.empty() || groupFactors.size() > std::max(maxFactorGroups_, 1u)) {  // (no instances: nothing to draw)
     groupFactors = {std::nullopt};
-    groupInstances = {{}};
-    for (uint32_t i = 0; i < scene_->instanceFactors.size(); ++i)
-      groupInstances[0].push_back(i);
-  }
-  if (groupFactors.empty()) {  // no instances: one group that draws nothing
-    groupFactors = {std::nullopt};
-    groupInstances = {{}};
+    groupInstances = {std::vector<uint32_t>(scene_->instanceFactors.size())};
+    std::iota(groupInstances[0].begin(), groupInstances[0].end(), 0u);
   }
   if (!model_ || model_->file != model.file || model_->shader != model.shader || !(features == features_) ||
       specialization != specialization_ || groupFactors != groupFactors_)
@@ -313,29 +308,15 @@ const std::vector<vk::raii::Pipeline>& RasterRenderer::pipelines(const Variant& 
       .pMultisampleState = &multisample, .pDepthStencilState = &depth, .pColorBlendState = &blend,
       .pDynamicState = &dynamic, .layout = *pipelineLayout_});
   };
-  std::vector<std::future<vk::raii::Pipeline>> others;
-  for (size_t g = 1; g < groupFactors_.size(); ++g)
-    others.push_back(std::async(std::launch::async, create, std::cref(groupFactors_[g])));
-  std::optional<vk::raii::Pipeline> first;
-  std::exception_ptr failed;
-  try {
-    first.emplace(create(groupFactors_[0]));
-  } catch (...) {
-    failed = std::current_exception();
-  }
+  // A throwing get() leaves the other futures to their destructors, which wait for their threads
+  // before the locals `create` reads go; v.groups stays empty, so the next call builds again.
+  std::vector<std::future<vk::raii::Pipeline>> futures;
+  for (const std::optional<glm::vec2>& factors : groupFactors_)
+    futures.push_back(std::async(std::launch::async, create, std::cref(factors)));
   std::vector<vk::raii::Pipeline> built;
-  for (auto& f : others) {  // every thread joins before anything is thrown
-    try {
-      built.push_back(f.get());
-    } catch (...) {
-      failed = failed ? failed : std::current_exception();
-    }
-  }
-  if (failed)
-    std::rethrow_exception(failed);
-  v.groups.push_back(std::move(*first));
-  for (vk::raii::Pipeline& p : built)
-    v.groups.push_back(std::move(p));
+  for (auto& f : futures)
+    built.push_back(f.get());
+  v.groups = std::move(built);
   pipelinesBuilt_ += uint32_t(v.groups.size());
   return v.groups;
 }

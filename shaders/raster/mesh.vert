@@ -60,6 +60,20 @@ layout(location = 4) SL_VARYING out vec4 vColor;
 #endif
 #endif
 
+#if SHADING != SHADING_PHONG
+// Lights the vertex at P into vRadiance and vNonFinite, and where surfaces are double-sided its
+// back too (the flipped normal and bitangent) into vBack.
+void slLightVertex(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 unlit)
+{
+  vRadiance = slShade(P, N, X, Y, unlit);
+  vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
+#if SL_DOUBLE_SIDED
+  slNonFiniteReplaced = false;
+  vBack = vec4(slShade(P, -N, X, -Y, unlit), slNonFiniteReplaced ? 1.0 : 0.0);
+#endif
+}
+#endif
+
 void main()
 {
   GpuInstance inst = slInstance;
@@ -80,12 +94,7 @@ void main()
   vec3 Y = cross(N, X);
   slMaterial = SlMaterialPoint(inst.baseColor.rgb, slFactors(inst).x, slFactors(inst).y);
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
-  vRadiance = slShade(center, N, X, Y, inst.unlit.rgb);
-  vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
-#if SL_DOUBLE_SIDED
-  slNonFiniteReplaced = false;
-  vBack = vec4(slShade(center, -N, X, -Y, inst.unlit.rgb), slNonFiniteReplaced ? 1.0 : 0.0);
-#endif
+  slLightVertex(center, N, X, Y, inst.unlit.rgb);
   vNormal = N;
 #if SL_NEEDS_UV
   vUv = vec2(0.0);
@@ -122,12 +131,7 @@ void main()
   vec3 unlit = inst.unlit.rgb;
 #endif
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
-  vRadiance = slShade(worldPosition, N, X, Y, unlit);
-  vNonFinite = slNonFiniteReplaced ? 1.0 : 0.0;
-#if SL_DOUBLE_SIDED
-  slNonFiniteReplaced = false;
-  vBack = vec4(slShade(worldPosition, -N, X, -Y, unlit), slNonFiniteReplaced ? 1.0 : 0.0);
-#endif
+  slLightVertex(worldPosition, N, X, Y, unlit);
   vNormal = N;
 #endif
 #endif
