@@ -30,6 +30,7 @@ struct BenchArgs {
   int64_t tessellation = 32;
   int64_t lights = 0;
   std::string format = "rgba16f";
+  std::string math = "precise";
   std::string device;
   std::string json;
   std::vector<std::string> compare;
@@ -97,6 +98,7 @@ void runBenchCommand(const BenchArgs& a)
   s.tessellation = uint32_t(a.tessellation);
   s.lights = uint32_t(a.lights);
   s.colorFormat = a.format;
+  s.math = a.math;
 
   Context ctx(ContextOptions{.validation = a.validate, .device = a.device, .gpuTimeoutSeconds = a.timeout});
   // The progress line is for a person watching; in a pipe or a log it would only be noise.
@@ -149,6 +151,8 @@ void addBenchCommand(CLI::App& app)
   cmd->add_option("--lights", args->lights, "A ring of N point lights instead of the scene's lights (0: the scene's)")
     ->capture_default_str();
   cmd->add_option("--format", args->format, "Colour target: rgba16f (what render writes) or rgba32f")->capture_default_str();
+  cmd->add_option("--math", args->math, "The models' pow, log, acos, ...: precise (shadelab's) or native (the device's own)")
+    ->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
   cmd->add_option("--json", args->json, "Also write the JSON report here (docs/bench.md)");
   cmd->add_option("--compare", args->compare, "Compare two JSON reports A B instead of running")->expected(2);

@@ -32,6 +32,7 @@ struct RenderArgs {
   std::string interpolation = "perspective";
   int64_t tessellation = 32;
   std::string exrType = "half";
+  std::string math = "precise";
   std::string exrCompression = "zip";
   double timeout = 120.0;
   float exposure = 0.0f;
@@ -148,6 +149,8 @@ void runRender(const RenderArgs& a)
   const auto interpolation = parseInterpolation(a.interpolation);
   if (!interpolation)
     throw UsageError("--interpolation " + a.interpolation + ": expected perspective or affine");
+  if (a.math != "precise" && a.math != "native")
+    throw UsageError("--math " + a.math + ": expected precise or native");
   if (a.exrType != "half" && a.exrType != "float")
     throw UsageError("--exr-type " + a.exrType + ": expected half or float");
   const auto compression = parseExrCompression(a.exrCompression);
@@ -199,12 +202,14 @@ void runRender(const RenderArgs& a)
   renderer.setScene(scene, model, params);
   timer.mark("scene");
   const auto renderStart = Clock::now();
-  renderer.preparePipeline(camera, Variant{*shading, *interpolation, *output},
+  const bool nativeMath = a.math == "native";
+  renderer.preparePipeline(camera, Variant{*shading, *interpolation, *output, nativeMath},
                            floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat);
   timer.mark("pipeline");
   RenderOptions options{.width = uint32_t(a.width), .height = uint32_t(a.height), .shading = *shading,
                         .interpolation = *interpolation, .output = *output,
-                        .colorFormat = floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat};
+                        .colorFormat = floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat,
+                        .nativeMath = nativeMath};
   std::vector<ExrLayer> layers;
   RenderedImage image;
   Comparison comparison;
@@ -240,6 +245,7 @@ void runRender(const RenderArgs& a)
     {"shading", a.compare ? std::string("flat|gouraud|phong") : std::string(toString(*shading))},
     {"output", std::string(toString(*output))},
     {"interpolation", std::string(toString(*interpolation))},
+    {"math", a.math},
     {"scene", scene.name},
     {"worldToCamera", cam.worldToCamera},
     {"projection", cam.projection},
@@ -295,6 +301,8 @@ void addRenderCommand(CLI::App& app)
                 "Flat, Gouraud and Phong side by side (3W x H), with each one's difference from Phong in the EXR layer 'difference'");
   cmd->add_option("--sweep", args->sweep, "NAME=FROM:TO: vary one parameter across the sphere grid's columns (default scene)");
   cmd->add_option("--tessellation", args->tessellation, "Latitude rings of the built-in spheres")->capture_default_str();
+  cmd->add_option("--math", args->math, "The model's pow, log, acos, ...: precise (shadelab's, a few ulp) or native (the device's)")
+    ->capture_default_str();
   cmd->add_option("--exr-type", args->exrType, "EXR channel type: half or float")->capture_default_str();
   cmd->add_option("--exr-compression", args->exrCompression, "EXR compression: none, rle, zip (zlib level 1) or piz")
     ->capture_default_str();

@@ -41,6 +41,7 @@ ReportComparison compareReports(const BenchReport& a, const BenchReport& b)
   differs(r.settingsDifferences, "tessellation", std::to_string(sa.tessellation), std::to_string(sb.tessellation));
   differs(r.settingsDifferences, "lights", std::to_string(sa.lights), std::to_string(sb.lights));
   differs(r.settingsDifferences, "colour format", sa.colorFormat, sb.colorFormat);
+  differs(r.settingsDifferences, "math", sa.math, sb.math);
   differs(r.settingsDifferences, "time source", a.timeSource, b.timeSource);
 
   std::map<std::string, const BenchCaseResult*> inB;

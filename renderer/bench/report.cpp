@@ -90,7 +90,8 @@ std::string reportToJson(const BenchReport& r)
     {"settings", {{"scene", s.scene}, {"brdfs", s.brdfs}, {"shadings", s.shadings},
                   {"interpolations", s.interpolations}, {"width", s.width}, {"height", s.height},
                   {"frames", s.frames}, {"durationSeconds", s.durationSeconds}, {"warmupFrames", s.warmupFrames},
-                  {"tessellation", s.tessellation}, {"lights", s.lights}, {"colorFormat", s.colorFormat}}},
+                  {"tessellation", s.tessellation}, {"lights", s.lights}, {"colorFormat", s.colorFormat},
+                  {"math", s.math}}},
     {"triangles", r.triangles},
     {"lightCount", r.lightCount},
     {"timeSource", r.timeSource},
@@ -138,6 +139,7 @@ BenchReport reportFromJson(const std::string& text, const std::string& name)
     r.settings.tessellation = s.at("tessellation").get<uint32_t>();
     r.settings.lights = s.at("lights").get<uint32_t>();
     r.settings.colorFormat = s.at("colorFormat").get<std::string>();
+    r.settings.math = s.value("math", "precise");  // reports before it was a setting were precise
     r.triangles = j.at("triangles").get<uint64_t>();
     r.lightCount = j.at("lightCount").get<uint32_t>();
     r.timeSource = j.at("timeSource").get<std::string>();
@@ -199,7 +201,7 @@ std::string formatReport(const BenchReport& r)
                   c.mpixelsPerSecond, c.mtrianglesPerSecond, c.ratioToNull);
   }
   out += format("score %.2f: geometric mean of the non-null cases' Mpixels/s. Comparable only between runs with\n"
-                "the same settings (scene, size, models, shadings, interpolations, tessellation, lights, format).\n",
+                "the same settings (scene, size, models, shadings, interpolations, tessellation, lights, format, math).\n",
                 r.score);
   if (r.validationMessages > 0)
     out += format("warning: the validation layer reported %u messages; timings include its overhead\n",

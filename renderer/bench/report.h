@@ -27,6 +27,7 @@ struct BenchSettings {
   uint32_t tessellation = 32;    // default scene's sphere rings
   uint32_t lights = 0;           // > 0: a ring of this many point lights replaces the scene's lights
   std::string colorFormat = "rgba16f";
+  std::string math = "precise";  // the models' pow, log, ...: shadelab's precise versions, or native (Variant::nativeMath)
 };
 
 struct BenchCase {

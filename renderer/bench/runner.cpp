@@ -120,6 +120,9 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
     throw UsageError("-W/-H: " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
                      " is outside 1.." + std::to_string(maxDim) + " on " + ctx.deviceInfo().name);
   const vk::Format format = colorFormatOf(settings.colorFormat);
+  if (settings.math != "precise" && settings.math != "native")
+    throw UsageError("bench math " + settings.math + ": expected precise or native");
+  const bool nativeMath = settings.math == "native";
   std::map<std::string, BrdfModel> models;  // resolved before any work, so a bad name fails at once
   for (const std::string& name : settings.brdfs)
     models.emplace(name, resolveModel(name));
@@ -150,13 +153,13 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
       report.triangles = renderer.gpuScene().triangleCount;
     }
     const Variant variant{*parseShading(c.shading), *parseInterpolation(c.interpolation),
-                          c.isNull ? Output::Uv : Output::Radiance};
+                          c.isNull ? Output::Uv : Output::Radiance, nativeMath};
     BenchCaseResult result;
     result.benchCase = c;
     result.pipelineSeconds = renderer.preparePipeline(camera, variant, format);
     renderer.prepareFrameLoop(camera, RenderOptions{.width = c.width, .height = c.height, .shading = variant.shading,
                                                     .interpolation = variant.interpolation, .output = variant.output,
-                                                    .colorFormat = format});
+                                                    .colorFormat = format, .nativeMath = nativeMath});
     timeFrames(renderer, settings, result);
     const double ms = result.frameMilliseconds();
     if (ms > 0.0) {

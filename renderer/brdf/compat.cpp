@@ -346,7 +346,8 @@ BrdfCompat brdfCompat(const BrdfModel& model)
         it->second = std::min(it->second, t.line);
       }
   if (!preciseUses.empty()) {
-    c.prologue += "#define SL_PRECISE_ONLY\n#include \"common/math.glsl\"\n#undef SL_PRECISE_ONLY\n";
+    // SL_NATIVE_MATH (Variant::nativeMath) keeps the device's built-ins.
+    c.prologue += "#ifndef SL_NATIVE_MATH\n#define SL_PRECISE_ONLY\n#include \"common/math.glsl\"\n#undef SL_PRECISE_ONLY\n";
     for (const auto& [name, line] : preciseUses) {
       const std::string& precise = preciseFunctions().at(name);
       c.precise.push_back(name);
@@ -355,6 +356,7 @@ BrdfCompat brdfCompat(const BrdfModel& model)
       c.prologue += "#define " + name + " " + precise + "\n";
       c.epilogue += "#undef " + name + "\n";
     }
+    c.prologue += "#endif\n";
   }
 
   // #version lines: blanked (the line stays, so later lines keep their numbers).

@@ -21,6 +21,7 @@ struct RenderOptions {
   Output output = Output::Radiance;
   // RGBA32F keeps full float precision (tests, --exr-type float); RGBA16F halves the memory.
   vk::Format colorFormat = vk::Format::eR32G32B32A32Sfloat;
+  bool nativeMath = false;  // Variant::nativeMath
 };
 
 struct RenderedImage {

@@ -55,9 +55,13 @@ std::vector<std::pair<std::string, std::string>> variantDefines(const Variant& v
 {
   const char* shading = v.shading == Shading::Flat ? "SHADING_FLAT" : v.shading == Shading::Gouraud ? "SHADING_GOURAUD" : "SHADING_PHONG";
   const char* output = v.output == Output::Uv ? "SL_OUTPUT_UV" : v.output == Output::Normal ? "SL_OUTPUT_NORMAL" : "SL_OUTPUT_RADIANCE";
-  return {{"SHADING", shading},
-          {"INTERPOLATION", v.interpolation == Interpolation::Affine ? "INTERP_AFFINE" : "INTERP_PERSPECTIVE"},
-          {"SL_OUTPUT", output}};
+  std::vector<std::pair<std::string, std::string>> defines = {
+    {"SHADING", shading},
+    {"INTERPOLATION", v.interpolation == Interpolation::Affine ? "INTERP_AFFINE" : "INTERP_PERSPECTIVE"},
+    {"SL_OUTPUT", output}};
+  if (v.nativeMath)
+    defines.emplace_back("SL_NATIVE_MATH", "1");  // the model's code keeps the built-ins (brdf/compat.cpp)
+  return defines;
 }
 
 }  // namespace shadelab

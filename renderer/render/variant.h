@@ -20,6 +20,10 @@ struct Variant {
   Shading shading = Shading::Phong;
   Interpolation interpolation = Interpolation::Perspective;
   Output output = Output::Radiance;
+  // The model's pow, log, log2, acos, asin and atan as the device's own built-ins instead of
+  // shadelab's precise versions (brdf/compat.h): faster where they are emulated, as precise as the
+  // device's. For benchmarks of the device's arithmetic; images keep the precise default.
+  bool nativeMath = false;
   auto operator<=>(const Variant&) const = default;
 };
 

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include <glm/gtc/constants.hpp>
@@ -139,6 +140,27 @@ TEST_F(RasterTest, AnotherViewpointRebuildsThePipelines)
   ASSERT_EQ(moved.rgba.size(), want.rgba.size());
   for (size_t i = 0; i < want.rgba.size(); ++i)
     ASSERT_EQ(moved.rgba[i], want.rgba[i]) << "float " << i;
+}
+
+// Native math compiles the model's pow as the device's own: a variant of its own, lighting the
+// same image to within the device's precision, yet not bit for bit (so the switch takes effect).
+TEST_F(RasterTest, NativeMathIsItsOwnVariantAndLightsAlike)
+{
+  const Scene scene = makeDefaultScene({.tessellation = 8});
+  const BrdfModel model = resolveModel("blinn-phong");  // its lobe is pow(N.H, n)
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  const RenderedImage precise = r.render(scene.cameras[0], RenderOptions{.width = 64, .height = 48});
+  const RenderedImage native = r.render(scene.cameras[0], RenderOptions{.width = 64, .height = 48, .nativeMath = true});
+  EXPECT_EQ(r.pipelinesBuilt(), 2u * r.drawGroups());
+  ASSERT_EQ(precise.rgba.size(), native.rgba.size());
+  size_t differing = 0;
+  for (size_t i = 0; i < precise.rgba.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(native.rgba[i])) << "float " << i;
+    ASSERT_NEAR(native.rgba[i], precise.rgba[i], 1e-3f * std::max(1.0f, std::abs(precise.rgba[i]))) << "float " << i;
+    differing += native.rgba[i] != precise.rgba[i];
+  }
+  EXPECT_GT(differing, 0u);
 }
 
 // The benchmark loop replays one recorded pass; its image equals a normal render's.
