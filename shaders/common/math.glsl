@@ -20,6 +20,10 @@
 #ifndef SHADELAB_PRECISE_GLSL
 #define SHADELAB_PRECISE_GLSL
 
+// The smallest normal float. Below it log, log2 and pow take x as 0, as a device that flushes
+// subnormals does (GLSL allows either).
+const float SL_FLT_MIN = 1.17549435e-38;
+
 float slPreciseAtan(float y, float x)
 {
   float ax = abs(x), ay = abs(y);
@@ -59,12 +63,12 @@ float slPreciseAsin(float x) { return slPreciseAtan(x, sqrt((1.0 - x) * (1.0 + x
 // llvmpipe's computes (0 at x = 0, else exp2(y log2 x)); y = 1, 2, 3, 4 multiply (about 1 ulp).
 float slPreciseLog2Parts(float x, out float ln)
 {
-  int e;
-  float m = frexp(x, e);  // m in [0.5, 1)
-  if (m < 0.70710678118654752) {
-    m *= 2.0;
-    e -= 1;
-  }
+  // x = m 2^e with m in [sqrt(1/2), sqrt(2)), straight from the bits of a normal x: the offset
+  // moves the exponent's step from m = 1 to m = sqrt(1/2) (musl's logf). Fewer instructions than
+  // frexp and its adjustment; other x take slLogSpecial.
+  uint ix = floatBitsToUint(x) + (0x3f800000u - 0x3f3504f3u);
+  int e = int(ix >> 23) - 0x7f;
+  float m = uintBitsToFloat((ix & 0x007fffffu) + 0x3f3504f3u);
   precise float f = m - 1.0;
   precise float s = f / (2.0 + f);
   precise float z = s * s;
@@ -78,28 +82,28 @@ float slPreciseLog2Parts(float x, out float ln)
 // x (llvmpipe executes both sides of a branch), a quarter of slPrecisePow's cost.
 float slLogSpecial(float x)
 {
-  return x == 0.0 ? uintBitsToFloat(0xff800000u) : x > 0.0 ? x : uintBitsToFloat(0x7fc00000u);
+  return abs(x) < SL_FLT_MIN ? uintBitsToFloat(0xff800000u) : x > 0.0 ? x : uintBitsToFloat(0x7fc00000u);
 }
 
 float slPreciseLog2(float x)
 {
   float ln;
   float e = slPreciseLog2Parts(x, ln);
-  return x > 0.0 && !isinf(x) ? e + ln * 1.44269504088896341 : slLogSpecial(x);
+  return x >= SL_FLT_MIN && !isinf(x) ? e + ln * 1.44269504088896341 : slLogSpecial(x);
 }
 
 float slPreciseLog(float x)
 {
   float ln;
   float e = slPreciseLog2Parts(x, ln);
-  return x > 0.0 && !isinf(x) ? e * 0.69314718055994531 + ln : slLogSpecial(x);
+  return x >= SL_FLT_MIN && !isinf(x) ? e * 0.69314718055994531 + ln : slLogSpecial(x);
 }
 
 float slPrecisePow(float x, float y)
 {
   // Straight-line code, no call to GLSL's pow: llvmpipe runs both sides of every branch. Outside
   // x > 0 finite this is what llvmpipe's pow computes (0 at x = 0, else exp2(y log2 x)).
-  float r = x == 0.0 ? 0.0 : exp2(y * slPreciseLog2(x));
+  float r = abs(x) < SL_FLT_MIN ? 0.0 : exp2(y * slPreciseLog2(x));
   float x2 = x * x;
   r = y == 1.0 ? x : r;
   r = y == 2.0 ? x2 : r;
