@@ -202,14 +202,12 @@ void runRender(const RenderArgs& a)
   renderer.setScene(scene, model, params);
   timer.mark("scene");
   const auto renderStart = Clock::now();
-  const bool nativeMath = a.math == "native";
-  renderer.preparePipeline(camera, Variant{*shading, *interpolation, *output, nativeMath},
-                           floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat);
-  timer.mark("pipeline");
   RenderOptions options{.width = uint32_t(a.width), .height = uint32_t(a.height), .shading = *shading,
                         .interpolation = *interpolation, .output = *output,
                         .colorFormat = floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat,
-                        .nativeMath = nativeMath};
+                        .nativeMath = a.math == "native"};
+  renderer.preparePipeline(camera, options.variant(), options.colorFormat);
+  timer.mark("pipeline");
   std::vector<ExrLayer> layers;
   RenderedImage image;
   Comparison comparison;

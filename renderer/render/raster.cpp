@@ -443,7 +443,7 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
 {
   if (!scene_)
     throw Error("RasterRenderer: no scene set");
-  const auto& pipes = pipelines(Variant{options.shading, options.interpolation, options.output, options.nativeMath}, options.colorFormat, camera);
+  const auto& pipes = pipelines(options.variant(), options.colorFormat, camera);
   ensureTargets(options.width, options.height, options.colorFormat, false);
   Targets& t = *targets_;
   writeFrameConstants(camera, options);
@@ -515,7 +515,7 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
 {
   if (!scene_)
     throw Error("RasterRenderer: no scene set");
-  const auto& pipes = pipelines(Variant{options.shading, options.interpolation, options.output, options.nativeMath}, options.colorFormat, camera);
+  const auto& pipes = pipelines(options.variant(), options.colorFormat, camera);
   ensureTargets(options.width, options.height, options.colorFormat, true);
   writeFrameConstants(camera, options);
   loop_.reset();

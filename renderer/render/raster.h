@@ -22,6 +22,7 @@ struct RenderOptions {
   // RGBA32F keeps full float precision (tests, --exr-type float); RGBA16F halves the memory.
   vk::Format colorFormat = vk::Format::eR32G32B32A32Sfloat;
   bool nativeMath = false;  // Variant::nativeMath
+  Variant variant() const { return {shading, interpolation, output, nativeMath}; }
 };
 
 struct RenderedImage {
