@@ -4,6 +4,8 @@
 #include <future>
 #include <optional>
 
+#include <unistd.h>
+
 #include "brdf/model.h"
 #include "commands.h"
 #include "error.h"
@@ -12,6 +14,7 @@
 #include "image/png.h"
 #include "options.h"
 #include "render/raster.h"
+#include "render/ray_tracer.h"
 #include "scene/builtin.h"
 #include "scene/gltf.h"
 #include "shadelab/version.h"
@@ -43,6 +46,11 @@ struct RenderArgs {
   std::string sweep;
   std::string camera;
   std::optional<int> sceneIndex;
+  std::string renderer = "raster";
+  int64_t maxDepth = 4;
+  int64_t spp = 1;
+  std::string filter = "gaussian";
+  bool noShadows = false;
 };
 
 // --camera: an index into the file's cameras or a camera's name; without it the first camera, and
@@ -64,28 +72,31 @@ Camera chooseCamera(const Scene& scene, const std::string& selector, float aspec
                    (known.empty() ? std::string(" (it has none)") : "; its cameras: " + known));
 }
 
-// --compare: flat | gouraud | phong side by side, and each panel's signed difference from phong
-// in the layer "difference" (phong's panel there is zero).
+// --compare: panels side by side (raster: flat | gouraud | phong; ray: raster phong | ray), and
+// each panel's signed difference from the reference panel (phong; raster phong) in the layer
+// "difference" (the reference's panel there is zero).
 struct Comparison {
   uint32_t width = 0, height = 0;
   std::vector<float> sideBySide, difference;
 };
 
-Comparison compose(const RenderedImage (&panels)[3])
+Comparison compose(const std::vector<RenderedImage>& panels, size_t reference)
 {
   Comparison c;
   const uint32_t w = panels[0].width, h = panels[0].height;
-  c.width = 3 * w;
+  const uint32_t n = uint32_t(panels.size());
+  c.width = n * w;
   c.height = h;
   c.sideBySide.assign(size_t(c.width) * h * 4, 0.0f);
   c.difference.assign(size_t(c.width) * h * 4, 0.0f);
-  for (uint32_t p = 0; p < 3; ++p) {
+  for (uint32_t p = 0; p < n; ++p) {
     for (uint32_t y = 0; y < h; ++y) {
       for (uint32_t x = 0; x < w; ++x) {
         const size_t src = (size_t(y) * w + x) * 4, dst = (size_t(y) * c.width + p * w + x) * 4;
         for (int k = 0; k < 4; ++k) {
           c.sideBySide[dst + size_t(k)] = panels[p].rgba[src + size_t(k)];
-          c.difference[dst + size_t(k)] = k == 3 ? 1.0f : panels[p].rgba[src + size_t(k)] - panels[2].rgba[src + size_t(k)];
+          c.difference[dst + size_t(k)] =
+            k == 3 ? 1.0f : panels[p].rgba[src + size_t(k)] - panels[reference].rgba[src + size_t(k)];
         }
       }
     }
@@ -192,12 +203,27 @@ void runRender(const RenderArgs& a)
     throw UsageError("--tessellation " + std::to_string(a.tessellation) + ": expected 2 to 4096 rings");
   const auto output = parseOutput(a.show);
   if (!output) throw UsageError("--show " + a.show + ": expected radiance, uv or normal");
+  if (a.renderer != "raster" && a.renderer != "ray") throw UsageError("--renderer " + a.renderer + ": expected raster or ray");
+  const bool ray = a.renderer == "ray";
+  const auto filter = parsePixelFilter(a.filter);
+  if (!filter) throw UsageError("--filter " + a.filter + ": expected box, tent, gaussian or mitchell");
+  if (a.maxDepth < 1 || a.maxDepth > kMaxRayDepth)
+    throw UsageError("--max-depth " + std::to_string(a.maxDepth) + ": expected 1 (camera rays only) to " +
+                     std::to_string(kMaxRayDepth));
+  if (a.spp < 1 || a.spp > kMaxSamplesPerPixel)
+    throw UsageError("--spp " + std::to_string(a.spp) + ": expected 1 to " + std::to_string(kMaxSamplesPerPixel));
+  if (!ray && (a.spp != 1 || a.maxDepth != 4 || a.noShadows || a.filter != "gaussian"))
+    throw UsageError("--spp, --filter, --max-depth and --no-shadows apply to --renderer ray");
+  if (ray && (*shading != Shading::Phong || *interpolation != Interpolation::Perspective))
+    throw UsageError("--shading and --interpolation apply to --renderer raster: the ray tracer shades every hit with its "
+                     "exact (spheres) or interpolated (triangles) normal");
+  if (ray && a.compare && *output != Output::Radiance) throw UsageError("--compare with --renderer ray compares radiance");
 
   // Fail before any work when the outputs cannot be written or would overwrite an input.
   checkWritable(a.output);
   if (!a.png.empty()) {
     checkWritable(a.png);
-    checkPngSize(a.png, uint64_t(a.width) * (a.compare ? 3u : 1u), uint64_t(a.height));
+    checkPngSize(a.png, uint64_t(a.width) * (a.compare ? (a.renderer == "ray" ? 2u : 3u) : 1u), uint64_t(a.height));
   }
   checkDistinctFiles({{"-o", a.output}, {"--png", a.png}},
                      {{"SCENE", a.scene == "default" ? std::string() : a.scene}, {"--brdf", a.brdf}});
@@ -247,9 +273,6 @@ void runRender(const RenderArgs& a)
   const bool floatOut = a.exrType == "float";
 
   RasterRenderer renderer(ctx);
-  renderer.setScene(scene, model, params);
-  timer.mark("scene");
-  const auto renderStart = Clock::now();
   RenderOptions options{.width = uint32_t(a.width),
                         .height = uint32_t(a.height),
                         .shading = *shading,
@@ -257,43 +280,81 @@ void runRender(const RenderArgs& a)
                         .output = *output,
                         .colorFormat = floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat,
                         .nativeMath = a.math == "native"};
-  renderer.preparePipeline(camera, options.variant(), options.colorFormat);
+  std::optional<RayTracer> tracer;
+  const bool progress = ray && isatty(STDERR_FILENO);
+  RayRenderOptions rayOptions{.width = uint32_t(a.width),
+                              .height = uint32_t(a.height),
+                              .samplesPerPixel = uint32_t(a.spp),
+                              .filter = *filter,
+                              .maxDepth = uint32_t(a.maxDepth),
+                              .shadows = !a.noShadows,
+                              .output = *output,
+                              .nativeMath = a.math == "native",
+                              .progress = [progress](double done) {
+                                if (progress) std::fprintf(stderr, "\rshadelab: ray tracing %3d%%", int(done * 100.0 + 0.5));
+                              }};
+  if (ray) {
+    tracer.emplace(ctx);
+    tracer->setScene(scene, model, params);
+    const RayScene& rs = tracer->rayScene();
+    if (a.verbose)
+      std::fprintf(stderr, "shadelab: BVH of %llu triangles and %llu spheres: %zu nodes, depth %u, built in %.3f s\n",
+                   (unsigned long long)rs.triangles, (unsigned long long)rs.spheres, rs.nodes.size(), rs.depth, rs.buildSeconds);
+  }
+  if (!ray || a.compare) {
+    renderer.setScene(scene, model, params);
+    options.colorFormat = ray ? vk::Format::eR32G32B32A32Sfloat : options.colorFormat;
+  }
+  timer.mark("scene");
+  const auto renderStart = Clock::now();
+  if (!ray || a.compare) renderer.preparePipeline(camera, options.variant(), options.colorFormat);
   timer.mark("pipeline");
   std::vector<ExrLayer> layers;
   RenderedImage image;
   Comparison comparison;
   uint32_t nonFinite = 0;
   if (a.compare) {
-    RenderedImage panels[3];
-    for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
-      options.shading = s;
-      panels[int(s)] = renderer.render(camera, options);
-      nonFinite += panels[int(s)].nonFiniteCount;
+    std::vector<RenderedImage> panels;
+    if (ray) {
+      panels.push_back(renderer.render(camera, options));
+      panels.push_back(tracer->render(camera, rayOptions));
+    } else {
+      for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+        options.shading = s;
+        panels.push_back(renderer.render(camera, options));
+      }
     }
-    comparison = compose(panels);
+    for (const RenderedImage& p : panels)
+      nonFinite += p.nonFiniteCount;
+    comparison = compose(panels, ray ? 0 : 2);
     layers = {ExrLayer{"", comparison.width, comparison.height, comparison.sideBySide.data()},
               ExrLayer{"difference", comparison.width, comparison.height, comparison.difference.data()}};
   } else {
-    image = renderer.render(camera, options);
+    image = ray ? tracer->render(camera, rayOptions) : renderer.render(camera, options);
     nonFinite = image.nonFiniteCount;
     layers = {ExrLayer{"", image.width, image.height, image.rgba.empty() ? nullptr : image.rgba.data(),
                        image.rgbaHalf.empty() ? nullptr : image.rgbaHalf.data()}};
   }
+  if (progress) std::fprintf(stderr, "\n");
   const double renderSeconds = secondsSince(renderStart);
   timer.mark("draw+readback");
   warnIfDegenerate(layers[0], *output == Output::Radiance, scene.name);
   if (nonFinite > 0)
     std::fprintf(stderr, "shadelab: warning: model '%s' returned NaN or Inf in %u pixels%s; those values were replaced by 0\n",
-                 model.name.c_str(), nonFinite, a.compare ? " (summed over the three panels)" : "");
+                 model.name.c_str(), nonFinite, a.compare ? " (summed over the panels)" : "");
 
   const CameraMatrices cam = cameraMatrices(camera, aspect);
-  const ExrAttributes attributes = {
+  const std::string shadingName = a.compare ? std::string(ray ? "phong|ray" : "flat|gouraud|phong")
+                                  : ray     ? std::string("ray")
+                                            : std::string(toString(*shading));
+  ExrAttributes attributes = {
     {"shadelabVersion", std::string(SHADELAB_VERSION) + " (" + SHADELAB_GIT_HASH + ")"},
     {"device", ctx.deviceInfo().name},
     {"driverVersion",
      ctx.deviceInfo().driverName + " " + ctx.deviceInfo().driverVersionString() + " (" + ctx.deviceInfo().driverInfo + ")"},
     {"brdf", model.name},
-    {"shading", a.compare ? std::string("flat|gouraud|phong") : std::string(toString(*shading))},
+    {"renderer", a.compare && ray ? std::string("raster|ray") : a.renderer},
+    {"shading", shadingName},
     {"output", std::string(toString(*output))},
     {"interpolation", std::string(toString(*interpolation))},
     {"math", a.math},
@@ -303,6 +364,12 @@ void runRender(const RenderArgs& a)
     {"worldToNDC", cam.worldToClip},
     {"renderTimeSeconds", renderSeconds},
   };
+  if (ray) {
+    attributes["maxDepth"] = double(a.maxDepth);
+    attributes["spp"] = double(a.spp);
+    attributes["filter"] = a.filter;
+    attributes["shadows"] = std::string(a.noShadows ? "off" : "on");
+  }
   // The preview is encoded on a second thread while OpenEXR compresses.
   std::future<void> png;
   if (!a.png.empty())
@@ -321,7 +388,7 @@ void runRender(const RenderArgs& a)
   const uint32_t messages = ctx.validationLog().count;
   std::printf("shadelab: wrote %s%s%s (%ux%u, %s, %s shading) in %.3f s (render %.3f s) on %s\n", a.output.c_str(),
               a.png.empty() ? "" : " and ", a.png.c_str(), layers[0].width, layers[0].height, model.name.c_str(),
-              a.compare ? "flat|gouraud|phong" : std::string(toString(*shading)).c_str(), secondsSince(start), renderSeconds,
+              shadingName.c_str(), secondsSince(start), renderSeconds,
               ctx.deviceInfo().name.c_str());
   if (messages > 0) throw Error("the validation layer reported " + std::to_string(messages) + " messages (see above)");
 }
@@ -353,7 +420,14 @@ void addRenderCommand(CLI::App& app)
     "--compare", args->compare,
     "Flat, Gouraud and Phong side by side (3W x H), with each one's difference from Phong in the EXR layer 'difference'");
   cmd->add_option("--sweep", args->sweep, "NAME=FROM:TO: vary one parameter across the sphere grid's columns (default scene)");
-  cmd->add_option("--tessellation", args->tessellation, "Latitude rings of the built-in spheres")->capture_default_str();
+  cmd->add_option("--tessellation", args->tessellation, "Latitude rings of the built-in spheres (raster; the ray tracer's are exact)")
+    ->capture_default_str();
+  cmd->add_option("--renderer", args->renderer, "raster, or ray: the Whitted ray tracer (exact spheres, shadows, mirror reflection)")
+    ->capture_default_str();
+  cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path (1: camera rays only)")->capture_default_str();
+  cmd->add_option("--spp", args->spp, "Ray tracer: samples per pixel (1: the pixel's centre)")->capture_default_str();
+  cmd->add_option("--filter", args->filter, "Ray tracer: pixel filter, box, tent, gaussian or mitchell")->capture_default_str();
+  cmd->add_flag("--no-shadows", args->noShadows, "Ray tracer: no shadow rays (every light reaches every point, as in the raster path)");
   cmd
     ->add_option("--math", args->math,
                  "The model's pow, log, acos, ...: precise (shadelab's, a few ulp) or native (the device's)")

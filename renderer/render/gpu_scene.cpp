@@ -123,14 +123,57 @@ GpuTexture uploadTexture(const Context& ctx, const Texture& tex, vk::CommandBuff
 
 }  // namespace
 
+gpu::GpuInstance gpuInstance(const Scene& scene, const Instance& inst)
+{
+  const Material* mat = scene.materialOf(inst);
+  gpu::GpuInstance gi{};
+  gi.objectToWorld = inst.transform;
+  gi.normalToWorld = glm::mat4(glm::transpose(glm::inverse(glm::mat3(inst.transform))));
+  gi.baseColor = mat ? mat->baseColor : glm::vec4(1.0f);
+  gi.emissive = glm::vec4(mat ? mat->emissive : glm::vec3(0.0f), 0.0f);
+  gi.ambient = glm::vec4(mat ? mat->ambient * scene.ambientLight : glm::vec3(0.0f), 0.0f);
+  gi.unlit = gi.ambient + gi.emissive;
+  gi.indices =
+    glm::uvec4(0u, 0u, mat && mat->alphaMode == Material::AlphaMode::Mask ? SL_ALPHA_MODE_MASK : SL_ALPHA_MODE_OPAQUE, 0);
+  if (mat) {
+    gi.material = glm::vec4(mat->metallic, mat->roughness, mat->alphaCutoff, mat->normalTexture.scale);
+    const TextureRef* refs[4] = {&mat->baseColorTexture, &mat->metallicRoughnessTexture, &mat->normalTexture,
+                                 &mat->emissiveTexture};
+    for (int k = 0; k < 4; ++k)
+      gi.textures[k] = refs[k]->texture >= 0 && size_t(refs[k]->texture) < scene.textures.size() ? 1u : 0u;
+  } else {
+    gi.material = glm::vec4(0.0f, 0.5f, 0.5f, 1.0f);
+  }
+  return gi;
+}
+
+std::vector<gpu::GpuLight> gpuLights(const Scene& scene)
+{
+  if (scene.lights.size() > SL_MAX_LIGHTS)
+    throw Error("the scene has " + std::to_string(scene.lights.size()) + " punctual lights; shadelab draws at most " +
+                std::to_string(SL_MAX_LIGHTS));
+  std::vector<gpu::GpuLight> lights;
+  for (const Light& l : scene.lights) {
+    gpu::GpuLight gl{};
+    const int type = l.type == Light::Type::Directional ? SL_LIGHT_DIRECTIONAL
+                     : l.type == Light::Type::Point     ? SL_LIGHT_POINT
+                                                        : SL_LIGHT_SPOT;
+    gl.positionType = glm::vec4(l.position, float(type));
+    gl.directionRange = glm::vec4(glm::normalize(l.direction), l.range.value_or(0.0f));
+    gl.radiance = glm::vec4(l.color * l.intensity, 0.0f);
+    const float cosOuter = std::cos(l.outerConeAngle), cosInner = std::cos(l.innerConeAngle);
+    gl.cone = glm::vec4(cosOuter, 1.0f / std::max(cosInner - cosOuter, 1e-4f), 0.0f, 0.0f);
+    lights.push_back(gl);
+  }
+  return lights;
+}
+
 GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<ParamValues>& perInstance)
 {
   if (perInstance.size() != scene.instances.size())
     throw Error("uploadScene: " + std::to_string(perInstance.size()) + " parameter sets for " +
                 std::to_string(scene.instances.size()) + " instances");
-  if (scene.lights.size() > SL_MAX_LIGHTS)
-    throw Error("the scene has " + std::to_string(scene.lights.size()) + " punctual lights; shadelab draws at most " +
-                std::to_string(SL_MAX_LIGHTS));
+  std::vector<gpu::GpuLight> lights = gpuLights(scene);
   GpuScene g;
   const vk::DeviceSize align = std::max<vk::DeviceSize>(ctx.limits().minUniformBufferOffsetAlignment, 16);
   auto roundUp = [align](vk::DeviceSize n) { return (n + align - 1) / align * align; };
@@ -158,31 +201,16 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     const Instance& inst = scene.instances[i];
     const Mesh& mesh = scene.meshes[inst.mesh];
     const Material* mat = scene.materialOf(inst);
-    gpu::GpuInstance gi{};
-    gi.objectToWorld = inst.transform;
-    gi.normalToWorld = glm::mat4(glm::transpose(glm::inverse(glm::mat3(inst.transform))));
-    gi.baseColor = mat ? mat->baseColor : glm::vec4(1.0f);
-    gi.emissive = glm::vec4(mat ? mat->emissive : glm::vec3(0.0f), 0.0f);
-    gi.ambient = glm::vec4(mat ? mat->ambient * scene.ambientLight : glm::vec3(0.0f), 0.0f);
-    gi.unlit = gi.ambient + gi.emissive;
-    gi.indices =
-      glm::uvec4(0u, 0u, mat && mat->alphaMode == Material::AlphaMode::Mask ? SL_ALPHA_MODE_MASK : SL_ALPHA_MODE_OPAQUE, 0);
+    const gpu::GpuInstance gi = gpuInstance(scene, inst);
+    const uint32_t white = uint32_t(scene.textures.size());
+    std::array<uint32_t, 4> bound{white, white, white, white};
     if (mat) {
-      gi.material = glm::vec4(mat->metallic, mat->roughness, mat->alphaCutoff, mat->normalTexture.scale);
       const TextureRef* refs[4] = {&mat->baseColorTexture, &mat->metallicRoughnessTexture, &mat->normalTexture,
                                    &mat->emissiveTexture};
-      std::array<uint32_t, 4> bound{};
-      for (int k = 0; k < 4; ++k) {
-        const bool has = refs[k]->texture >= 0 && size_t(refs[k]->texture) < scene.textures.size();
-        gi.textures[k] = has ? 1u : 0u;
-        bound[size_t(k)] = has ? uint32_t(refs[k]->texture) : uint32_t(scene.textures.size());  // the white texel
-      }
-      g.instanceTextures.push_back(bound);
-    } else {
-      gi.material = glm::vec4(0.0f, 0.5f, 0.5f, 1.0f);
-      const uint32_t white = uint32_t(scene.textures.size());
-      g.instanceTextures.push_back({white, white, white, white});
+      for (size_t k = 0; k < 4; ++k)
+        if (gi.textures[int(k)] != 0) bound[k] = uint32_t(refs[k]->texture);
     }
+    g.instanceTextures.push_back(bound);
     if (perInstance[i].size() * sizeof(glm::vec4) > g.paramBytes)
       throw Error("uploadScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
                   " parameters, the first " + std::to_string(paramCount));
@@ -194,22 +222,10 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     g.triangleCount += mesh.indices.size() / 3;
   }
 
-  std::vector<gpu::GpuLight> lights;  // SL_MAX_LIGHTS entries: the shaders declare the whole array
-  for (const Light& l : scene.lights) {
-    gpu::GpuLight gl{};
-    const int type = l.type == Light::Type::Directional ? SL_LIGHT_DIRECTIONAL
-                     : l.type == Light::Type::Point     ? SL_LIGHT_POINT
-                                                        : SL_LIGHT_SPOT;
-    gl.positionType = glm::vec4(l.position, float(type));
-    gl.directionRange = glm::vec4(glm::normalize(l.direction), l.range.value_or(0.0f));
-    gl.radiance = glm::vec4(l.color * l.intensity, 0.0f);
-    const float cosOuter = std::cos(l.outerConeAngle), cosInner = std::cos(l.innerConeAngle);
-    gl.cone = glm::vec4(cosOuter, 1.0f / std::max(cosInner - cosOuter, 1e-4f), 0.0f, 0.0f);
-    if (lights.size() < SL_MAX_BAKED_LIGHTS) g.bakedLights.push_back(gl);
-    lights.push_back(gl);
-  }
+  for (size_t i = 0; i < lights.size() && i < SL_MAX_BAKED_LIGHTS; ++i)
+    g.bakedLights.push_back(lights[i]);
   g.lightCount = uint32_t(lights.size());
-  lights.resize(SL_MAX_LIGHTS);
+  lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
 
   // Every texture in one submission (one wait, not one per texture).
   std::vector<Buffer> staging;

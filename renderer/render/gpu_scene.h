@@ -44,6 +44,11 @@ struct GpuScene {
   uint64_t triangleCount = 0;              // summed over instances
 };
 
+// An instance's record in the shaders' instance table, and the scene's lights as the shaders read
+// them (gpuLights throws Error beyond SL_MAX_LIGHTS); the raster path and the ray tracer share both.
+gpu::GpuInstance gpuInstance(const Scene& scene, const Instance& instance);
+std::vector<gpu::GpuLight> gpuLights(const Scene& scene);
+
 // Uploads `scene`; perInstance holds one ParamValues per instance (instanceParams, brdf/model_glsl.h), all of the
 // model's size. Throws Error when the scene has more than SL_MAX_LIGHTS lights.
 GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<ParamValues>& perInstance);

@@ -12,6 +12,7 @@ Mesh makeSphere(float radius, uint32_t rings, uint32_t material)
   mesh.name = "sphere";
   mesh.material = material;
   mesh.hasTangents = true;
+  mesh.sphereRadius = radius;
   // Each ring row has segments + 1 vertices so the seam carries both u = 0 and u = 1.
   for (uint32_t r = 0; r <= rings; ++r) {
     const float theta = glm::pi<float>() * float(r) / float(rings);

@@ -26,6 +26,9 @@ struct Mesh {
   std::vector<uint32_t> indices;  // size is a multiple of 3
   uint32_t material = 0;          // index into Scene::materials
   bool hasTangents = false;       // false: tangents were generated (or are arbitrary)
+  // Set where the mesh tessellates a sphere of this radius about the object's origin: the ray
+  // tracer intersects the sphere itself (exact normals and silhouettes).
+  std::optional<float> sphereRadius;
 };
 
 // Decoded 8-bit RGBA texels; colour spaces are decided by the material slot that uses it.

@@ -39,6 +39,8 @@ struct ComputeProgramInfo {
 
 // A barrier from compute shader writes to host reads.
 void shaderWritesToHost(vk::CommandBuffer cmd);
+// A barrier from compute shader writes to the next dispatch's reads and writes.
+void shaderWritesToShader(vk::CommandBuffer cmd);
 
 class ComputeProgram {
 public:

@@ -1,6 +1,6 @@
 // Fresnel reflectance, unpolarised, for light arriving from a medium of index 1 (air).
 // cosTheta: cosine of the angle between the incident direction and the (micro)facet normal.
-// Used by the built-in models (shaders/brdf/); the renderer itself never includes this file.
+// Used by the built-in models (shaders/brdf/) and the ray tracer's reflection weight (ray/raytrace.comp).
 #ifndef SL_FRESNEL_GLSL
 #define SL_FRESNEL_GLSL
 

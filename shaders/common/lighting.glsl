@@ -124,6 +124,14 @@ vec3 slIncident(GpuLight light, vec3 P, out vec3 L)
   return light.radiance.rgb * attenuation;
 }
 
+// The ray tracer (SL_SHADOW_RAYS 1) defines whether light reaches P from direction L: its shadow ray.
+#ifndef SL_SHADOW_RAYS
+#define SL_SHADOW_RAYS 0
+#endif
+#if SL_SHADOW_RAYS
+bool slLightVisible(GpuLight light, vec3 P, vec3 L);
+#endif
+
 // Adds light's contribution to sum. Not tested for NaN and Inf here: slShade tests the total once.
 void slAddLight(GpuLight light, vec3 P, vec3 N, vec3 V, vec3 X, vec3 Y, inout vec3 sum)
 {
@@ -132,16 +140,19 @@ void slAddLight(GpuLight light, vec3 P, vec3 N, vec3 V, vec3 X, vec3 Y, inout ve
   float NdotL = dot(N, L);
   if (NdotL <= 0.0)
     return;
+#if SL_SHADOW_RAYS
+  if (!slLightVisible(light, P, L))
+    return;
+#endif
   sum += BRDF(L, V, N, X, Y) * E * NdotL;
 }
 
-// Outgoing radiance at P: `unlit` (the ambient term k_a I_a plus emission) and the lights. N, X, Y:
-// unit shading normal, tangent, bitangent. Where the lights give a NaN or an Inf, the point keeps
-// only `unlit` (the scene's finite factors) and slNonFiniteReplaced is set, so no NaN reaches the
-// image.
-vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 unlit)
+// Outgoing radiance at P towards V: `unlit` (the ambient term k_a I_a plus emission) and the lights.
+// N, X, Y: unit shading normal, tangent, bitangent. Where the lights give a NaN or an Inf, the
+// point keeps only `unlit` (the scene's finite factors) and slNonFiniteReplaced is set, so no NaN
+// reaches the image.
+vec3 slShadeToward(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 V, vec3 unlit)
 {
-  vec3 V = slViewDirection(P);
   vec3 lit = vec3(0.0);
   // Seen from behind its shading normal the surface reflects nothing but the ambient term.
   if (dot(N, V) > 0.0) {
@@ -185,5 +196,8 @@ vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 unlit)
   slNonFiniteReplaced = slNonFiniteReplaced || nonFinite;
   return unlit + lit;
 }
+
+// The same towards the viewer (the raster path).
+vec3 slShade(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 unlit) { return slShadeToward(P, N, X, Y, slViewDirection(P), unlit); }
 
 #endif

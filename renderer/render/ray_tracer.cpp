@@ -1,0 +1,221 @@
+#include "render/ray_tracer.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstring>
+#include <map>
+
+#include "brdf/model_glsl.h"
+#include "common/material_map.h"
+#include "error.h"
+#include "render/camera.h"
+#include "shader/compiler.h"
+#include "vk/compute.h"
+
+namespace shadelab {
+
+namespace {
+
+// Pixels per side of a tile: one submission, waited on with the device timeout, then progress.
+constexpr uint32_t kTileSize = 256;
+
+ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, ModelMath math, uint32_t lightCount)
+{
+  CompileOptions options;
+  options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model, math));
+  const CompileResult r = compileEmbedded("ray/raytrace.comp", ShaderStage::Compute, options);
+  if (!r.ok()) throw Error("model '" + model.name + "' does not compile for the ray tracer:\n" + r.errorText());
+  // Every parameter follows its instance's slot (w: the {map} tag or none), as the raster path's
+  // SL_MAP_PER_INSTANCE does.
+  SpecializationConstants constants;
+  constants.add(SL_SPEC_LIGHT_COUNT, lightCount);
+  for (size_t i = 0; i < model.params.size(); ++i)
+    constants.add(SL_SPEC_PARAM_TAGS + uint32_t(i), uint32_t(SL_MAP_PER_INSTANCE));
+  using T = vk::DescriptorType;
+  return ComputeProgram(ctx, {.spirv = r.spirv,
+                              .bindings = {{SL_BINDING_RAY_FRAME, T::eUniformBuffer},
+                                           {SL_BINDING_LIGHTS, T::eUniformBuffer},
+                                           {SL_BINDING_INSTANCES},
+                                           {SL_BINDING_BRDF_PARAMS},
+                                           {SL_BINDING_RAY_NODES},
+                                           {SL_BINDING_RAY_PRIMITIVES},
+                                           {SL_BINDING_RAY_VERTICES},
+                                           {SL_BINDING_RAY_ACCUM},
+                                           {SL_BINDING_RAY_IMAGE},
+                                           {SL_BINDING_RAY_STATS}},
+                              .pushConstantSize = sizeof(gpu::GpuRayPush),
+                              .basePushOffset = offsetof(gpu::GpuRayPush, baseX),
+                              .localSize = {SL_RAY_LOCAL_SIZE_X, SL_RAY_LOCAL_SIZE_Y, 1},
+                              .constants = std::move(constants)});
+}
+
+ComputeProgram buildQueryProgram(const Context& ctx)
+{
+  const CompileResult r = compileEmbedded("ray/trace.comp", ShaderStage::Compute);
+  if (!r.ok()) throw Error("ray/trace.comp does not compile:\n" + r.errorText());
+  return ComputeProgram(ctx, {.spirv = r.spirv,
+                              .bindings = {{SL_BINDING_RAY_NODES}, {SL_BINDING_RAY_PRIMITIVES}, {SL_BINDING_RAY_QUERIES}},
+                              .pushConstantSize = sizeof(gpu::GpuRayQueryPush),
+                              .basePushOffset = offsetof(gpu::GpuRayQueryPush, base),
+                              .localSize = {SL_RAY_QUERY_LOCAL_SIZE, 1, 1}});
+}
+
+// A storage buffer holding `data`, refused beyond what one descriptor can reach.
+template <typename T>
+Buffer storageBuffer(const Context& ctx, const std::vector<T>& data, const char* what)
+{
+  const uint64_t bytes = uint64_t(data.size()) * sizeof(T);
+  if (bytes > ctx.limits().maxStorageBufferRange)
+    throw Error("the scene is too large for the ray tracer on " + ctx.deviceInfo().name + ": its " + what + " take " +
+                std::to_string(bytes >> 20) + " MiB, more than the device's maxStorageBufferRange of " +
+                std::to_string(ctx.limits().maxStorageBufferRange >> 20) + " MiB");
+  return createBufferWith<T>(ctx, std::span<const T>(data), vk::BufferUsageFlagBits::eStorageBuffer);
+}
+
+}  // namespace
+
+struct RayTracer::Programs {
+  std::map<ModelMath, ComputeProgram> render;
+  std::optional<ComputeProgram> query;
+};
+
+RayTracer::RayTracer(const Context& ctx) : ctx_(ctx), programs_(std::make_unique<Programs>()) {}
+
+RayTracer::~RayTracer() = default;
+
+void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance)
+{
+  if (perInstance.size() != scene.instances.size())
+    throw Error("RayTracer::setScene: " + std::to_string(perInstance.size()) + " parameter sets for " +
+                std::to_string(scene.instances.size()) + " instances");
+  std::vector<gpu::GpuLight> lights = gpuLights(scene);
+  lightCount_ = uint32_t(lights.size());
+  lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
+  paramsPerSet_ = uint32_t(model.params.size());
+  std::vector<gpu::GpuInstance> instances;
+  std::vector<glm::vec4> params;
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    instances.push_back(gpuInstance(scene, scene.instances[i]));
+    if (perInstance[i].size() != paramsPerSet_)
+      throw Error("RayTracer::setScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
+                  " parameters; model '" + model.name + "' has " + std::to_string(paramsPerSet_));
+    params.insert(params.end(), perInstance[i].begin(), perInstance[i].end());
+  }
+  scene_ = buildRayScene(scene);
+  nodes_ = storageBuffer(ctx_, scene_.nodes, "BVH nodes");
+  primitives_ = storageBuffer(ctx_, scene_.primitives, "primitives");
+  vertices_ = storageBuffer(ctx_, scene_.vertices, "vertices");
+  instances_ = storageBuffer(ctx_, instances, "instances");
+  params_ = storageBuffer(ctx_, params, "parameter sets");
+  lights_ = createBufferWith<gpu::GpuLight>(ctx_, lights, vk::BufferUsageFlagBits::eUniformBuffer);
+  // The programs bake the model and the light count.
+  model_ = model;
+  programs_->render.clear();
+}
+
+RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
+{
+  if (!model_) throw Error("RayTracer::render before setScene");
+  if (o.width == 0 || o.height == 0) throw UsageError("the image size must be positive");
+  if (o.samplesPerPixel < 1 || o.samplesPerPixel > kMaxSamplesPerPixel)
+    throw UsageError("--spp " + std::to_string(o.samplesPerPixel) + ": expected 1 to " + std::to_string(kMaxSamplesPerPixel));
+  if (o.maxDepth < 1 || o.maxDepth > kMaxRayDepth)
+    throw UsageError("--max-depth " + std::to_string(o.maxDepth) + ": expected 1 to " + std::to_string(kMaxRayDepth));
+  const ModelMath math = o.nativeMath ? ModelMath::Native : ModelMath::Precise;
+  auto found = programs_->render.find(math);
+  if (found == programs_->render.end())
+    found = programs_->render.emplace(math, buildRenderProgram(ctx_, *model_, math, lightCount_)).first;
+  ComputeProgram& program = found->second;
+
+  const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));
+  const glm::dmat4 clipToWorld = glm::inverse(glm::dmat4(cam.worldToClip));
+  const uint32_t output = o.output == Output::Uv ? SL_RAY_OUTPUT_UV : o.output == Output::Normal ? SL_RAY_OUTPUT_NORMAL
+                                                                                                 : SL_RAY_OUTPUT_RADIANCE;
+  const gpu::GpuRayFrame frame{.clipToWorld = glm::mat4(clipToWorld),
+                               .eye = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f),
+                               .forward = glm::vec4(cam.forward, 0.0f),
+                               .image = glm::uvec4(o.width, o.height, o.samplesPerPixel, o.maxDepth),
+                               .pixelFilter = filterParameters(o.filter),
+                               .options = glm::uvec4(o.shadows ? 1u : 0u, paramsPerSet_, o.seed, output)};
+  using U = vk::BufferUsageFlagBits;
+  const Buffer frameBuffer = createBufferWith<gpu::GpuRayFrame>(ctx_, std::span(&frame, 1), U::eUniformBuffer);
+  const uint32_t tileW = std::min(o.width, kTileSize), tileH = std::min(o.height, kTileSize);
+  const vk::DeviceSize tilePixels = vk::DeviceSize(tileW) * tileH;
+  const Buffer accum = createBuffer(ctx_, tilePixels * 2 * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Device);
+  const Buffer tile = createBuffer(ctx_, tilePixels * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Readback);
+  Buffer stats = createBuffer(ctx_, sizeof(gpu::GpuRayStats), U::eStorageBuffer, MemoryUse::Upload);
+  std::memset(stats.mapped, 0, sizeof(gpu::GpuRayStats));
+  program.bind(SL_BINDING_RAY_FRAME, frameBuffer);
+  program.bind(SL_BINDING_LIGHTS, lights_);
+  program.bind(SL_BINDING_INSTANCES, instances_);
+  program.bind(SL_BINDING_BRDF_PARAMS, params_);
+  program.bind(SL_BINDING_RAY_NODES, nodes_);
+  program.bind(SL_BINDING_RAY_PRIMITIVES, primitives_);
+  program.bind(SL_BINDING_RAY_VERTICES, vertices_);
+  program.bind(SL_BINDING_RAY_ACCUM, accum);
+  program.bind(SL_BINDING_RAY_IMAGE, tile);
+  program.bind(SL_BINDING_RAY_STATS, stats);
+
+  RenderedImage image;
+  image.width = o.width;
+  image.height = o.height;
+  image.rgba.resize(size_t(o.width) * o.height * 4);
+  const uint32_t tilesX = (o.width + tileW - 1) / tileW, tilesY = (o.height + tileH - 1) / tileH;
+  ctx_.setActivity("ray tracing with model " + model_->name);
+  for (uint32_t ty = 0; ty < tilesY; ++ty) {
+    for (uint32_t tx = 0; tx < tilesX; ++tx) {
+      const uint32_t x0 = tx * tileW, y0 = ty * tileH;
+      const uint32_t w = std::min(tileW, o.width - x0), h = std::min(tileH, o.height - y0);
+      // One sample per dispatch: lavapipe ends a loop nest silently after 65535 iterations, and a
+      // sample's traversal loops already nest inside the depth loop.
+      ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
+        for (uint32_t s = 0; s < o.samplesPerPixel; ++s) {
+          if (s > 0) shaderWritesToShader(cmd);
+          program.dispatch(cmd, glm::uvec2(w, h),
+                           gpu::GpuRayPush{.tileX = x0,
+                                           .tileY = y0,
+                                           .tileWidth = w,
+                                           .tileHeight = h,
+                                           .firstSample = s,
+                                           .sampleCount = 1,
+                                           .last = s + 1 == o.samplesPerPixel ? 1u : 0u});
+        }
+        shaderWritesToHost(cmd);
+      });
+      invalidateForHost(ctx_, tile);
+      const auto* src = static_cast<const float*>(tile.mapped);
+      for (uint32_t y = 0; y < h; ++y)
+        std::memcpy(image.rgba.data() + (size_t(y0 + y) * o.width + x0) * 4, src + size_t(y) * w * 4, size_t(w) * 4 * sizeof(float));
+      if (o.progress) o.progress(double(ty * tilesX + tx + 1) / double(tilesX * tilesY));
+    }
+  }
+  image.nonFiniteCount = static_cast<const gpu::GpuRayStats*>(stats.mapped)->nonFinitePixels;
+  return image;
+}
+
+std::vector<RayHit> RayTracer::trace(std::span<const Ray> rays, bool anyHit)
+{
+  if (rays.empty()) return {};
+  if (!programs_->query) programs_->query.emplace(buildQueryProgram(ctx_));
+  ComputeProgram& program = *programs_->query;
+  std::vector<gpu::GpuRayQuery> queries(rays.size());
+  for (size_t i = 0; i < rays.size(); ++i)
+    queries[i] = {glm::vec4(rays[i].origin, rays[i].tMin), glm::vec4(rays[i].direction, rays[i].tMax), glm::vec4(0.0f),
+                  glm::uvec4(0u)};
+  const vk::DeviceSize bytes = queries.size() * sizeof(gpu::GpuRayQuery);
+  if (bytes > ctx_.limits().maxStorageBufferRange) throw Error("RayTracer::trace: too many rays for one call");
+  // Written by the host and then by the device: coherent upload memory needs no flush either way.
+  Buffer buffer = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eStorageBuffer, MemoryUse::Upload);
+  std::memcpy(buffer.mapped, queries.data(), bytes);
+  program.bind(SL_BINDING_RAY_NODES, nodes_);
+  program.bind(SL_BINDING_RAY_PRIMITIVES, primitives_);
+  program.bind(SL_BINDING_RAY_QUERIES, buffer);
+  program.run(uint32_t(rays.size()), gpu::GpuRayQueryPush{.count = uint32_t(rays.size()), .anyHit = anyHit ? 1u : 0u});
+  std::memcpy(queries.data(), buffer.mapped, bytes);
+  std::vector<RayHit> hits(rays.size());
+  for (size_t i = 0; i < rays.size(); ++i)
+    hits[i] = {queries[i].hit.x >= 0.0f, queries[i].hit.x, glm::vec2(queries[i].hit.y, queries[i].hit.z), queries[i].ids.y};
+  return hits;
+}
+
+}  // namespace shadelab

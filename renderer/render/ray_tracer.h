@@ -1,0 +1,79 @@
+// The Whitted ray tracer on Vulkan compute (docs/raytrace.md): exact spheres and BVH-traced
+// triangles, the local term from the same model code as the raster path, hard shadows, mirror
+// reflection weighted by Fresnel, and anti-aliasing by filtered samples per pixel.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+
+#include "render/pixel_filter.h"
+#include "render/raster.h"
+#include "render/ray_scene.h"
+
+namespace shadelab {
+
+struct RayRenderOptions {
+  uint32_t width = 1920, height = 1080;
+  uint32_t samplesPerPixel = 1;  // 1: the pixel's centre
+  PixelFilter filter = PixelFilter::Gaussian;
+  uint32_t maxDepth = 4;  // ray segments per path: 1 is camera rays only, 2 adds one mirror bounce, ...
+  bool shadows = true;
+  Output output = Output::Radiance;
+  bool nativeMath = false;
+  uint32_t seed = 0;  // of the sample pattern
+  // Called after each tile with the fraction done.
+  std::function<void(double)> progress;
+};
+
+// The most maxDepth and samplesPerPixel a render takes.
+inline constexpr uint32_t kMaxRayDepth = 64;
+inline constexpr uint32_t kMaxSamplesPerPixel = 65536;
+
+// A ray for trace(): origin + t direction, t in (tMin, tMax).
+struct Ray {
+  glm::vec3 origin{0.0f}, direction{0.0f, 0.0f, -1.0f};
+  float tMin = 0.0f, tMax = 3.0e38f;
+};
+
+struct RayHit {
+  bool hit = false;
+  float t = 0.0f;
+  glm::vec2 barycentrics{0.0f};
+  uint32_t instance = 0;
+};
+
+class RayTracer {
+public:
+  explicit RayTracer(const Context& ctx);
+  ~RayTracer();
+  RayTracer(const RayTracer&) = delete;
+  RayTracer& operator=(const RayTracer&) = delete;
+
+  // Builds the BVH and uploads the scene; the model's program is built at the first render.
+  // Throws Error when a buffer exceeds the device's maxStorageBufferRange.
+  void setScene(const Scene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance);
+
+  // Renders from `camera` into RGBA32F (alpha: the filtered coverage). Throws Error when the
+  // model does not compile or the device does not finish a tile within its timeout, UsageError on
+  // options out of range.
+  RenderedImage render(const Camera& camera, const RayRenderOptions& options);
+
+  // The closest hit (or with anyHit any hit) of each ray against the scene's BVH.
+  std::vector<RayHit> trace(std::span<const Ray> rays, bool anyHit = false);
+
+  const RayScene& rayScene() const { return scene_; }
+
+private:
+  struct Programs;
+  const Context& ctx_;
+  RayScene scene_;
+  std::optional<BrdfModel> model_;
+  uint32_t paramsPerSet_ = 0;
+  uint32_t lightCount_ = 0;
+  Buffer nodes_, primitives_, vertices_, instances_, lights_, params_;
+  std::unique_ptr<Programs> programs_;
+};
+
+}  // namespace shadelab

@@ -1,0 +1,137 @@
+// The ray tracer's layouts (render/ray_tracer.cpp, shaders/ray/*), shared by C++ and GLSL: vec4,
+// uvec4 and mat4 members only, so std140, std430 and C++ agree (docs/raytrace.md).
+#ifndef SHADELAB_RAY_LAYOUT_H
+#define SHADELAB_RAY_LAYOUT_H
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace shadelab::gpu {
+using uint = uint32_t;
+using vec4 = glm::vec4;
+using uvec4 = glm::uvec4;
+using mat4 = glm::mat4;
+#endif
+
+// Descriptor bindings of the ray-tracing programs (set 0). The frame, the lights, the instances and
+// the model's parameter sets use the raster pipelines' numbers (shared_layout.h).
+#define SL_BINDING_RAY_FRAME 10
+#define SL_BINDING_RAY_NODES 11
+#define SL_BINDING_RAY_PRIMITIVES 12
+#define SL_BINDING_RAY_VERTICES 13
+#define SL_BINDING_RAY_ACCUM 14
+#define SL_BINDING_RAY_IMAGE 15
+#define SL_BINDING_RAY_STATS 16
+#define SL_BINDING_RAY_QUERIES 17
+
+// Invocations per workgroup: 8 x 8 pixels (render) or 64 rays (queries).
+#define SL_RAY_LOCAL_SIZE_X 8
+#define SL_RAY_LOCAL_SIZE_Y 8
+#define SL_RAY_QUERY_LOCAL_SIZE 64
+
+// The traversal stack's depth; the BVH builder keeps every leaf at most this deep.
+#define SL_RAY_STACK_SIZE 64
+
+// GpuRayPrimitive.ids.y for an analytic sphere (a triangle holds its first vertex index there).
+#define SL_RAY_SPHERE 0xffffffffu
+
+// Pixel filters (GpuRayFrame.pixelFilter.x), render/pixel_filter.h.
+#define SL_FILTER_BOX 0
+#define SL_FILTER_TENT 1
+#define SL_FILTER_GAUSSIAN 2
+#define SL_FILTER_MITCHELL 3
+
+// What a render writes (GpuRayFrame.options.w), as RenderOptions::output.
+#define SL_RAY_OUTPUT_RADIANCE 0
+#define SL_RAY_OUTPUT_UV 1
+#define SL_RAY_OUTPUT_NORMAL 2
+
+// A BVH node: the box, and in link x the right child (interior; the left child follows the node)
+// or the first primitive (leaf), y the primitive count (0: interior), z the split axis.
+struct GpuBvhNode {
+  vec4 lo;
+  vec4 hi;
+  uvec4 link;
+};
+
+// A primitive in BVH leaf order. Triangle: a = p0, b = p1 - p0, c = p2 - p0 (world space), ids = (instance,
+// first vertex, second, third) into the vertex buffer. Sphere: a = (world centre, radius), ids = (instance,
+// SL_RAY_SPHERE, 0, 0).
+struct GpuRayPrimitive {
+  vec4 a;
+  vec4 b;
+  vec4 c;
+  uvec4 ids;
+};
+
+// A world-space vertex: position (w: u), normal (w: v), tangent (w: bitangent sign), COLOR_0.
+struct GpuRayVertex {
+  vec4 position;
+  vec4 normal;
+  vec4 tangent;
+  vec4 color;
+};
+
+struct GpuRayFrame {
+  mat4 clipToWorld;  // inverse of the raster path's worldToClip
+  vec4 eye;          // xyz camera position; w 1 perspective, 0 orthographic
+  vec4 forward;      // xyz the view direction (orthographic rays)
+  uvec4 image;       // x width, y height, z samples per pixel, w maximum depth (1: camera rays only)
+  vec4 pixelFilter;  // x kind (SL_FILTER_*), y radius in pixels, z, w the kind's parameters
+  uvec4 options;     // x 1 for shadow rays, y paramsPerSet, z the sample pattern's seed, w output
+};
+
+// Push constants of the render program: one dispatch adds samples [firstSample, firstSample +
+// sampleCount) of every pixel of a tile to the tile's sums (SL_BINDING_RAY_ACCUM, two vec4 per
+// pixel); the last one writes the filtered pixels (SL_BINDING_RAY_IMAGE, one vec4 per pixel of the
+// tile). baseX and baseY are ComputeProgram's (ComputeProgramInfo::basePushOffset).
+struct GpuRayPush {
+  uint baseX;
+  uint baseY;
+  uint tileX;  // the tile's first pixel in the image
+  uint tileY;
+  uint tileWidth;
+  uint tileHeight;
+  uint firstSample;
+  uint sampleCount;
+  uint last;  // 1 in the tile's last dispatch
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
+// The render program's counters (SL_BINDING_RAY_STATS).
+struct GpuRayStats {
+  uint nonFinitePixels;  // pixels whose lighting had a NaN or Inf replaced
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
+// One query of the trace entry point: in, origin (w tMin) and direction (w tMax); out, hit = (t or -1
+// for a miss, the triangle's barycentrics of its second and third vertex, 0) and ids = (primitive in
+// leaf order, instance, 0, 0).
+struct GpuRayQuery {
+  vec4 origin;
+  vec4 direction;
+  vec4 hit;
+  uvec4 ids;
+};
+
+struct GpuRayQueryPush {
+  uint base;
+  uint count;
+  uint anyHit;
+  uint pad;
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(GpuBvhNode) == 48);
+static_assert(sizeof(GpuRayPrimitive) == 64);
+static_assert(sizeof(GpuRayVertex) == 64);
+static_assert(sizeof(GpuRayFrame) == sizeof(mat4) + 5 * sizeof(vec4));
+static_assert(sizeof(GpuRayQuery) == 64);
+static_assert(sizeof(GpuRayPush) == 12 * sizeof(uint));
+}  // namespace shadelab::gpu
+#endif
+#endif

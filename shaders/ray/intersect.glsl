@@ -1,0 +1,120 @@
+// Closest-hit and any-hit ray queries against the scene's BVH of triangles and analytic spheres
+// (render/bvh.h builds it; docs/raytrace.md). Every test is written so that a NaN rejects.
+#ifndef SL_RAY_INTERSECT_GLSL
+#define SL_RAY_INTERSECT_GLSL
+
+layout(std430, set = 0, binding = SL_BINDING_RAY_NODES) readonly buffer SlNodeBlock { GpuBvhNode slNodes[]; };
+layout(std430, set = 0, binding = SL_BINDING_RAY_PRIMITIVES) readonly buffer SlPrimitiveBlock { GpuRayPrimitive slPrimitives[]; };
+
+struct SlHit {
+  float t;
+  vec2 barycentrics;  // triangles: of the second and third vertex
+  uint primitive;     // in leaf order
+};
+
+// The slab test with the exit scaled up by 1 + 2 gamma(3) (Ize 2013), so a ray along a box's face is
+// not lost to rounding.
+bool slHitsBox(vec3 o, vec3 invD, float tMin, float tMax, vec3 lo, vec3 hi)
+{
+  vec3 t0 = (lo - o) * invD, t1 = (hi - o) * invD;
+  vec3 near = min(t0, t1), far = max(t0, t1);
+  float enter = max(max(near.x, near.y), max(near.z, tMin));
+  float exit = min(min(far.x, far.y), min(far.z, tMax));
+  return enter <= exit * 1.00000024;
+}
+
+// Moller-Trumbore with the edges precomputed. Returns t in (tMin, tMax), or tMax when it misses.
+float slIntersectTriangle(vec3 o, vec3 d, GpuRayPrimitive p, float tMin, float tMax, out vec2 uv)
+{
+  vec3 pv = cross(d, p.c.xyz);
+  float inv = 1.0 / dot(p.b.xyz, pv);
+  vec3 tv = o - p.a.xyz;
+  float u = dot(tv, pv) * inv;
+  vec3 qv = cross(tv, p.b.xyz);
+  float v = dot(d, qv) * inv;
+  float t = dot(p.c.xyz, qv) * inv;
+  uv = vec2(u, v);
+  return u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > tMin && t < tMax ? t : tMax;
+}
+
+// The nearer root of |o + t d - c|^2 = r^2 in (tMin, tMax), else tMax; the discriminant in the form
+// that keeps its precision far from the sphere (Haines et al., Ray Tracing Gems, chapter 7).
+float slIntersectSphere(vec3 o, vec3 d, vec4 sphere, float tMin, float tMax)
+{
+  vec3 f = o - sphere.xyz;
+  float a = dot(d, d);
+  float b = dot(f, d);
+  vec3 l = f - (b / a) * d;
+  float r2 = sphere.w * sphere.w;
+  float disc = r2 - dot(l, l);
+  if (!(disc >= 0.0))
+    return tMax;
+  float q = -b - (b >= 0.0 ? 1.0 : -1.0) * sqrt(a * disc);
+  float c = dot(f, f) - r2;
+  float t0 = c / q, t1 = q / a;
+  float near = min(t0, t1), far = max(t0, t1);
+  if (near > tMin && near < tMax)
+    return near;
+  return far > tMin && far < tMax ? far : tMax;
+}
+
+// The closest primitive along o + t d with t in (tMin, tMax), or with anyHit the first found (shadow
+// rays). Returns false on a miss.
+bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
+{
+  // A zero component would make 0 * inf a NaN in the slab test.
+  vec3 safe = mix(d, vec3(1e-30), lessThan(abs(d), vec3(1e-30)));
+  vec3 invD = 1.0 / safe;
+  hit.t = tMax;
+  hit.barycentrics = vec2(0.0);
+  hit.primitive = 0u;
+  bool found = false;
+  uint stack[SL_RAY_STACK_SIZE];
+  int top = 0;
+  stack[top++] = 0u;
+  while (top > 0) {
+    uint id = stack[--top];
+    GpuBvhNode node = slNodes[id];
+    if (!slHitsBox(o, invD, tMin, hit.t, node.lo.xyz, node.hi.xyz))
+      continue;
+    if (node.link.y != 0u) {
+      for (uint i = node.link.x; i < node.link.x + node.link.y; ++i) {
+        GpuRayPrimitive p = slPrimitives[i];
+        vec2 uv = vec2(0.0);
+        float t = p.ids.y == SL_RAY_SPHERE ? slIntersectSphere(o, d, p.a, tMin, hit.t)
+                                           : slIntersectTriangle(o, d, p, tMin, hit.t, uv);
+        if (t < hit.t) {
+          hit.t = t;
+          hit.barycentrics = uv;
+          hit.primitive = i;
+          found = true;
+          if (anyHit)
+            return true;
+        }
+      }
+    } else {
+      // The nearer child on top, so it is visited first and shortens the ray for the other.
+      bool negative = d[node.link.z] < 0.0;
+      uint left = id + 1u, right = node.link.x;
+      stack[top++] = negative ? left : right;
+      stack[top++] = negative ? right : left;
+    }
+  }
+  return found;
+}
+
+// Where a ray leaving P on the side of normal Ng starts: P moved along Ng by a few ulps of its
+// coordinates, integer arithmetic on the float bits (Wachter and Binder, Ray Tracing Gems, chapter 6),
+// so it neither re-hits its own surface nor jumps over a nearby one at any distance from the origin.
+vec3 slOffsetRay(vec3 P, vec3 Ng)
+{
+  const float origin = 1.0 / 32.0, floatScale = 1.0 / 65536.0, intScale = 256.0;
+  ivec3 offset = ivec3(intScale * Ng);
+  vec3 moved = vec3(intBitsToFloat(floatBitsToInt(P.x) + (P.x < 0.0 ? -offset.x : offset.x)),
+                    intBitsToFloat(floatBitsToInt(P.y) + (P.y < 0.0 ? -offset.y : offset.y)),
+                    intBitsToFloat(floatBitsToInt(P.z) + (P.z < 0.0 ? -offset.z : offset.z)));
+  return vec3(abs(P.x) < origin ? P.x + floatScale * Ng.x : moved.x, abs(P.y) < origin ? P.y + floatScale * Ng.y : moved.y,
+              abs(P.z) < origin ? P.z + floatScale * Ng.z : moved.z);
+}
+
+#endif

@@ -1,0 +1,163 @@
+#version 460
+// The Whitted ray tracer (docs/raytrace.md): camera rays through the pixel's samples, the local term
+// from the model's BRDF through the raster path's lighting loop (common/lighting.glsl) with a shadow
+// ray per light, and a mirror ray weighted by Fresnel's reflectance up to the maximum depth.
+#include "common/shared_layout.h"
+#include "common/ray_layout.h"
+layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) in;
+#define SL_SHADOW_RAYS 1
+#include "sl_brdf_model.glsl"
+#include "common/lighting.glsl"
+#include "common/fresnel.glsl"
+#include "common/math.glsl"
+#include "common/pixel_sampling.glsl"
+#include "ray/intersect.glsl"
+
+layout(std140, set = 0, binding = SL_BINDING_RAY_FRAME) uniform SlRayFrameBlock { GpuRayFrame slRay; };
+layout(std430, set = 0, binding = SL_BINDING_INSTANCES) readonly buffer SlInstanceBlock { GpuInstance slInstances[]; };
+layout(std430, set = 0, binding = SL_BINDING_RAY_VERTICES) readonly buffer SlVertexBlock { GpuRayVertex slVertices[]; };
+layout(std430, set = 0, binding = SL_BINDING_RAY_ACCUM) buffer SlAccumBlock { vec4 slAccum[]; };
+layout(std430, set = 0, binding = SL_BINDING_RAY_IMAGE) writeonly buffer SlImageBlock { vec4 slImage[]; };
+layout(std430, set = 0, binding = SL_BINDING_RAY_STATS) buffer SlStatsBlock { GpuRayStats slStats; };
+layout(push_constant) uniform SlRayPushBlock { GpuRayPush slPush; };
+
+// The geometric normal of the point being shaded, on the side the ray came from: shadow rays leave
+// the surface on its side towards the light.
+vec3 slShadedNg = vec3(0.0, 0.0, 1.0);
+
+bool slLightVisible(GpuLight light, vec3 P, vec3 L)
+{
+  if (slRay.options.x == 0u)
+    return true;
+  vec3 o = slOffsetRay(P, dot(slShadedNg, L) >= 0.0 ? slShadedNg : -slShadedNg);
+  float tMax = int(light.positionType.w) == SL_LIGHT_DIRECTIONAL ? 3.0e38 : distance(light.positionType.xyz, o);
+  SlHit h;
+  return !slTrace(o, L, 0.0, tMax, true, h);
+}
+
+struct SlSurface {
+  vec3 P;
+  vec3 Ng;  // geometric normal
+  vec3 N;   // shading normal: exact on spheres, interpolated on triangles
+  vec3 X, Y;
+  vec2 uv;
+  vec4 color;
+  uint instance;
+};
+
+// A unit vector perpendicular to N along T where T has a part perpendicular to N (the raster
+// shaders' frame).
+vec3 slTangentAlong(vec3 N, vec3 T)
+{
+  return slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
+}
+
+SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
+{
+  GpuRayPrimitive p = slPrimitives[h.primitive];
+  SlSurface s;
+  s.instance = p.ids.x;
+  if (p.ids.y == SL_RAY_SPHERE) {
+    s.P = o + h.t * d;
+    s.Ng = slNormalizeOr(s.P - p.a.xyz, vec3(0.0, 0.0, 1.0));
+    s.N = s.Ng;
+    // makeSphere's parametrisation in the object's frame: u along phi, v from the +y pole.
+    GpuInstance inst = slInstances[s.instance];
+    vec3 m = slNormalizeOr(transpose(mat3(inst.normalToWorld)) * s.N, vec3(0.0, 1.0, 0.0));
+    float phi = atan(-m.z, m.x);
+    phi = phi < 0.0 ? phi + 2.0 * SL_PI : phi;
+    s.uv = vec2(phi / (2.0 * SL_PI), acos(clamp(m.y, -1.0, 1.0)) / SL_PI);
+    s.X = slTangentAlong(s.N, mat3(inst.objectToWorld) * vec3(-sin(phi), 0.0, -cos(phi)));
+    s.Y = cross(s.N, s.X);
+    s.color = vec4(1.0);
+  } else {
+    GpuRayVertex a = slVertices[p.ids.y], b = slVertices[p.ids.z], c = slVertices[p.ids.w];
+    vec3 w = vec3(1.0 - h.barycentrics.x - h.barycentrics.y, h.barycentrics);
+    s.P = p.a.xyz + h.barycentrics.x * p.b.xyz + h.barycentrics.y * p.c.xyz;
+    s.Ng = slNormalizeOr(cross(p.b.xyz, p.c.xyz), vec3(0.0, 0.0, 1.0));
+    s.N = slNormalizeOr(w.x * a.normal.xyz + w.y * b.normal.xyz + w.z * c.normal.xyz, s.Ng);
+    s.uv = w.x * vec2(a.position.w, a.normal.w) + w.y * vec2(b.position.w, b.normal.w) + w.z * vec2(c.position.w, c.normal.w);
+    s.color = w.x * a.color + w.y * b.color + w.z * c.color;
+    s.X = slTangentAlong(s.N, w.x * a.tangent.xyz + w.y * b.tangent.xyz + w.z * c.tangent.xyz);
+    s.Y = cross(s.N, s.X) * (a.tangent.w < 0.0 ? -1.0 : 1.0);
+  }
+  // Seen from behind, a surface is shaded as its back (double-sided; closed meshes never show it).
+  if (dot(s.Ng, d) > 0.0) {
+    s.Ng = -s.Ng;
+    s.N = -s.N;
+    s.Y = -s.Y;
+  }
+  return s;
+}
+
+// Radiance (rgb) and coverage (a) along the camera ray through `pixelPosition` (in pixels).
+vec4 slRadiance(vec2 pixelPosition)
+{
+  vec2 ndc = pixelPosition / vec2(slRay.image.xy) * 2.0 - 1.0;
+  vec4 near = slRay.clipToWorld * vec4(ndc, 0.0, 1.0);
+  vec3 o = near.xyz / near.w;
+  vec3 d = slRay.eye.w > 0.5 ? normalize(o - slRay.eye.xyz) : slRay.forward.xyz;
+  vec3 radiance = vec3(0.0), weight = vec3(1.0);
+  float coverage = 0.0;
+  for (uint depth = 1u; depth <= slRay.image.w; ++depth) {
+    SlHit h;
+    if (!slTrace(o, d, 0.0, 3.0e38, false, h))
+      break;
+    SlSurface s = slSurfaceAt(h, o, d);
+    if (depth == 1u) {
+      coverage = 1.0;
+      if (slRay.options.w == SL_RAY_OUTPUT_UV)
+        return vec4(s.uv, 0.0, 1.0);
+      if (slRay.options.w == SL_RAY_OUTPUT_NORMAL)
+        return vec4(s.N * 0.5 + 0.5, 1.0);
+    }
+    GpuInstance inst = slInstances[s.instance];
+    slMaterial = SlMaterialPoint(inst.baseColor.rgb * s.color.rgb, inst.material.x, inst.material.y);
+    slLoadBrdfParams(s.instance * slRay.options.y);
+    slShadedNg = s.Ng;
+    vec3 V = -d;
+    radiance += weight * slShadeToward(s.P, s.N, s.X, s.Y, V, inst.unlit.rgb);
+    // The mirror ray, weighted by Schlick's Fresnel reflectance of the material's F0.
+    weight *= slFresnelSchlick(max(dot(s.N, V), 0.0), slMaterialValue(SL_MAP_SPECULAR_COLOR));
+    if (!(max(weight.r, max(weight.g, weight.b)) > 1e-4))
+      break;
+    d = reflect(d, s.N);
+    o = slOffsetRay(s.P, dot(d, s.Ng) >= 0.0 ? s.Ng : -s.Ng);
+  }
+  return vec4(radiance, coverage);
+}
+
+void main()
+{
+  uvec2 local = uvec2(slPush.baseX, slPush.baseY) + gl_GlobalInvocationID.xy;
+  if (local.x >= slPush.tileWidth || local.y >= slPush.tileHeight)
+    return;
+  uvec2 pixel = uvec2(slPush.tileX, slPush.tileY) + local;
+  uint slot = local.y * slPush.tileWidth + local.x;
+  // sum: filter-weighted radiance and coverage; extra: x the weights' sum, y non-finite samples.
+  vec4 sum = vec4(0.0), extra = vec4(0.0);
+  if (slPush.firstSample > 0u) {
+    sum = slAccum[2u * slot];
+    extra = slAccum[2u * slot + 1u];
+  }
+  uint spp = slRay.image.z;
+  for (uint i = slPush.firstSample; i < slPush.firstSample + slPush.sampleCount; ++i) {
+    vec2 offset = (slPixelSample(pixel, i, spp, slRay.options.z) - 0.5) * (spp > 1u ? 2.0 * slRay.pixelFilter.y : 0.0);
+    float w = spp > 1u ? slFilterWeight(offset, slRay.pixelFilter) : 1.0;
+    slNonFiniteReplaced = false;
+    vec4 L = slRadiance(vec2(pixel) + 0.5 + offset);
+    sum += w * L;
+    extra += vec4(w, slNonFiniteReplaced ? 1.0 : 0.0, 0.0, 0.0);
+  }
+  if (slPush.last == 0u) {
+    slAccum[2u * slot] = sum;
+    slAccum[2u * slot + 1u] = extra;
+    return;
+  }
+  // Mitchell's negative lobes can make a pixel's weights sum to about 0 or its value negative.
+  vec4 value = abs(extra.x) > 1e-6 ? sum / extra.x : vec4(0.0);
+  value = vec4(max(value.rgb, vec3(0.0)), clamp(value.a, 0.0, 1.0));
+  slImage[slot] = slIsFinite(value.rgb) ? value : vec4(0.0, 0.0, 0.0, value.a);
+  if (extra.y > 0.0)
+    atomicAdd(slStats.nonFinitePixels, 1u);
+}
