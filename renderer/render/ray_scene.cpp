@@ -54,8 +54,9 @@ RayScene buildRayScene(const Scene& scene)
       const uint32_t a = base + mesh.indices[t], b = base + mesh.indices[t + 1], c = base + mesh.indices[t + 2];
       const glm::vec3 p0(rs.vertices[a].position), p1(rs.vertices[b].position), p2(rs.vertices[c].position);
       const glm::vec3 e1 = p1 - p0, e2 = p2 - p0;
-      if (!(glm::length(glm::cross(e1, e2)) > 0.0f)) continue;
-      primitives.push_back({glm::vec4(p0, 0.0f), glm::vec4(e1, 0.0f), glm::vec4(e2, 0.0f), glm::uvec4(id, a, b, c)});
+      const glm::vec3 n(glm::cross(glm::dvec3(e1), glm::dvec3(e2)));
+      if (!(glm::dot(n, n) > 0.0f) || !std::isfinite(glm::dot(n, n))) continue;
+      primitives.push_back({glm::vec4(p0, n.x), glm::vec4(e1, n.y), glm::vec4(e2, n.z), glm::uvec4(id, a, b, c)});
       Aabb box;
       box.grow(p0);
       box.grow(p1);

@@ -128,10 +128,11 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   ComputeProgram& program = found->second;
 
   const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));
-  const glm::dmat4 clipToWorld = glm::inverse(glm::dmat4(cam.worldToClip));
+  const glm::dmat4 clipToCamera = glm::inverse(glm::dmat4(cam.projection));
   const uint32_t output = o.output == Output::Uv ? SL_RAY_OUTPUT_UV : o.output == Output::Normal ? SL_RAY_OUTPUT_NORMAL
                                                                                                  : SL_RAY_OUTPUT_RADIANCE;
-  const gpu::GpuRayFrame frame{.clipToWorld = glm::mat4(clipToWorld),
+  const gpu::GpuRayFrame frame{.clipToCamera = glm::mat4(clipToCamera),
+                               .cameraToWorld = camera.cameraToWorld,
                                .eye = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f),
                                .forward = glm::vec4(cam.forward, 0.0f),
                                .image = glm::uvec4(o.width, o.height, o.samplesPerPixel, o.maxDepth),

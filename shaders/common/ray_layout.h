@@ -54,7 +54,8 @@ struct GpuBvhNode {
   uvec4 link;
 };
 
-// A primitive in BVH leaf order. Triangle: a = p0, b = p1 - p0, c = p2 - p0 (world space), ids = (instance,
+// A primitive in BVH leaf order. Triangle: a = p0, b = p1 - p0, c = p2 - p0 (world space), (a.w, b.w,
+// c.w) = b x c, ids = (instance,
 // first vertex, second, third) into the vertex buffer. Sphere: a = (world centre, radius), ids = (instance,
 // SL_RAY_SPHERE, 0, 0).
 struct GpuRayPrimitive {
@@ -73,7 +74,8 @@ struct GpuRayVertex {
 };
 
 struct GpuRayFrame {
-  mat4 clipToWorld;  // inverse of the raster path's worldToClip
+  mat4 clipToCamera;   // inverse of the raster path's projection
+  mat4 cameraToWorld;  // the camera's rigid transform
   vec4 eye;          // xyz camera position; w 1 perspective, 0 orthographic
   vec4 forward;      // xyz the view direction (orthographic rays)
   uvec4 image;       // x width, y height, z samples per pixel, w maximum depth (1: camera rays only)
@@ -129,7 +131,7 @@ struct GpuRayQueryPush {
 static_assert(sizeof(GpuBvhNode) == 48);
 static_assert(sizeof(GpuRayPrimitive) == 64);
 static_assert(sizeof(GpuRayVertex) == 64);
-static_assert(sizeof(GpuRayFrame) == sizeof(mat4) + 5 * sizeof(vec4));
+static_assert(sizeof(GpuRayFrame) == 2 * sizeof(mat4) + 5 * sizeof(vec4));
 static_assert(sizeof(GpuRayQuery) == 64);
 static_assert(sizeof(GpuRayPush) == 12 * sizeof(uint));
 }  // namespace shadelab::gpu

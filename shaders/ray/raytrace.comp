@@ -58,7 +58,13 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
   SlSurface s;
   s.instance = p.ids.x;
   if (p.ids.y == SL_RAY_SPHERE) {
-    s.P = o + h.t * d;
+    // The hit once more from the first estimate, where |P - c| is about r: without the cancellation
+    // of a distant origin, the normal is exact to a few ulps but within a hair of the silhouette.
+    vec3 f = o + h.t * d - p.a.xyz;
+    float b = dot(f, d);
+    vec3 l = f - b * d;
+    float root = sqrt(max(p.a.w * p.a.w - dot(l, l), 0.0));
+    s.P = p.a.xyz + f + (b < 0.0 ? -b - root : -b + root) * d;
     s.Ng = slNormalizeOr(s.P - p.a.xyz, vec3(0.0, 0.0, 1.0));
     s.N = s.Ng;
     // makeSphere's parametrisation in the object's frame: u along phi, v from the +y pole.
@@ -93,15 +99,21 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
 // Radiance (rgb) and coverage (a) along the camera ray through `pixelPosition` (in pixels).
 vec4 slRadiance(vec2 pixelPosition)
 {
+  // The point on the near plane in camera space, where it is small and exact to a few ulps; the
+  // ray starts there (tMin), as the raster path clips there. Perspective rays leave the eye itself.
   vec2 ndc = pixelPosition / vec2(slRay.image.xy) * 2.0 - 1.0;
-  vec4 near = slRay.clipToWorld * vec4(ndc, 0.0, 1.0);
-  vec3 o = near.xyz / near.w;
-  vec3 d = slRay.eye.w > 0.5 ? normalize(o - slRay.eye.xyz) : slRay.forward.xyz;
+  vec4 near = slRay.clipToCamera * vec4(ndc, 0.0, 1.0);
+  vec3 p = near.xyz / near.w;
+  bool perspective = slRay.eye.w > 0.5;
+  vec3 o = perspective ? slRay.eye.xyz : vec3(slRay.cameraToWorld * vec4(p.xy, 0.0, 1.0));
+  vec3 toNear = mat3(slRay.cameraToWorld) * (perspective ? p : vec3(0.0, 0.0, p.z));
+  vec3 d = perspective ? normalize(toNear) : slRay.forward.xyz;
+  float tMin = length(toNear);
   vec3 radiance = vec3(0.0), weight = vec3(1.0);
   float coverage = 0.0;
   for (uint depth = 1u; depth <= slRay.image.w; ++depth) {
     SlHit h;
-    if (!slTrace(o, d, 0.0, 3.0e38, false, h))
+    if (!slTrace(o, d, depth == 1u ? tMin : 0.0, 3.0e38, false, h))
       break;
     SlSurface s = slSurfaceAt(h, o, d);
     if (depth == 1u) {

@@ -1,0 +1,341 @@
+// The ray tracer's images against analytic answers: exact sphere silhouettes and normals, shadows
+// where the light's projection of a sphere falls, mirror images where reflection puts them with
+// Fresnel's weight, agreement with the raster path, and the anti-aliasing's determinism and
+// convergence.
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <gtest/gtest.h>
+
+#include "brdf/model_glsl.h"
+#include "error.h"
+#include "render/camera.h"
+#include "render/ray_tracer.h"
+#include "scene/builtin.h"
+#include "scene/meshes.h"
+#include "testing/models.h"
+
+using namespace shadelab;
+using shadelab::testing::builtinModelNames;
+using shadelab::testing::modelTestName;
+
+namespace {
+
+// The camera ray through pixel (x, y)'s centre, in double precision, from the camera's matrices.
+struct PixelRay {
+  glm::dvec3 origin, direction;
+};
+
+PixelRay pixelRay(const Camera& camera, uint32_t w, uint32_t h, uint32_t x, uint32_t y)
+{
+  const CameraMatrices m = cameraMatrices(camera, float(w) / float(h));
+  const glm::dmat4 clipToWorld = glm::inverse(glm::dmat4(m.worldToClip));
+  const glm::dvec2 ndc((x + 0.5) / w * 2.0 - 1.0, (y + 0.5) / h * 2.0 - 1.0);
+  const glm::dvec4 near = clipToWorld * glm::dvec4(ndc, 0.0, 1.0);
+  const glm::dvec3 o = glm::dvec3(near) / near.w;
+  const glm::dvec3 d = m.perspective ? glm::normalize(o - glm::dvec3(m.position)) : glm::dvec3(m.forward);
+  return {o, d};
+}
+
+// The nearer intersection of a ray with a sphere, or -1; `margin` gets the discriminant over r^2
+// (how far inside the silhouette the ray passes).
+double hitSphere(const PixelRay& r, glm::dvec3 c, double radius, double* margin = nullptr)
+{
+  const glm::dvec3 f = r.origin - c;
+  const double b = glm::dot(f, r.direction);
+  const glm::dvec3 l = f - b * r.direction;
+  const double disc = radius * radius - glm::dot(l, l);
+  if (margin) *margin = disc / (radius * radius);
+  if (disc < 0.0) return -1.0;
+  const double t = -b - std::sqrt(disc);
+  return t > 0.0 ? t : -1.0;
+}
+
+Material plainMaterial(glm::vec3 color, float metallic = 0.0f)
+{
+  Material m;
+  m.baseColor = glm::vec4(color, 1.0f);
+  m.metallic = metallic;
+  m.roughness = 0.5f;
+  return m;
+}
+
+// A floor (y = 0, 10 x 10, facing +y) and a sphere of radius r at `centre`, seen from above
+// orthographically; materials 0 (floor) and 1 (sphere).
+Scene floorAndSphere(glm::vec3 centre, float r)
+{
+  Scene s;
+  s.name = "floor and sphere";
+  s.materials = {plainMaterial(glm::vec3(0.8f)), plainMaterial(glm::vec3(0.8f, 0.2f, 0.2f))};
+  s.meshes.push_back(makePlane(10.0f, 10.0f, 1, 0));
+  s.meshes.push_back(makeSphere(r, 8, 1));
+  s.instances.push_back(
+    Instance{.mesh = 0, .transform = glm::rotate(glm::mat4(1.0f), -glm::half_pi<float>(), glm::vec3(1.0f, 0.0f, 0.0f))});
+  s.instances.push_back(Instance{.mesh = 1, .transform = glm::translate(glm::mat4(1.0f), centre)});
+  Camera c;
+  c.type = Camera::Type::Orthographic;
+  c.cameraToWorld = glm::inverse(glm::lookAt(glm::vec3(0.0f, 8.0f, 0.0f), glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f)));
+  c.ymag = 3.0f;
+  c.znear = 0.1f;
+  c.zfar = 20.0f;
+  s.cameras.push_back(c);
+  return s;
+}
+
+class RayTracerTest : public shadelab::testing::GpuTest {
+protected:
+  RenderedImage render(const Scene& scene, const std::string& modelName, const RayRenderOptions& options, const Camera* camera = nullptr)
+  {
+    const BrdfModel model = resolveModel(modelName);
+    RayTracer tracer(ctx());
+    tracer.setScene(scene, model, instanceParams(scene, model));
+    return tracer.render(camera ? *camera : scene.cameras.at(0), options);
+  }
+};
+
+// Checks a per-pixel classification against the image's, allowing a disagreement only where the
+// expectation changes within one pixel (the edge of a shadow or an image).
+void expectWithinOnePixel(const RenderedImage& img, const std::function<int(uint32_t, uint32_t)>& expected,
+                          const std::function<int(glm::vec4)>& actual, const char* what, size_t* compared = nullptr)
+{
+  size_t wrong = 0, counted = 0;
+  for (uint32_t y = 1; y + 1 < img.height; ++y) {
+    for (uint32_t x = 1; x + 1 < img.width; ++x) {
+      const int e = expected(x, y);
+      if (e < 0) continue;  // not tested here
+      ++counted;
+      if (actual(img.at(x, y)) == e) continue;
+      bool edge = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          edge = edge || expected(uint32_t(int(x) + dx), uint32_t(int(y) + dy)) != e;
+      if (!edge && ++wrong <= 5) ADD_FAILURE() << what << ": pixel (" << x << ", " << y << ") is not " << e;
+    }
+  }
+  EXPECT_EQ(wrong, 0u) << what;
+  if (compared) *compared = counted;
+}
+
+}  // namespace
+
+TEST_F(RayTracerTest, SphereSilhouetteIsTheAnalyticDiskAndItsNormalsAreExact)
+{
+  Scene s;
+  s.materials.push_back(plainMaterial(glm::vec3(0.5f)));
+  s.meshes.push_back(makeSphere(0.8f, 4));  // a coarse mesh: the ray tracer must not show it
+  const glm::vec3 centre(0.3f, -0.2f, 0.0f);
+  s.instances.push_back(Instance{.mesh = 0, .transform = glm::translate(glm::mat4(1.0f), centre)});
+  const Camera camera = makeDefaultScene().cameras[0];
+  const uint32_t w = 160, h = 120;
+  const RenderedImage img = render(s, "lambert", {.width = w, .height = h, .output = Output::Normal}, &camera);
+  size_t inside = 0;
+  double worst = 0.0;
+  for (uint32_t y = 0; y < h; ++y) {
+    for (uint32_t x = 0; x < w; ++x) {
+      const PixelRay r = pixelRay(camera, w, h, x, y);
+      double margin = 0.0;
+      const double t = hitSphere(r, glm::dvec3(centre), 0.8, &margin);
+      const glm::vec4 p = img.at(x, y);
+      if (std::abs(margin) < 1e-4) continue;  // within rounding of the silhouette
+      ASSERT_EQ(p.a, t > 0.0 ? 1.0f : 0.0f) << "pixel (" << x << ", " << y << ")";
+      // Near the silhouette the normal moves by the ray's rounding times t / (r sqrt(margin)): the
+      // device's float ray and this double one differ by about 1e-7.
+      if (t <= 0.0 || margin < 1e-2) continue;
+      ++inside;
+      const glm::dvec3 n = glm::normalize(r.origin + t * r.direction - glm::dvec3(centre));
+      worst = std::max(worst, glm::length(glm::dvec3(p) * 2.0 - 1.0 - n));
+    }
+  }
+  EXPECT_GT(inside, 1000u);
+  EXPECT_LT(worst, 1e-5) << "largest normal error";
+}
+
+TEST_F(RayTracerTest, ShadowsFallWhereTheSpheresProjectionFalls)
+{
+  const glm::dvec3 centre(0.4, 1.0, -0.3);
+  const double radius = 0.6;
+  Scene s = floorAndSphere(glm::vec3(centre), float(radius));
+  const uint32_t w = 192, h = 192;
+  for (const bool directional : {false, true}) {
+    SCOPED_TRACE(directional ? "directional light" : "point light");
+    Light light;
+    light.type = directional ? Light::Type::Directional : Light::Type::Point;
+    light.position = glm::vec3(-1.0f, 3.5f, 0.8f);
+    light.direction = glm::normalize(glm::vec3(0.5f, -1.0f, -0.3f));
+    light.intensity = directional ? 2.0f : 20.0f;
+    s.lights = {light};
+    const RenderedImage lit = render(s, "lambert", {.width = w, .height = h});
+    const RenderedImage unshadowed = render(s, "lambert", {.width = w, .height = h, .shadows = false});
+    // -1: the pixel shows the sphere (not tested); 1: the floor point is lit; 0: in the shadow.
+    auto expected = [&](uint32_t x, uint32_t y) {
+      const PixelRay r = pixelRay(s.cameras[0], w, h, x, y);
+      if (hitSphere(r, centre, radius) > 0.0) return -1;
+      const glm::dvec3 p = r.origin + (-r.origin.y / r.direction.y) * r.direction;
+      const glm::dvec3 toLight = directional ? -glm::dvec3(light.direction) : glm::normalize(glm::dvec3(light.position) - p);
+      return hitSphere({p, toLight}, centre, radius) > 0.0 ? 0 : 1;
+    };
+    size_t compared = 0;
+    expectWithinOnePixel(lit, expected, [](glm::vec4 v) { return v.r > 0.0f ? 1 : 0; }, "shadow", &compared);
+    EXPECT_GT(compared, size_t(w) * h / 2);
+    // No acne: away from the shadow's edge a lit floor pixel is exactly what it is without shadow rays.
+    size_t shadowed = 0, clean = 0;
+    for (uint32_t y = 1; y + 1 < h; ++y)
+      for (uint32_t x = 1; x + 1 < w; ++x) {
+        bool uniform = true;
+        const int e = expected(x, y);
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            uniform = uniform && expected(uint32_t(int(x) + dx), uint32_t(int(y) + dy)) == e;
+        if (!uniform) continue;
+        if (e == 0) ++shadowed;
+        if (e != 1) continue;
+        ++clean;
+        ASSERT_EQ(lit.at(x, y), unshadowed.at(x, y)) << "acne at (" << x << ", " << y << ")";
+      }
+    EXPECT_GT(shadowed, 500u);
+    EXPECT_GT(clean, 10000u);
+  }
+}
+
+TEST_F(RayTracerTest, AMirrorShowsTheSphereWhereReflectionPutsItWithFresnelsWeight)
+{
+  // An emissive sphere above a floor, no lights: the floor's radiance is only what its mirror ray
+  // brings back, F(cos) times the sphere's emission.
+  const glm::dvec3 centre(0.0, 0.8, -0.5);
+  const double radius = 0.5;
+  for (const float metallic : {1.0f, 0.0f}) {
+    SCOPED_TRACE(metallic > 0.0f ? "metal floor" : "dielectric floor");
+    Scene s = floorAndSphere(glm::vec3(centre), float(radius));
+    s.materials[0] = plainMaterial(glm::vec3(1.0f), metallic);
+    s.materials[1].emissive = glm::vec3(1.0f, 0.5f, 0.25f);
+    Camera camera;
+    camera.cameraToWorld = glm::inverse(glm::lookAt(glm::vec3(0.0f, 1.2f, 4.0f), glm::vec3(0.0f, 0.0f, 0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+    const uint32_t w = 200, h = 150;
+    const RenderedImage img = render(s, "lambert", {.width = w, .height = h, .maxDepth = 2}, &camera);
+    // -1: not the floor; 1: the floor mirrors the sphere; 0: it mirrors the black sky.
+    std::vector<double> weight(size_t(w) * h, 0.0);
+    auto expected = [&](uint32_t x, uint32_t y) {
+      const PixelRay r = pixelRay(camera, w, h, x, y);
+      if (hitSphere(r, centre, radius) > 0.0 || r.direction.y >= 0.0) return -1;
+      const glm::dvec3 p = r.origin + (-r.origin.y / r.direction.y) * r.direction;
+      if (std::abs(p.x) > 4.9 || std::abs(p.z) > 4.9) return -1;
+      const glm::dvec3 m(r.direction.x, -r.direction.y, r.direction.z);
+      const double c = -r.direction.y;  // cos between the view and the floor's normal
+      const double f0 = metallic > 0.0f ? 1.0 : 0.04;
+      weight[size_t(y) * w + x] = f0 + (1.0 - f0) * std::pow(1.0 - c, 5.0);
+      return hitSphere({p, m}, centre, radius) > 0.0 ? 1 : 0;
+    };
+    size_t compared = 0;
+    expectWithinOnePixel(img, expected, [](glm::vec4 v) { return v.r > 1e-6f ? 1 : 0; }, "mirror image", &compared);
+    EXPECT_GT(compared, size_t(w) * h / 3);
+    size_t mirrored = 0;
+    for (uint32_t y = 1; y + 1 < h; ++y)
+      for (uint32_t x = 1; x + 1 < w; ++x) {
+        bool uniform = true;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            uniform = uniform && expected(uint32_t(int(x) + dx), uint32_t(int(y) + dy)) == 1;
+        if (!uniform) continue;
+        ++mirrored;
+        const glm::vec4 v = img.at(x, y);
+        const double f = weight[size_t(y) * w + x];
+        EXPECT_NEAR(v.r, f * 1.0, 1e-4 + 1e-3 * f) << "(" << x << ", " << y << ")";
+        EXPECT_NEAR(v.g, f * 0.5, 1e-4 + 1e-3 * f) << "(" << x << ", " << y << ")";
+      }
+    EXPECT_GT(mirrored, 200u);
+  }
+}
+
+class RayRasterAgreement : public shadelab::testing::BuiltinModelTest {
+};
+
+TEST_P(RayRasterAgreement, DefaultSceneWithoutSecondaryRaysMatchesRasterPhongAwayFromSilhouettes)
+{
+  const Scene raster = makeDefaultScene({.tessellation = 256});
+  const BrdfModel& m = model();
+  const auto params = instanceParams(raster, m);
+  const uint32_t w = 192, h = 108;
+  RasterRenderer r(ctx());
+  r.setScene(raster, m, params);
+  const RenderedImage a = r.render(raster.cameras[0], RenderOptions{.width = w, .height = h});
+  RayTracer t(ctx());
+  t.setScene(raster, m, params);
+  const RenderedImage b = t.render(raster.cameras[0], {.width = w, .height = h, .maxDepth = 1, .shadows = false});
+  size_t compared = 0, outside = 0;
+  double worst = 0.0;
+  for (uint32_t y = 1; y + 1 < h; ++y)
+    for (uint32_t x = 1; x + 1 < w; ++x) {
+      bool interior = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const uint32_t u = uint32_t(int(x) + dx), v = uint32_t(int(y) + dy);
+          interior = interior && a.at(u, v).a == 1.0f && b.at(u, v).a == 1.0f &&
+                     std::abs(a.at(u, v).r - a.at(x, y).r) < 0.05f + 0.5f * a.at(x, y).r;  // not a silhouette
+        }
+      if (!interior) continue;
+      ++compared;
+      for (int k = 0; k < 3; ++k) {
+        const double d = std::abs(double(a.at(x, y)[k]) - double(b.at(x, y)[k]));
+        const double tolerance = 2e-3 + 1e-2 * std::abs(double(a.at(x, y)[k]));
+        worst = std::max(worst, d / tolerance);
+        outside += d > tolerance;
+      }
+    }
+  EXPECT_GT(compared, size_t(w) * h / 2);
+  // A 256-ring sphere's facets and interpolated normals still differ from the sphere's: within 1%
+  // (plus 0.002 absolute) everywhere but at a few sharp highlights.
+  EXPECT_LE(outside, compared * 3 / 1000) << "worst difference / tolerance: " << worst;
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryModel, RayRasterAgreement, ::testing::ValuesIn(builtinModelNames()), modelTestName);
+
+TEST_F(RayTracerTest, SamplesPerPixelAreDeterministicAndConvergeAtEdges)
+{
+  const Scene scene = makeDefaultScene();
+  const Camera camera = scene.cameras[0];
+  const uint32_t w = 96, h = 54;
+  const RenderedImage reference = render(scene, "blinn-phong", {.width = w, .height = h, .samplesPerPixel = 256}, &camera);
+  double previous = 1e30, centre = 0.0;
+  for (uint32_t spp : {1u, 4u, 16u, 64u}) {
+    const RenderedImage a = render(scene, "blinn-phong", {.width = w, .height = h, .samplesPerPixel = spp}, &camera);
+    const RenderedImage b = render(scene, "blinn-phong", {.width = w, .height = h, .samplesPerPixel = spp}, &camera);
+    ASSERT_TRUE(std::equal(a.rgba.begin(), a.rgba.end(), b.rgba.begin())) << spp << " spp differs between runs";
+    double error = 0.0;
+    for (size_t i = 0; i < a.rgba.size(); ++i)
+      error += (double(a.rgba[i]) - reference.rgba[i]) * (double(a.rgba[i]) - reference.rgba[i]);
+    error = std::sqrt(error / double(a.rgba.size()));
+    // One sample is the pixel's centre, unfiltered, a different estimator: the filtered ones
+    // converge from 4 on (2 samples under a 1.5-pixel Gaussian are noisier than the centre).
+    if (spp == 1) {
+      centre = error;
+      continue;
+    }
+    EXPECT_LT(error, previous) << spp << " spp";
+    previous = error;
+  }
+  EXPECT_LT(previous, centre / 4.0) << "64 spp against the centre sample";
+}
+
+TEST_F(RayTracerTest, OptionsOutOfRangeAreRefused)
+{
+  const Scene scene = makeDefaultScene({.tessellation = 4});
+  EXPECT_THROW(render(scene, "lambert", {.width = 8, .height = 8, .samplesPerPixel = 0}), UsageError);
+  EXPECT_THROW(render(scene, "lambert", {.width = 8, .height = 8, .maxDepth = 0}), UsageError);
+  EXPECT_THROW(render(scene, "lambert", {.width = 8, .height = 8, .maxDepth = kMaxRayDepth + 1}), UsageError);
+}
+
+TEST_F(RayTracerTest, ModelsThatReturnNaNAreReplacedAndCounted)
+{
+  // A model that returns NaN everywhere: every lit pixel keeps only its ambient term and is counted.
+  const BrdfModel nan = parseBrdf("analytic\n::begin shader\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(0.0 / 0.0); }\n::end shader\n",
+                                  "nan.brdf", "nan");
+  const Scene scene = makeDefaultScene({.tessellation = 4});
+  RayTracer tracer(ctx());
+  tracer.setScene(scene, nan, instanceParams(scene, nan));
+  const RenderedImage img = tracer.render(scene.cameras[0], {.width = 64, .height = 36});
+  EXPECT_GT(img.nonFiniteCount, 100u);
+  for (float v : img.rgba)
+    ASSERT_TRUE(std::isfinite(v));
+}
