@@ -6,20 +6,19 @@
 
 #include "image/exr.h"
 #include "testing/run.h"
+#include "testing/temp_dir.h"
 
 using namespace shadelab;
 using shadelab::testing::runShadelab;
+using shadelab::testing::TempDirTest;
 namespace fs = std::filesystem;
 
 namespace {
 
-class Cli : public ::testing::Test {
+class Cli : public TempDirTest {
 protected:
-  fs::path dir = fs::temp_directory_path() / ("shadelab-cli-" + std::to_string(::getpid()) + "-" +
-                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override { fs::remove_all(dir); }
-  std::string out(const std::string& name = "out.exr") const { return (dir / name).string(); }
+  Cli() : TempDirTest("cli") {}
+  std::string out(const std::string& name = "out.exr") const { return path(name); }
   bool empty() const { return fs::is_empty(dir); }
   static size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
 };

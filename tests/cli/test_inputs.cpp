@@ -11,23 +11,17 @@
 #include <gtest/gtest.h>
 
 #include "testing/run.h"
+#include "testing/temp_dir.h"
 
 using shadelab::testing::runShadelab;
+using shadelab::testing::TempDirTest;
 namespace fs = std::filesystem;
 
 namespace {
 
-class Inputs : public ::testing::Test {
+class Inputs : public TempDirTest {
 protected:
-  fs::path dir = fs::temp_directory_path() / ("shadelab-inputs-" + std::to_string(::getpid()) + "-" +
-                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override
-  {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string path(const std::string& name) const { return (dir / name).string(); }
+  Inputs() : TempDirTest("inputs") {}
   std::string shtest() const
   {
     std::ofstream(dir / "one.shtest") << "TEST(Tiny, Passes) { EXPECT_EQ(1, 1); }\n";

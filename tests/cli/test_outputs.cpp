@@ -19,24 +19,18 @@
 
 #include "testing/full_disk.h"
 #include "testing/run.h"
+#include "testing/temp_dir.h"
 
 using shadelab::testing::FullDisk;
 using shadelab::testing::runShadelab;
+using shadelab::testing::TempDirTest;
 namespace fs = std::filesystem;
 
 namespace {
 
-class Outputs : public ::testing::Test {
+class Outputs : public TempDirTest {
 protected:
-  fs::path dir = fs::temp_directory_path() / ("shadelab-outputs-" + std::to_string(::getpid()) + "-" +
-                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override
-  {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string path(const std::string& name) const { return (dir / name).string(); }
+  Outputs() : TempDirTest("outputs") {}
 
   static std::string slurp(const fs::path& p)
   {

@@ -12,22 +12,17 @@
 #include "error.h"
 #include "image/atomic_file.h"
 #include "testing/full_disk.h"
+#include "testing/temp_dir.h"
 
 using namespace shadelab;
+using shadelab::testing::TempDirTest;
 namespace fs = std::filesystem;
 
 namespace {
 
-class Writer : public ::testing::Test {
+class Writer : public TempDirTest {
 protected:
-  fs::path dir = fs::temp_directory_path() / ("shadelab-writer-" + std::to_string(::getpid()) + "-" +
-                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override
-  {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
+  Writer() : TempDirTest("writer") {}
   size_t entries(const fs::path& d) const { return size_t(std::distance(fs::directory_iterator(d), fs::directory_iterator())); }
   static std::string slurp(const fs::path& p)
   {

@@ -9,18 +9,17 @@
 #include <nlohmann/json.hpp>
 
 #include "testing/run.h"
+#include "testing/temp_dir.h"
 
 using shadelab::testing::runShadelab;
+using shadelab::testing::TempDirTest;
 namespace fs = std::filesystem;
 
 namespace {
 
-class ShtestCli : public ::testing::Test {
+class ShtestCli : public TempDirTest {
 protected:
-  fs::path dir = fs::temp_directory_path() / ("shadelab-shtest-" + std::to_string(::getpid()) + "-" +
-                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override { fs::remove_all(dir); }
+  ShtestCli() : TempDirTest("shtest") {}
   std::string write(const std::string& name, const std::string& text)
   {
     std::ofstream(dir / name) << text;
