@@ -50,12 +50,7 @@ GpuTexture uploadTexture(const Context& ctx, const Texture& tex, vk::CommandBuff
                                                               .usage = U::eSampled | U::eTransferDst | U::eTransferSrc,
                                                               .sharingMode = vk::SharingMode::eExclusive,
                                                               .initialLayout = vk::ImageLayout::eUndefined});
-  const auto req = g.image.getMemoryRequirements();
-  g.memory = vk::raii::DeviceMemory(
-    ctx.device(),
-    vk::MemoryAllocateInfo{.allocationSize = req.size,
-                           .memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, vk::MemoryPropertyFlagBits::eDeviceLocal)});
-  g.image.bindMemory(*g.memory, 0);
+  g.memory = bindDeviceLocalMemory(ctx, g.image);
 
   Buffer& source =
     staging.emplace_back(createBuffer(ctx, texels.size(), vk::BufferUsageFlagBits::eTransferSrc, MemoryUse::Upload));
@@ -65,17 +60,8 @@ GpuTexture uploadTexture(const Context& ctx, const Texture& tex, vk::CommandBuff
     using A = vk::AccessFlagBits2;
     auto barrier = [&](uint32_t level, vk::ImageLayout from, vk::ImageLayout to, vk::PipelineStageFlags2 srcStage,
                        vk::AccessFlags2 srcAccess, vk::PipelineStageFlags2 dstStage, vk::AccessFlags2 dstAccess) {
-      const vk::ImageMemoryBarrier2 b{.srcStageMask = srcStage,
-                                      .srcAccessMask = srcAccess,
-                                      .dstStageMask = dstStage,
-                                      .dstAccessMask = dstAccess,
-                                      .oldLayout = from,
-                                      .newLayout = to,
-                                      .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
-                                      .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
-                                      .image = *g.image,
-                                      .subresourceRange = {vk::ImageAspectFlagBits::eColor, level, 1, 0, 1}};
-      cmd.pipelineBarrier2(vk::DependencyInfo{.imageMemoryBarrierCount = 1, .pImageMemoryBarriers = &b});
+      transitionImage(cmd, *g.image, from, to, srcStage, srcAccess, dstStage, dstAccess, vk::ImageAspectFlagBits::eColor, level,
+                      1);
     };
     for (uint32_t l = 0; l < levels; ++l)
       barrier(l, vk::ImageLayout::eUndefined, vk::ImageLayout::eTransferDstOptimal, P::eNone, A::eNone, P::eAllTransfer,

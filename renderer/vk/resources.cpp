@@ -159,6 +159,17 @@ void invalidateForHost(const Context& ctx, const Buffer& b)
   ctx.device().invalidateMappedMemoryRanges(vk::MappedMemoryRange{.memory = *b.memory, .offset = 0, .size = VK_WHOLE_SIZE});
 }
 
+vk::raii::DeviceMemory bindDeviceLocalMemory(const Context& ctx, const vk::raii::Image& image)
+{
+  const auto req = image.getMemoryRequirements();
+  vk::raii::DeviceMemory memory(
+    ctx.device(),
+    vk::MemoryAllocateInfo{.allocationSize = req.size,
+                           .memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, vk::MemoryPropertyFlagBits::eDeviceLocal)});
+  image.bindMemory(*memory, 0);
+  return memory;
+}
+
 Image createImage(const Context& ctx, vk::Extent2D extent, vk::Format format, vk::ImageUsageFlags usage,
                   vk::ImageAspectFlags aspect, uint32_t mipLevels, vk::SampleCountFlagBits samples)
 {
@@ -180,12 +191,7 @@ Image createImage(const Context& ctx, vk::Extent2D extent, vk::Format format, vk
                                                                 .usage = usage,
                                                                 .sharingMode = vk::SharingMode::eExclusive,
                                                                 .initialLayout = vk::ImageLayout::eUndefined});
-  const auto req = img.image.getMemoryRequirements();
-  img.memory = vk::raii::DeviceMemory(
-    ctx.device(),
-    vk::MemoryAllocateInfo{.allocationSize = req.size,
-                           .memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, vk::MemoryPropertyFlagBits::eDeviceLocal)});
-  img.image.bindMemory(*img.memory, 0);
+  img.memory = bindDeviceLocalMemory(ctx, img.image);
   img.view = vk::raii::ImageView(
     ctx.device(), vk::ImageViewCreateInfo{
                     .image = *img.image,
@@ -198,7 +204,7 @@ Image createImage(const Context& ctx, vk::Extent2D extent, vk::Format format, vk
 
 void transitionImage(vk::CommandBuffer cmd, vk::Image image, vk::ImageLayout from, vk::ImageLayout to,
                      vk::PipelineStageFlags2 srcStage, vk::AccessFlags2 srcAccess, vk::PipelineStageFlags2 dstStage,
-                     vk::AccessFlags2 dstAccess, vk::ImageAspectFlags aspect)
+                     vk::AccessFlags2 dstAccess, vk::ImageAspectFlags aspect, uint32_t baseMip, uint32_t mipCount)
 {
   const vk::ImageMemoryBarrier2 barrier{.srcStageMask = srcStage,
                                         .srcAccessMask = srcAccess,
@@ -210,8 +216,8 @@ void transitionImage(vk::CommandBuffer cmd, vk::Image image, vk::ImageLayout fro
                                         .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
                                         .image = image,
                                         .subresourceRange = {.aspectMask = aspect,
-                                                             .baseMipLevel = 0,
-                                                             .levelCount = VK_REMAINING_MIP_LEVELS,
+                                                             .baseMipLevel = baseMip,
+                                                             .levelCount = mipCount,
                                                              .baseArrayLayer = 0,
                                                              .layerCount = VK_REMAINING_ARRAY_LAYERS}};
   cmd.pipelineBarrier2(vk::DependencyInfo{.imageMemoryBarrierCount = 1, .pImageMemoryBarriers = &barrier});

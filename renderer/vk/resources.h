@@ -100,15 +100,20 @@ std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::Devic
 std::optional<Image> importHostImage(const Context& ctx, void* data, vk::Extent2D extent, vk::Format format,
                                      vk::ImageUsageFlags usage);
 
+// Device-local memory allocated for `image` and bound to it.
+vk::raii::DeviceMemory bindDeviceLocalMemory(const Context& ctx, const vk::raii::Image& image);
+
 // A device-local 2D image with a view over all mip levels. Throws Error on failure.
 Image createImage(const Context& ctx, vk::Extent2D extent, vk::Format format, vk::ImageUsageFlags usage,
                   vk::ImageAspectFlags aspect = vk::ImageAspectFlagBits::eColor, uint32_t mipLevels = 1,
                   vk::SampleCountFlagBits samples = vk::SampleCountFlagBits::e1);
 
-// A synchronization2 layout transition of every mip level of `image`.
+// A synchronization2 layout transition of `mipCount` mip levels of `image` from `baseMip` (by
+// default every level), every array layer.
 void transitionImage(vk::CommandBuffer cmd, vk::Image image, vk::ImageLayout from, vk::ImageLayout to,
                      vk::PipelineStageFlags2 srcStage, vk::AccessFlags2 srcAccess, vk::PipelineStageFlags2 dstStage,
-                     vk::AccessFlags2 dstAccess, vk::ImageAspectFlags aspect = vk::ImageAspectFlagBits::eColor);
+                     vk::AccessFlags2 dstAccess, vk::ImageAspectFlags aspect = vk::ImageAspectFlagBits::eColor,
+                     uint32_t baseMip = 0, uint32_t mipCount = VK_REMAINING_MIP_LEVELS);
 
 // Size in bytes of one texel of the colour formats shadelab reads back.
 uint32_t texelSize(vk::Format format);
