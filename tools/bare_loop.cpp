@@ -1,5 +1,6 @@
 // shadelab_bare_loop: the "bare driver" baselines shadelab's overhead is measured against
-// (docs/bench.md). Raw Vulkan-Hpp, no RasterRenderer, no Context:
+// (docs/bench.md). Raw Vulkan-Hpp, no RasterRenderer, no Context (its layout transitions are
+// vk/resources.h's transitionImage, one barrier each):
 //   frames blinn-phong|null|fullscreen [-W W -H H] [--frames N]
 //     the default scene's geometry lit per pixel by a hand-written Blinn-Phong (its two lights
 //     baked in), the same geometry with a trivial fragment shader, or one full-screen triangle;
@@ -23,9 +24,11 @@
 #include "image/exr.h"
 #include "scene/builtin.h"
 #include "shader/compiler.h"
+#include "vk/resources.h"
 
 namespace {
 
+using shadelab::transitionImage;
 using Clock = std::chrono::steady_clock;
 constexpr vk::Format kColor = vk::Format::eR16G16B16A16Sfloat, kDepth = vk::Format::eD32Sfloat;
 
@@ -94,6 +97,20 @@ struct Target {
   vk::raii::ImageView view{nullptr};
 };
 
+// A command pool of the queue's family and one primary command buffer from it.
+struct Commands {
+  vk::raii::CommandPool pool;
+  vk::raii::CommandBuffer cmd;
+};
+Commands commands(const Device& d)
+{
+  vk::raii::CommandPool pool(d.device, vk::CommandPoolCreateInfo{.queueFamilyIndex = d.family});
+  vk::raii::CommandBuffer cmd = std::move(vk::raii::CommandBuffers(
+    d.device,
+    vk::CommandBufferAllocateInfo{.commandPool = *pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
+  return {std::move(pool), std::move(cmd)};
+}
+
 Target target(const Device& d, uint32_t w, uint32_t h, vk::Format format, vk::ImageUsageFlags usage, vk::ImageAspectFlags aspect)
 {
   Target t;
@@ -116,21 +133,6 @@ Target target(const Device& d, uint32_t w, uint32_t h, vk::Format format, vk::Im
     vk::ImageViewCreateInfo{
       .image = *t.image, .viewType = vk::ImageViewType::e2D, .format = format, .subresourceRange = {aspect, 0, 1, 0, 1}});
   return t;
-}
-
-void barrier(vk::CommandBuffer cmd, vk::Image image, vk::ImageLayout from, vk::ImageLayout to, vk::PipelineStageFlags2 src,
-             vk::AccessFlags2 srcAccess, vk::PipelineStageFlags2 dst, vk::AccessFlags2 dstAccess,
-             vk::ImageAspectFlags aspect = vk::ImageAspectFlagBits::eColor)
-{
-  const vk::ImageMemoryBarrier2 b{.srcStageMask = src,
-                                  .srcAccessMask = srcAccess,
-                                  .dstStageMask = dst,
-                                  .dstAccessMask = dstAccess,
-                                  .oldLayout = from,
-                                  .newLayout = to,
-                                  .image = image,
-                                  .subresourceRange = {aspect, 0, 1, 0, 1}};
-  cmd.pipelineBarrier2(vk::DependencyInfo{.imageMemoryBarrierCount = 1, .pImageMemoryBarriers = &b});
 }
 
 vk::raii::ShaderModule module(const Device& d, const char* name, const std::string& glsl, shadelab::ShaderStage stage)
@@ -284,17 +286,15 @@ int runFrames(const std::string& mode, uint32_t w, uint32_t h, uint32_t frames)
   projection[1][1] *= -1.0f;
   const glm::mat4 worldToClip = projection * glm::lookAt(glm::vec3(0, 0, 6), glm::vec3(0), glm::vec3(0, 1, 0));
 
-  vk::raii::CommandPool pool(d.device, vk::CommandPoolCreateInfo{.queueFamilyIndex = d.family});
-  vk::raii::CommandBuffer cmd = std::move(vk::raii::CommandBuffers(
-    d.device,
-    vk::CommandBufferAllocateInfo{.commandPool = *pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
+  auto [pool, cmd] = commands(d);
   using P = vk::PipelineStageFlagBits2;
   using A = vk::AccessFlagBits2;
   cmd.begin(vk::CommandBufferBeginInfo{});
-  barrier(*cmd, *color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal, P::eNone, A::eNone,
-          P::eColorAttachmentOutput, A::eColorAttachmentWrite);
-  barrier(*cmd, *depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal, P::eNone, A::eNone,
-          P::eEarlyFragmentTests | P::eLateFragmentTests, A::eDepthStencilAttachmentWrite, vk::ImageAspectFlagBits::eDepth);
+  transitionImage(*cmd, *color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal, P::eNone, A::eNone,
+                  P::eColorAttachmentOutput, A::eColorAttachmentWrite);
+  transitionImage(*cmd, *depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal, P::eNone, A::eNone,
+                  P::eEarlyFragmentTests | P::eLateFragmentTests, A::eDepthStencilAttachmentWrite,
+                  vk::ImageAspectFlagBits::eDepth);
   cmd.resetQueryPool(*queries, 0, 2);
   cmd.writeTimestamp2(P::eTopOfPipe, *queries, 0);
   const vk::RenderingAttachmentInfo colorAttachment{
@@ -364,20 +364,17 @@ int runClearExr(const std::string& path, uint32_t w, uint32_t h)
   Target image = target(d, w, h, kColor, vk::ImageUsageFlagBits::eTransferDst | vk::ImageUsageFlagBits::eTransferSrc,
                         vk::ImageAspectFlagBits::eColor);
   HostBuffer readback = hostBuffer(d, vk::DeviceSize(w) * h * 8, vk::BufferUsageFlagBits::eTransferDst);
-  vk::raii::CommandPool pool(d.device, vk::CommandPoolCreateInfo{.queueFamilyIndex = d.family});
-  vk::raii::CommandBuffer cmd = std::move(vk::raii::CommandBuffers(
-    d.device,
-    vk::CommandBufferAllocateInfo{.commandPool = *pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
+  auto [pool, cmd] = commands(d);
   using P = vk::PipelineStageFlagBits2;
   using A = vk::AccessFlagBits2;
   cmd.begin(vk::CommandBufferBeginInfo{.flags = vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
-  barrier(*cmd, *image.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eTransferDstOptimal, P::eNone, A::eNone, P::eClear,
-          A::eTransferWrite);
+  transitionImage(*cmd, *image.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eTransferDstOptimal, P::eNone, A::eNone,
+                  P::eClear, A::eTransferWrite);
   cmd.clearColorImage(*image.image, vk::ImageLayout::eTransferDstOptimal,
                       vk::ClearColorValue{std::array<float, 4>{0.18f, 0.18f, 0.18f, 1.0f}},
                       vk::ImageSubresourceRange{vk::ImageAspectFlagBits::eColor, 0, 1, 0, 1});
-  barrier(*cmd, *image.image, vk::ImageLayout::eTransferDstOptimal, vk::ImageLayout::eTransferSrcOptimal, P::eClear,
-          A::eTransferWrite, P::eCopy, A::eTransferRead);
+  transitionImage(*cmd, *image.image, vk::ImageLayout::eTransferDstOptimal, vk::ImageLayout::eTransferSrcOptimal, P::eClear,
+                  A::eTransferWrite, P::eCopy, A::eTransferRead);
   cmd.copyImageToBuffer(
     *image.image, vk::ImageLayout::eTransferSrcOptimal, *readback.buffer,
     vk::BufferImageCopy{.imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1}, .imageExtent = {w, h, 1}});
