@@ -5,6 +5,8 @@
 #ifndef SL_LIGHTING_GLSL
 #define SL_LIGHTING_GLSL
 
+#include "common/math.glsl"
+
 layout(std140, set = 0, binding = SL_BINDING_FRAME) uniform SlFrameBlock { GpuFrame slFrame; };
 layout(std140, set = 0, binding = SL_BINDING_LIGHTS) uniform SlLightBlock { GpuLight slLights[SL_MAX_LIGHTS]; };
 // The scene's light count, a specialisation constant.
@@ -60,19 +62,11 @@ SL_BAKED_LIGHT(7)
 // Set by slShade when it replaced a non-finite value; the raster shaders flag the pixel with it.
 bool slNonFiniteReplaced = false;
 
-vec3 slNormalizeOr(vec3 v, vec3 fallback)
-{
-  float len2 = dot(v, v);
-  return len2 > 1e-30 ? v * inversesqrt(len2) : fallback;
-}
-
 float slWindow(float r2)
 {
   float w = clamp(1.0 - r2 * r2, 0.0, 1.0);
   return w * w;
 }
-
-bool slIsFinite(vec3 v) { return !any(isnan(v)) && !any(isinf(v)); }
 
 // The viewpoint: specialisation constants where the pipeline bakes it (SL_BAKED_VIEWER, on
 // lavapipe, where every uniform a pixel reads costs; docs/bench.md), else the frame block's.

@@ -7,9 +7,9 @@
 // up to 1.6e-4 and 3.9e-4 rad, atan by 3.3e-6 rad and 2e-5 relative near 0, log2 by 1.5e-7
 // absolute (thousands of ulp near 1), which pow multiplies by its exponent (measured). The compat
 // layer (renderer/brdf/compat.cpp) compiles a model's acos/asin/atan/log/log2/pow as these (the
-// generated sl_brdf_model.glsl includes this file before the model's code where it calls them;
-// every name here has the sl/SL_ prefix, so user files keep their own PI, sqr, ...). shadelab's
-// own code calls them by name.
+// generated sl_brdf_model.glsl includes this file before the model's code where it calls them,
+// the raster shaders before every model's code; every name here has the sl/SL_ prefix, so user
+// files keep their own PI, sqr, ...). shadelab's own code calls them by name.
 //
 // slPreciseAtan(y, x) = atan2(y, x): reduced to t = min/max in [0, 1] and, above tan(pi/8), to
 // (min - max)/(min + max) about pi/4, then Cephes' atanf polynomial (relative error 1.9e-7 on
@@ -138,5 +138,17 @@ vec4 slPreciseAtan(vec4 v) { return slPreciseAtan(v, vec4(1.0)); }
 #define SL_INV_PI 0.31830988618379067154
 
 float slSqr(float x) { return x * x; }
+
+// v / |v|, or `fallback` as it is where v has no direction: |v|^2 at most 1e-30 (zero, or shorter
+// than 1e-15) or NaN. |v| must stay below about 1.8e19, where |v|^2 overflows; an infinite
+// component gives a result that is not finite.
+vec3 slNormalizeOr(vec3 v, vec3 fallback)
+{
+  float len2 = dot(v, v);
+  return len2 > 1e-30 ? v * inversesqrt(len2) : fallback;
+}
+
+// No component is NaN or infinite.
+bool slIsFinite(vec3 v) { return !any(isnan(v)) && !any(isinf(v)); }
 
 #endif

@@ -4,6 +4,8 @@
 // interpolated (or the face's) radiance. All: alpha-mask cut-outs.
 #include "raster/variants.glsl"
 #include "common/shared_layout.h"
+// Before the model's code, so that macros a model defines do not reach it (lighting.glsl uses it).
+#include "common/math.glsl"
 #include "sl_brdf_model.glsl"
 #include "common/lighting.glsl"
 

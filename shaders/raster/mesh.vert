@@ -5,6 +5,8 @@
 #define SL_VERTEX_STAGE
 #include "raster/variants.glsl"
 #include "common/shared_layout.h"
+// Before the model's code, so that macros a model defines do not reach it (lighting.glsl uses it).
+#include "common/math.glsl"
 #include "sl_brdf_model.glsl"
 #include "common/lighting.glsl"
 
