@@ -12,6 +12,10 @@
 
 namespace shadelab {
 
+static_assert(SL_BINDING_EVAL_INPUT != SL_BINDING_BRDF_PARAMS && SL_BINDING_EVAL_OUTPUT != SL_BINDING_BRDF_PARAMS &&
+                SL_BINDING_EVAL_INPUT != SL_BINDING_EVAL_OUTPUT,
+              "the evaluation bindings (eval_layout.h) sit beside SL_BINDING_BRDF_PARAMS (shared_layout.h) in set 0");
+
 namespace {
 
 gpu::GpuEvalSample toGpu(glm::vec3 L, glm::vec3 V, glm::vec3 N, glm::vec3 X, glm::vec3 Y, uint32_t set)

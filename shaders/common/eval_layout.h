@@ -16,6 +16,11 @@ using uvec4 = glm::uvec4;
 // Invocations per workgroup of both evaluation shaders.
 #define SL_EVAL_LOCAL_SIZE 64
 
+// Their descriptor bindings (set 0), beside the parameter sets at SL_BINDING_BRDF_PARAMS
+// (shared_layout.h): the samples (or albedo queries) in, the values (or row sums) out.
+#define SL_BINDING_EVAL_INPUT 6
+#define SL_BINDING_EVAL_OUTPUT 7
+
 // The push constants of both: one invocation per sample (brdf_eval.comp) or per lattice row of a
 // (query, replica) (brdf_albedo.comp).
 struct GpuEvalPush {

@@ -48,15 +48,14 @@ using uvec4 = glm::uvec4;
 #define SL_LIGHT_POINT 1
 #define SL_LIGHT_SPOT 2
 
-// Descriptor bindings of the raster and evaluation pipelines (set 0). In the raster pipelines
+// Descriptor bindings of the raster pipelines (set 0); the evaluation pipelines share
+// SL_BINDING_BRDF_PARAMS (their own bindings are in eval_layout.h). In the raster pipelines
 // SL_BINDING_INSTANCES and SL_BINDING_BRDF_PARAMS are dynamic uniform buffers: each draw's offsets select its instance
 // and its parameter set, so the shaders read them at constant offsets.
 #define SL_BINDING_FRAME 0
 #define SL_BINDING_INSTANCES 1
 #define SL_BINDING_LIGHTS 2
 #define SL_BINDING_BRDF_PARAMS 3
-#define SL_BINDING_EVAL_INPUT 6
-#define SL_BINDING_EVAL_OUTPUT 7
 #define SL_BINDING_INDICES 8
 #define SL_BINDING_VERTICES 9
 // Set 1 of the raster pipelines: the drawn material's textures, bound per draw (lavapipe cannot
