@@ -11,7 +11,7 @@
 #include <functional>
 
 #include "error.h"
-#include "scene/scene.h"
+#include "scene/meshes.h"
 #include "vk/context.h"
 
 namespace shadelab {
@@ -64,22 +64,13 @@ void checkInputFile(const std::string& role, const std::string& path)
 
 namespace {
 
-// makeSphere: (rings + 1) x (2 rings + 1) vertices, 2 rings x rings quads of two triangles.
-struct SphereBytes {
-  uint64_t vertices, indices;
-};
-SphereBytes sphereBytes(uint64_t rings)
-{
-  return {(rings + 1) * (2 * rings + 1) * sizeof(Vertex), rings * 2 * rings * 6 * sizeof(uint32_t)};
-}
-
-// The largest ring count in [2, 4096] for which fits(bytes) holds, or 1 when none does.
-int64_t largestFitting(const std::function<bool(const SphereBytes&)>& fits)
+// The largest ring count in [2, 4096] for which fits(sphere) holds, or 1 when none does.
+int64_t largestFitting(const std::function<bool(const MeshSize&)>& fits)
 {
   int64_t lo = 1, hi = 4096;
   while (lo < hi) {
     const int64_t mid = (lo + hi + 1) / 2;
-    if (fits(sphereBytes(uint64_t(mid))))
+    if (fits(sphereSize(uint32_t(mid))))
       lo = mid;
     else
       hi = mid - 1;
@@ -106,11 +97,11 @@ void checkTessellationFitsHost(int64_t rings)
 {
   // The mesh, its copy for upload and the device's copy (host memory too on a CPU device).
   const uint64_t available = availableHostBytes();
-  auto fits = [&](const SphereBytes& b) { return 3 * (b.vertices + b.indices) <= available; };
-  const SphereBytes need = sphereBytes(uint64_t(rings));
+  auto fits = [&](const MeshSize& m) { return 3 * (m.vertexBytes() + m.indexBytes()) <= available; };
+  const MeshSize need = sphereSize(uint32_t(rings));
   if (!fits(need))
     throw UsageError("--tessellation " + std::to_string(rings) + ": the spheres' buffers (" +
-                     megabytes(need.vertices + need.indices) + ", about three copies while uploading) do not fit the " +
+                     megabytes(need.vertexBytes() + need.indexBytes()) + ", about three copies while uploading) do not fit the " +
                      megabytes(available) + " of memory available; at most " + std::to_string(largestFitting(fits)) +
                      " rings here");
 }
@@ -121,13 +112,13 @@ void checkTessellationFitsDevice(int64_t rings, const Context& ctx)
     ctx.physicalDevice().getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceMaintenance3Properties>();
   const uint64_t largest = std::min<uint64_t>(ctx.limits().maxStorageBufferRange,
                                               props.get<vk::PhysicalDeviceMaintenance3Properties>().maxMemoryAllocationSize);
-  auto fits = [&](const SphereBytes& b) { return b.vertices <= largest && b.indices <= largest; };
-  const SphereBytes need = sphereBytes(uint64_t(rings));
+  auto fits = [&](const MeshSize& m) { return m.vertexBytes() <= largest && m.indexBytes() <= largest; };
+  const MeshSize need = sphereSize(uint32_t(rings));
   if (!fits(need))
-    throw UsageError("--tessellation " + std::to_string(rings) + ": the spheres' vertex buffer (" + megabytes(need.vertices) +
-                     ") exceeds the " + megabytes(largest) + " one buffer may have on " + ctx.deviceInfo().name +
-                     " (maxStorageBufferRange, maxMemoryAllocationSize); at most " + std::to_string(largestFitting(fits)) +
-                     " rings there");
+    throw UsageError("--tessellation " + std::to_string(rings) + ": the spheres' vertex buffer (" +
+                     megabytes(need.vertexBytes()) + ") exceeds the " + megabytes(largest) + " one buffer may have on " +
+                     ctx.deviceInfo().name + " (maxStorageBufferRange, maxMemoryAllocationSize); at most " +
+                     std::to_string(largestFitting(fits)) + " rings there");
 }
 
 }  // namespace shadelab

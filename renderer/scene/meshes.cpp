@@ -4,6 +4,12 @@
 
 namespace shadelab {
 
+MeshSize sphereSize(uint32_t rings)
+{
+  const uint64_t r = std::max(rings, 2u);
+  return {.vertices = (r + 1) * (2 * r + 1), .indices = 3 * (2 * r) * (2 * r - 2)};
+}
+
 Mesh makeSphere(float radius, uint32_t rings, uint32_t material)
 {
   rings = std::max(rings, 2u);
@@ -12,6 +18,9 @@ Mesh makeSphere(float radius, uint32_t rings, uint32_t material)
   mesh.name = "sphere";
   mesh.material = material;
   mesh.hasTangents = true;
+  const MeshSize size = sphereSize(rings);
+  mesh.vertices.reserve(size.vertices);
+  mesh.indices.reserve(size.indices);
   // Each ring row has segments + 1 vertices so the seam carries both u = 0 and u = 1.
   for (uint32_t r = 0; r <= rings; ++r) {
     const float theta = glm::pi<float>() * float(r) / float(rings);
