@@ -6,10 +6,10 @@
 #include "common/ray_layout.h"
 layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) in;
 #define SL_SHADOW_RAYS 1
+#include "common/math.glsl"
 #include "sl_brdf_model.glsl"
 #include "common/lighting.glsl"
 #include "common/fresnel.glsl"
-#include "common/math.glsl"
 #include "common/pixel_sampling.glsl"
 #include "ray/intersect.glsl"
 
