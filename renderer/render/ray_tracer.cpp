@@ -37,8 +37,10 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, Mo
                                            {SL_BINDING_LIGHTS, T::eUniformBuffer},
                                            {SL_BINDING_INSTANCES},
                                            {SL_BINDING_BRDF_PARAMS},
-                                           {SL_BINDING_RAY_NODES},
-                                           {SL_BINDING_RAY_PRIMITIVES},
+                                           {SL_BINDING_RAY_NODES, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_NODE_LINKS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_PRIMITIVES, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_PRIMITIVE_IDS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_VERTICES},
                                            {SL_BINDING_RAY_ACCUM},
                                            {SL_BINDING_RAY_IMAGE},
@@ -53,11 +55,23 @@ ComputeProgram buildQueryProgram(const Context& ctx)
 {
   const CompileResult r = compileEmbedded("ray/trace.comp", ShaderStage::Compute);
   if (!r.ok()) throw Error("ray/trace.comp does not compile:\n" + r.errorText());
+  using T = vk::DescriptorType;
   return ComputeProgram(ctx, {.spirv = r.spirv,
-                              .bindings = {{SL_BINDING_RAY_NODES}, {SL_BINDING_RAY_PRIMITIVES}, {SL_BINDING_RAY_QUERIES}},
+                              .bindings = {{SL_BINDING_RAY_NODES, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_NODE_LINKS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_PRIMITIVES, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_PRIMITIVE_IDS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_QUERIES}},
                               .pushConstantSize = sizeof(gpu::GpuRayQueryPush),
                               .basePushOffset = offsetof(gpu::GpuRayQueryPush, base),
                               .localSize = {SL_RAY_QUERY_LOCAL_SIZE, 1, 1}});
+}
+
+std::string tooLarge(const Context& ctx, const char* what, uint64_t bytes, const char* limit, uint64_t limitBytes)
+{
+  return "the scene is too large for the ray tracer on " + ctx.deviceInfo().name + ": its " + what + " take " +
+         std::to_string(bytes >> 20) + " MiB, more than the device's " + limit + " of " + std::to_string(limitBytes >> 20) +
+         " MiB";
 }
 
 // A storage buffer holding `data`, refused beyond what one descriptor can reach.
@@ -66,10 +80,22 @@ Buffer storageBuffer(const Context& ctx, const std::vector<T>& data, const char*
 {
   const uint64_t bytes = uint64_t(data.size()) * sizeof(T);
   if (bytes > ctx.limits().maxStorageBufferRange)
-    throw Error("the scene is too large for the ray tracer on " + ctx.deviceInfo().name + ": its " + what + " take " +
-                std::to_string(bytes >> 20) + " MiB, more than the device's maxStorageBufferRange of " +
-                std::to_string(ctx.limits().maxStorageBufferRange >> 20) + " MiB");
+    throw Error(tooLarge(ctx, what, bytes, "maxStorageBufferRange", ctx.limits().maxStorageBufferRange));
   return createBufferWith<T>(ctx, std::span<const T>(data), vk::BufferUsageFlagBits::eStorageBuffer);
+}
+
+// A buffer of vec4-sized texels holding `data`, with an RGBA32F and an RGBA32UI view of it.
+template <typename T>
+Buffer texelBuffer(const Context& ctx, const std::vector<T>& data, const char* what, vk::raii::BufferView& floats,
+                   vk::raii::BufferView& uints)
+{
+  static_assert(sizeof(T) % 16 == 0);
+  const uint64_t bytes = uint64_t(data.size()) * sizeof(T), limit = uint64_t(ctx.limits().maxTexelBufferElements) * 16;
+  if (bytes > limit) throw Error(tooLarge(ctx, what, bytes, "maxTexelBufferElements (16-byte texels)", limit));
+  Buffer b = createBufferWith<T>(ctx, std::span<const T>(data), vk::BufferUsageFlagBits::eUniformTexelBuffer);
+  for (auto [view, format] : {std::pair{&floats, vk::Format::eR32G32B32A32Sfloat}, std::pair{&uints, vk::Format::eR32G32B32A32Uint}})
+    *view = vk::raii::BufferView(ctx.device(), vk::BufferViewCreateInfo{.buffer = *b.buffer, .format = format, .range = VK_WHOLE_SIZE});
+  return b;
 }
 
 }  // namespace
@@ -102,8 +128,8 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
     params.insert(params.end(), perInstance[i].begin(), perInstance[i].end());
   }
   scene_ = buildRayScene(scene);
-  nodes_ = storageBuffer(ctx_, scene_.nodes, "BVH nodes");
-  primitives_ = storageBuffer(ctx_, scene_.primitives, "primitives");
+  nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", nodeView_, nodeLinkView_);
+  primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", primitiveView_, primitiveIdView_);
   vertices_ = storageBuffer(ctx_, scene_.vertices, "vertices");
   instances_ = storageBuffer(ctx_, instances, "instances");
   params_ = storageBuffer(ctx_, params, "parameter sets");
@@ -150,8 +176,10 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_LIGHTS, lights_);
   program.bind(SL_BINDING_INSTANCES, instances_);
   program.bind(SL_BINDING_BRDF_PARAMS, params_);
-  program.bind(SL_BINDING_RAY_NODES, nodes_);
-  program.bind(SL_BINDING_RAY_PRIMITIVES, primitives_);
+  program.bind(SL_BINDING_RAY_NODES, nodeView_);
+  program.bind(SL_BINDING_RAY_NODE_LINKS, nodeLinkView_);
+  program.bind(SL_BINDING_RAY_PRIMITIVES, primitiveView_);
+  program.bind(SL_BINDING_RAY_PRIMITIVE_IDS, primitiveIdView_);
   program.bind(SL_BINDING_RAY_VERTICES, vertices_);
   program.bind(SL_BINDING_RAY_ACCUM, accum);
   program.bind(SL_BINDING_RAY_IMAGE, tile);
@@ -208,8 +236,10 @@ std::vector<RayHit> RayTracer::trace(std::span<const Ray> rays, bool anyHit)
   // Written by the host and then by the device: coherent upload memory needs no flush either way.
   Buffer buffer = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eStorageBuffer, MemoryUse::Upload);
   std::memcpy(buffer.mapped, queries.data(), bytes);
-  program.bind(SL_BINDING_RAY_NODES, nodes_);
-  program.bind(SL_BINDING_RAY_PRIMITIVES, primitives_);
+  program.bind(SL_BINDING_RAY_NODES, nodeView_);
+  program.bind(SL_BINDING_RAY_NODE_LINKS, nodeLinkView_);
+  program.bind(SL_BINDING_RAY_PRIMITIVES, primitiveView_);
+  program.bind(SL_BINDING_RAY_PRIMITIVE_IDS, primitiveIdView_);
   program.bind(SL_BINDING_RAY_QUERIES, buffer);
   program.run(uint32_t(rays.size()), gpu::GpuRayQueryPush{.count = uint32_t(rays.size()), .anyHit = anyHit ? 1u : 0u});
   std::memcpy(queries.data(), buffer.mapped, bytes);

@@ -73,6 +73,7 @@ private:
   uint32_t paramsPerSet_ = 0;
   uint32_t lightCount_ = 0;
   Buffer nodes_, primitives_, vertices_, instances_, lights_, params_;
+  vk::raii::BufferView nodeView_{nullptr}, nodeLinkView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
   std::unique_ptr<Programs> programs_;
 };
 

@@ -70,6 +70,17 @@ void ComputeProgram::bind(uint32_t binding, const Buffer& buffer)
     {});
 }
 
+void ComputeProgram::bind(uint32_t binding, const vk::raii::BufferView& view)
+{
+  const auto b = std::find_if(bindings_.begin(), bindings_.end(), [&](const ComputeBinding& c) { return c.binding == binding; });
+  if (b == bindings_.end()) throw Error("ComputeProgram::bind: the program has no binding " + std::to_string(binding));
+  const vk::BufferView v = *view;
+  ctx_->device().updateDescriptorSets(
+    vk::WriteDescriptorSet{
+      .dstSet = *set_, .dstBinding = binding, .descriptorCount = 1, .descriptorType = b->type, .pTexelBufferView = &v},
+    {});
+}
+
 void ComputeProgram::dispatch(vk::CommandBuffer cmd, glm::uvec3 invocations, uint32_t dimensions, const void* push,
                               size_t pushSize) const
 {

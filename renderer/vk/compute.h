@@ -17,8 +17,8 @@
 
 namespace shadelab {
 
-// One buffer of set 0: `layout(set = 0, binding = N) buffer` (eStorageBuffer) or `uniform`
-// (eUniformBuffer).
+// One buffer of set 0: `layout(set = 0, binding = N) buffer` (eStorageBuffer), `uniform`
+// (eUniformBuffer) or `uniform samplerBuffer` (eUniformTexelBuffer).
 struct ComputeBinding {
   uint32_t binding = 0;
   vk::DescriptorType type = vk::DescriptorType::eStorageBuffer;
@@ -56,6 +56,8 @@ public:
   // Points `binding` at the whole of `buffer`. Not while a submit that uses the program runs.
   // Throws Error when the program has no such binding.
   void bind(uint32_t binding, const Buffer& buffer);
+  // Points a texel buffer binding (eUniformTexelBuffer, eStorageTexelBuffer) at `view`.
+  void bind(uint32_t binding, const vk::raii::BufferView& view);
 
   // Records the pipeline, its set and as many dispatches as it takes to cover `invocations`
   // (x, y, z: any number each, in dispatches of at most kMaxGroupsPerDispatch groups per dimension),

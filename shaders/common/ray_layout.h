@@ -16,8 +16,13 @@ using mat4 = glm::mat4;
 // Descriptor bindings of the ray-tracing programs (set 0). The frame, the lights, the instances and
 // the model's parameter sets use the raster pipelines' numbers (shared_layout.h).
 #define SL_BINDING_RAY_FRAME 10
+// The nodes and the primitives are read as texel buffers, each through two views of its buffer:
+// RGBA32F for the floats, RGBA32UI for the integers (llvmpipe fetches texels with vector gathers;
+// storage buffers it loads lane by lane, component by component).
 #define SL_BINDING_RAY_NODES 11
 #define SL_BINDING_RAY_PRIMITIVES 12
+#define SL_BINDING_RAY_NODE_LINKS 18
+#define SL_BINDING_RAY_PRIMITIVE_IDS 19
 #define SL_BINDING_RAY_VERTICES 13
 #define SL_BINDING_RAY_ACCUM 14
 #define SL_BINDING_RAY_IMAGE 15

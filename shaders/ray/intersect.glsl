@@ -3,8 +3,24 @@
 #ifndef SL_RAY_INTERSECT_GLSL
 #define SL_RAY_INTERSECT_GLSL
 
-layout(std430, set = 0, binding = SL_BINDING_RAY_NODES) readonly buffer SlNodeBlock { GpuBvhNode slNodes[]; };
-layout(std430, set = 0, binding = SL_BINDING_RAY_PRIMITIVES) readonly buffer SlPrimitiveBlock { GpuRayPrimitive slPrimitives[]; };
+// GpuBvhNode and GpuRayPrimitive arrays, one texel per vec4: 3 texels a node, 4 a primitive.
+layout(set = 0, binding = SL_BINDING_RAY_NODES) uniform samplerBuffer slNodeTexels;
+layout(set = 0, binding = SL_BINDING_RAY_NODE_LINKS) uniform usamplerBuffer slNodeLinkTexels;
+layout(set = 0, binding = SL_BINDING_RAY_PRIMITIVES) uniform samplerBuffer slPrimitiveTexels;
+layout(set = 0, binding = SL_BINDING_RAY_PRIMITIVE_IDS) uniform usamplerBuffer slPrimitiveIdTexels;
+
+GpuBvhNode slNode(uint i)
+{
+  int t = 3 * int(i);
+  return GpuBvhNode(texelFetch(slNodeTexels, t), texelFetch(slNodeTexels, t + 1), texelFetch(slNodeLinkTexels, t + 2));
+}
+
+GpuRayPrimitive slPrimitive(uint i)
+{
+  int t = 4 * int(i);
+  return GpuRayPrimitive(texelFetch(slPrimitiveTexels, t), texelFetch(slPrimitiveTexels, t + 1),
+                         texelFetch(slPrimitiveTexels, t + 2), texelFetch(slPrimitiveIdTexels, t + 3));
+}
 
 struct SlHit {
   float t;
@@ -77,12 +93,12 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
   stack[top++] = 0u;
   while (top > 0) {
     uint id = stack[--top];
-    GpuBvhNode node = slNodes[id];
+    GpuBvhNode node = slNode(id);
     if (!slHitsBox(o, invD, tMin, hit.t, node.lo.xyz, node.hi.xyz))
       continue;
     if (node.link.y != 0u) {
       for (uint i = node.link.x; i < node.link.x + node.link.y; ++i) {
-        GpuRayPrimitive p = slPrimitives[i];
+        GpuRayPrimitive p = slPrimitive(i);
         vec2 uv = vec2(0.0);
         float t = p.ids.y == SL_RAY_SPHERE ? slIntersectSphere(o, d, p.a, tMin, hit.t)
                                            : slIntersectTriangle(o, d, p, tMin, hit.t, uv);

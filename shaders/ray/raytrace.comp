@@ -54,7 +54,7 @@ vec3 slTangentAlong(vec3 N, vec3 T)
 
 SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
 {
-  GpuRayPrimitive p = slPrimitives[h.primitive];
+  GpuRayPrimitive p = slPrimitive(h.primitive);
   SlSurface s;
   s.instance = p.ids.x;
   if (p.ids.y == SL_RAY_SPHERE) {
@@ -131,7 +131,9 @@ vec4 slRadiance(vec2 pixelPosition)
     radiance += weight * slShadeToward(s.P, s.N, s.X, s.Y, V, inst.unlit.rgb);
     // The mirror ray, weighted by Schlick's Fresnel reflectance of the material's F0.
     weight *= slFresnelSchlick(max(dot(s.N, V), 0.0), slMaterialValue(SL_MAP_SPECULAR_COLOR));
-    if (!(max(weight.r, max(weight.g, weight.b)) > 1e-4))
+    // A path whose weight falls below 1/255 ends, as POV-Ray's adc_bailout does by default: what
+    // it could still add is below one step of an 8-bit white.
+    if (!(max(weight.r, max(weight.g, weight.b)) >= 1.0 / 255.0))
       break;
     d = reflect(d, s.N);
     o = slOffsetRay(s.P, dot(d, s.Ng) >= 0.0 ? s.Ng : -s.Ng);
