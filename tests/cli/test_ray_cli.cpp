@@ -1,0 +1,95 @@
+// shadelab render --renderer ray as a user meets it: the README's command, the header attributes,
+// --compare's two panels, a glTF scene, and every bad option a usage error with no file written.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "image/exr.h"
+#include "testing/corpus.h"
+#include "testing/run.h"
+#include "testing/temp_dir.h"
+
+using namespace shadelab;
+using shadelab::testing::runShadelab;
+using shadelab::testing::TempDirTest;
+namespace fs = std::filesystem;
+
+namespace {
+
+class RayCli : public TempDirTest {
+protected:
+  RayCli() : TempDirTest("ray-cli") {}
+};
+
+}  // namespace
+
+TEST_F(RayCli, RendersTheDefaultSceneWithItsAttributes)
+{
+  const auto r = runShadelab("render --renderer ray -o " + path("ray.exr") + " --png " + path("ray.png") +
+                             " -W 96 -H 54 --spp 4 --filter mitchell --max-depth 3 --validate");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const ExrImage img = readExr(path("ray.exr"));
+  EXPECT_EQ(img.width, 96u);
+  EXPECT_EQ(std::get<std::string>(img.attributes.at("renderer")), "ray");
+  EXPECT_EQ(std::get<double>(img.attributes.at("spp")), 4.0);
+  EXPECT_EQ(std::get<double>(img.attributes.at("maxDepth")), 3.0);
+  EXPECT_EQ(std::get<std::string>(img.attributes.at("filter")), "mitchell");
+  EXPECT_EQ(std::get<std::string>(img.attributes.at("shadows")), "on");
+  EXPECT_TRUE(fs::exists(path("ray.png")));
+}
+
+TEST_F(RayCli, CompareShowsRasterPhongAndRayWithTheirDifference)
+{
+  const auto r = runShadelab("render --renderer ray --compare -o " + path("c.exr") + " -W 64 -H 36 --validate");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const ExrImage img = readExr(path("c.exr"));
+  EXPECT_EQ(img.width, 128u);
+  ASSERT_EQ(img.layers.count("difference"), 1u);
+  EXPECT_EQ(std::get<std::string>(img.attributes.at("renderer")), "raster|ray");
+  // The raster panel is the reference: its half of the difference layer is zero; the ray panel's
+  // is not (shadows and reflections).
+  const std::vector<float>& d = img.layers.at("difference");
+  double left = 0.0, right = 0.0;
+  for (uint32_t y = 0; y < 36; ++y)
+    for (uint32_t x = 0; x < 128; ++x)
+      (x < 64 ? left : right) += std::abs(d[(size_t(y) * 128 + x) * 4]);
+  EXPECT_EQ(left, 0.0);
+  EXPECT_GT(right, 0.1);
+}
+
+TEST_F(RayCli, RendersAGltfScene)
+{
+  const auto corpus = shadelab::testing::corpusDir();
+  if (!corpus) GTEST_SKIP() << "no corpus (../shared/corpus or SHADELAB_CORPUS)";
+  const fs::path box = *corpus / "gltf" / "samples" / "BoxVertexColors.gltf";
+  if (!fs::exists(box)) GTEST_SKIP() << box << " is missing";
+  const auto r = runShadelab("render " + box.string() + " --renderer ray -o " + path("box.exr") + " -W 64 -H 64 --validate");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const ExrImage img = readExr(path("box.exr"));
+  double covered = 0.0;
+  for (size_t i = 3; i < img.layers.at("").size(); i += 4)
+    covered += img.layers.at("")[i];
+  EXPECT_GT(covered, 100.0);
+}
+
+TEST_F(RayCli, BadOptionsAreUsageErrorsAndWriteNothing)
+{
+  const std::pair<const char*, const char*> cases[] = {
+    {"--renderer ray --max-depth 0", "--max-depth 0"},
+    {"--renderer ray --max-depth -3", "--max-depth -3"},
+    {"--renderer ray --max-depth 100000", "--max-depth 100000"},
+    {"--renderer ray --spp 0", "--spp 0"},
+    {"--renderer ray --filter lanczos", "--filter lanczos"},
+    {"--renderer pathtracer", "--renderer pathtracer"},
+    {"--spp 4", "apply to --renderer ray"},
+    {"--renderer ray --shading flat", "apply to --renderer raster"},
+  };
+  for (const auto& [args, message] : cases) {
+    const auto r = runShadelab(std::string("render ") + args + " -o " + path("x.exr") + " -W 16 -H 16");
+    EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    EXPECT_TRUE(fs::is_empty(dir)) << args;
+  }
+}
