@@ -123,12 +123,14 @@ gpu::GpuInstance gpuInstance(const Scene& scene, const Instance& inst)
     glm::uvec4(0u, 0u, mat && mat->alphaMode == Material::AlphaMode::Mask ? SL_ALPHA_MODE_MASK : SL_ALPHA_MODE_OPAQUE, 0);
   if (mat) {
     gi.material = glm::vec4(mat->metallic, mat->roughness, mat->alphaCutoff, mat->normalTexture.scale);
+    gi.optics = glm::vec4(mat->transmission, mat->ior, 0.0f, 0.0f);
     const TextureRef* refs[4] = {&mat->baseColorTexture, &mat->metallicRoughnessTexture, &mat->normalTexture,
                                  &mat->emissiveTexture};
     for (int k = 0; k < 4; ++k)
       gi.textures[k] = refs[k]->texture >= 0 && size_t(refs[k]->texture) < scene.textures.size() ? 1u : 0u;
   } else {
     gi.material = glm::vec4(0.0f, 0.5f, 0.5f, 1.0f);
+    gi.optics = glm::vec4(0.0f, 1.5f, 0.0f, 0.0f);
   }
   return gi;
 }

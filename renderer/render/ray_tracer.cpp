@@ -19,9 +19,30 @@ namespace {
 // Pixels per side of a tile: one submission, waited on with the device timeout, then progress.
 constexpr uint32_t kTileSize = 256;
 
-ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, ModelMath math, uint32_t lightCount)
+// Whether the device's subgroups can traverse as packets (SL_RAY_PACKETS): vote and arithmetic
+// operations in compute shaders.
+bool packetsFor(const Context& ctx)
+{
+  const auto chain = ctx.physicalDevice().getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceSubgroupProperties>();
+  const auto& sub = chain.get<vk::PhysicalDeviceSubgroupProperties>();
+  using F = vk::SubgroupFeatureFlagBits;
+  return (sub.supportedStages & vk::ShaderStageFlagBits::eCompute) && (sub.supportedOperations & F::eVote) &&
+         (sub.supportedOperations & F::eArithmetic);
+}
+
+CompileOptions rayCompileOptions(const Context& ctx)
 {
   CompileOptions options;
+  options.defines.emplace_back("SL_RAY_PACKETS", packetsFor(ctx) ? "1" : "0");
+  return options;
+}
+
+// refraction: the scene has a transmissive material, so paths branch (SL_RAY_REFRACTION).
+ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, ModelMath math, uint32_t lightCount,
+                                  bool refraction)
+{
+  CompileOptions options = rayCompileOptions(ctx);
+  options.defines.emplace_back("SL_RAY_REFRACTION", refraction ? "1" : "0");
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model, math));
   const CompileResult r = compileEmbedded("ray/raytrace.comp", ShaderStage::Compute, options);
   if (!r.ok()) throw Error("model '" + model.name + "' does not compile for the ray tracer:\n" + r.errorText());
@@ -53,7 +74,7 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, Mo
 
 ComputeProgram buildQueryProgram(const Context& ctx)
 {
-  const CompileResult r = compileEmbedded("ray/trace.comp", ShaderStage::Compute);
+  const CompileResult r = compileEmbedded("ray/trace.comp", ShaderStage::Compute, rayCompileOptions(ctx));
   if (!r.ok()) throw Error("ray/trace.comp does not compile:\n" + r.errorText());
   using T = vk::DescriptorType;
   return ComputeProgram(ctx, {.spirv = r.spirv,
@@ -118,10 +139,12 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   lightCount_ = uint32_t(lights.size());
   lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
   paramsPerSet_ = uint32_t(model.params.size());
+  refraction_ = false;
   std::vector<gpu::GpuInstance> instances;
   std::vector<glm::vec4> params;
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     instances.push_back(gpuInstance(scene, scene.instances[i]));
+    refraction_ = refraction_ || instances.back().optics.x > 0.0f;
     if (perInstance[i].size() != paramsPerSet_)
       throw Error("RayTracer::setScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
                   " parameters; model '" + model.name + "' has " + std::to_string(paramsPerSet_));
@@ -150,7 +173,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   const ModelMath math = o.nativeMath ? ModelMath::Native : ModelMath::Precise;
   auto found = programs_->render.find(math);
   if (found == programs_->render.end())
-    found = programs_->render.emplace(math, buildRenderProgram(ctx_, *model_, math, lightCount_)).first;
+    found = programs_->render.emplace(math, buildRenderProgram(ctx_, *model_, math, lightCount_, refraction_)).first;
   ComputeProgram& program = found->second;
 
   const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));

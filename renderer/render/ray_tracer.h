@@ -72,6 +72,7 @@ private:
   std::optional<BrdfModel> model_;
   uint32_t paramsPerSet_ = 0;
   uint32_t lightCount_ = 0;
+  bool refraction_ = false;  // a material transmits
   Buffer nodes_, primitives_, vertices_, instances_, lights_, params_;
   vk::raii::BufferView nodeView_{nullptr}, nodeLinkView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
   std::unique_ptr<Programs> programs_;

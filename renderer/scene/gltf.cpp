@@ -210,6 +210,9 @@ private:
         const Json& ext = (*list)[i].value("extensions", Json::object());
         if (ext.contains("KHR_materials_emissive_strength"))
           strength = ext["KHR_materials_emissive_strength"].value("emissiveStrength", 1.0f);
+        if (ext.contains("KHR_materials_transmission"))
+          m.transmission = ext["KHR_materials_transmission"].value("transmissionFactor", 0.0f);
+        if (ext.contains("KHR_materials_ior")) m.ior = ext["KHR_materials_ior"].value("ior", 1.5f);
       }
       for (int c = 0; c < 3 && size_t(c) < src.emissiveFactor.size(); ++c)
         m.emissive[c] = std::max(float(src.emissiveFactor[size_t(c)]), 0.0f) * strength;

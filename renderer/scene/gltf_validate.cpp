@@ -17,7 +17,7 @@ constexpr int kByte = TINYGLTF_COMPONENT_TYPE_BYTE, kUByte = TINYGLTF_COMPONENT_
               kUInt = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
 
 const std::set<std::string> kSupportedExtensions = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
-                                                    "KHR_mesh_quantization"};
+                                                    "KHR_materials_ior", "KHR_materials_transmission", "KHR_mesh_quantization"};
 
 struct AccessorInfo {
   int componentType = 0;
@@ -285,7 +285,8 @@ std::set<std::string> checkExtensions(const Reader& r, const Json& doc)
       if (std::string(key) == "extensionsRequired" && !kSupportedExtensions.contains(e.get<std::string>()))
         ctx.fail(at(key, i), cat("the file requires the extension ", e.get<std::string>(),
                                  ", which shadelab does not support (supported: KHR_lights_punctual, "
-                                 "KHR_materials_emissive_strength, KHR_mesh_quantization)"));
+                                 "KHR_materials_emissive_strength, KHR_materials_ior, KHR_materials_transmission, "
+                                 "KHR_mesh_quantization)"));
     }
   }
   return used;
@@ -575,12 +576,22 @@ void checkMaterials(const Reader& r, const Json& doc)
       ctx.fail(at(path, "alphaMode"), cat("'", *mode, "' is not OPAQUE, MASK or BLEND"));
     if (auto cutoff = r.number(m, "alphaCutoff", path); cutoff && !(*cutoff >= 0.0))
       ctx.fail(at(path, "alphaCutoff"), "must be >= 0");
-    if (const Json* ext = r.object(m, "extensions", path))
-      if (const Json* es = r.object(*ext, "KHR_materials_emissive_strength", at(path, "extensions")))
-        if (auto s = r.number(*es, "emissiveStrength", at(at(path, "extensions"), "KHR_materials_emissive_strength"));
+    if (const Json* ext = r.object(m, "extensions", path)) {
+      const std::string ep = at(path, "extensions");
+      if (const Json* es = r.object(*ext, "KHR_materials_emissive_strength", ep))
+        if (auto s = r.number(*es, "emissiveStrength", at(ep, "KHR_materials_emissive_strength"));
             s && !(*s >= 0.0 && std::isfinite(*s)))
-          ctx.fail(at(at(at(path, "extensions"), "KHR_materials_emissive_strength"), "emissiveStrength"),
-                   "must be a finite number >= 0");
+          ctx.fail(at(at(ep, "KHR_materials_emissive_strength"), "emissiveStrength"), "must be a finite number >= 0");
+      if (const Json* tr = r.object(*ext, "KHR_materials_transmission", ep)) {
+        const std::string tp = at(ep, "KHR_materials_transmission");
+        if (auto f = r.number(*tr, "transmissionFactor", tp); f && !(*f >= 0.0 && *f <= 1.0))
+          ctx.fail(at(tp, "transmissionFactor"), "must be in [0, 1]");
+        checkTextureInfo(r, *tr, "transmissionTexture", tp, textureCount);
+      }
+      if (const Json* io = r.object(*ext, "KHR_materials_ior", ep))
+        if (auto v = r.number(*io, "ior", at(ep, "KHR_materials_ior")); v && !(*v == 0.0 || (*v >= 1.0 && std::isfinite(*v))))
+          ctx.fail(at(at(ep, "KHR_materials_ior"), "ior"), "must be 0 (infinite) or a finite number >= 1");
+    }
   }
 }
 

@@ -58,6 +58,10 @@ struct Material {
   glm::vec3 ambient{0.0f};   // k_a, the ambient reflectance (docs/brdfs.md, "Ambient")
   TextureRef baseColorTexture, metallicRoughnessTexture, normalTexture, emissiveTexture;
   bool doubleSided = false;
+  // KHR_materials_transmission and KHR_materials_ior: the share of the dielectric part that light
+  // passes through (the ray tracer refracts it), and the index of refraction (0: infinite, a mirror).
+  float transmission = 0.0f;
+  float ior = 1.5f;
   enum class AlphaMode { Opaque, Mask, Blend } alphaMode = AlphaMode::Opaque;
   float alphaCutoff = 0.5f;
 };

@@ -36,6 +36,8 @@ using mat4 = glm::mat4;
 
 // The traversal stack's depth; the BVH builder keeps every leaf at most this deep.
 #define SL_RAY_STACK_SIZE 64
+// Rays waiting in a ray tree (scenes with transmission, SL_RAY_REFRACTION).
+#define SL_RAY_BRANCHES 8
 
 // GpuRayPrimitive.ids.y for an analytic sphere (a triangle holds its first vertex index there).
 #define SL_RAY_SPHERE 0xffffffffu

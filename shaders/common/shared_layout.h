@@ -105,6 +105,7 @@ struct GpuInstance {
   uvec4 indices;        // z alpha mode (x, y, w unused)
   vec4 material;        // x metallic, y roughness factors, z alpha cutoff, w normal-map scale
   uvec4 textures;       // 1 where the material has a base colour, metallic-roughness, normal, emissive texture
+  vec4 optics;          // x transmission, y index of refraction (0: infinite) (the ray tracer's)
 };
 
 #ifdef __cplusplus
@@ -112,7 +113,7 @@ struct GpuInstance {
 // (std430) where every member is 4.
 static_assert(sizeof(GpuLight) == 4 * sizeof(vec4) && alignof(GpuLight) <= 16);
 static_assert(sizeof(GpuFrame) == 2 * sizeof(mat4) + sizeof(vec4));
-static_assert(sizeof(GpuInstance) == 2 * sizeof(mat4) + 7 * sizeof(vec4));
+static_assert(sizeof(GpuInstance) == 2 * sizeof(mat4) + 8 * sizeof(vec4));
 static_assert(sizeof(GpuRasterPush) == 2 * sizeof(uint));
 }  // namespace shadelab::gpu
 #endif

@@ -1,5 +1,7 @@
 // Closest-hit and any-hit ray queries against the scene's BVH of triangles and analytic spheres
 // (render/bvh.h builds it; docs/raytrace.md). Every test is written so that a NaN rejects.
+// SL_RAY_PACKETS 1 (the including shader enables GL_KHR_shader_subgroup_vote and _arithmetic):
+// the subgroup traverses as one packet.
 #ifndef SL_RAY_INTERSECT_GLSL
 #define SL_RAY_INTERSECT_GLSL
 
@@ -94,8 +96,19 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
   while (top > 0) {
     uint id = stack[--top];
     GpuBvhNode node = slNode(id);
-    if (!slHitsBox(o, invD, tMin, hit.t, node.lo.xyz, node.hi.xyz))
+    bool enter = slHitsBox(o, invD, tMin, hit.t, node.lo.xyz, node.hi.xyz);
+#if SL_RAY_PACKETS
+    // The subgroup's rays traverse together (packets, Wald et al. 2001): a node is entered when any
+    // of them enters it, so the lanes take the same branches (llvmpipe runs both sides of a
+    // divergent branch). A lane whose ray misses the box tests the leaf's primitives for nothing,
+    // never wrongly: the primitive tests are exact. Lanes that do not run together (no convergence
+    // is promised) each traverse as their own packet, which is as correct.
+    if (!subgroupAny(enter))
       continue;
+#else
+    if (!enter)
+      continue;
+#endif
     if (node.link.y != 0u) {
       for (uint i = node.link.x; i < node.link.x + node.link.y; ++i) {
         GpuRayPrimitive p = slPrimitive(i);
@@ -113,7 +126,11 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
       }
     } else {
       // The nearer child on top, so it is visited first and shortens the ray for the other.
+#if SL_RAY_PACKETS
+      bool negative = subgroupAdd(d[node.link.z]) < 0.0;
+#else
       bool negative = d[node.link.z] < 0.0;
+#endif
       uint left = id + 1u, right = node.link.x;
       stack[top++] = negative ? left : right;
       stack[top++] = negative ? right : left;

@@ -1,4 +1,8 @@
 #version 460
+#if SL_RAY_PACKETS
+#extension GL_KHR_shader_subgroup_vote : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#endif
 // The Whitted ray tracer (docs/raytrace.md): camera rays through the pixel's samples, the local term
 // from the model's BRDF through the raster path's lighting loop (common/lighting.glsl) with a shadow
 // ray per light, and a mirror ray weighted by Fresnel's reflectance up to the maximum depth.
@@ -43,6 +47,7 @@ struct SlSurface {
   vec2 uv;
   vec4 color;
   uint instance;
+  bool entering;  // the ray arrived on the front of the surface (its outward normal's side)
 };
 
 // A unit vector perpendicular to N along T where T has a part perpendicular to N (the raster
@@ -88,13 +93,61 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     s.Y = cross(s.N, s.X) * (a.tangent.w < 0.0 ? -1.0 : 1.0);
   }
   // Seen from behind, a surface is shaded as its back (double-sided; closed meshes never show it).
-  if (dot(s.Ng, d) > 0.0) {
+  s.entering = dot(s.Ng, d) <= 0.0;
+  if (!s.entering) {
     s.Ng = -s.Ng;
     s.N = -s.N;
     s.Y = -s.Y;
   }
   return s;
 }
+
+float slMax(vec3 v) { return max(v.r, max(v.g, v.b)); }
+
+// A path's weight below which it ends, as POV-Ray's adc_bailout by default: what it could still add
+// is below one step of an 8-bit white.
+const float SL_RAY_BAILOUT = 1.0 / 255.0;
+
+// What the hit of a ray along d gives: the local term (the model's BRDF under the lights, the
+// ambient term and emission), the mirror ray's weight, and where the material transmits
+// (KHR_materials_transmission) the refracted ray's weight and direction. The mirror weight is
+// Schlick's Fresnel of the material's F0, and for the transmitted share the exact dielectric
+// Fresnel of its index, whose remainder refracts (tinted by the base colour, as glTF's transmission
+// is); the local term keeps the share that does not transmit. Total internal reflection gives the
+// refracted ray no weight.
+void slScatter(SlSurface s, vec3 d, GpuInstance inst, out vec3 local, out vec3 mirror, out vec3 transmitted, out vec3 refracted)
+{
+  vec3 V = -d;
+  float c = max(dot(s.N, V), 0.0);
+  float T = clamp(inst.optics.x, 0.0, 1.0) * (1.0 - clamp(inst.material.x, 0.0, 1.0));
+  local = (1.0 - T) * slShadeToward(s.P, s.N, s.X, s.Y, V, inst.unlit.rgb);
+  mirror = slFresnelSchlick(c, slMaterialValue(SL_MAP_SPECULAR_COLOR));
+  transmitted = vec3(0.0);
+  refracted = vec3(0.0);
+#if SL_RAY_REFRACTION
+  if (T > 0.0) {
+    float ior = inst.optics.y;
+    float eta = s.entering ? ior : 1.0 / ior;  // n_t / n_i
+    float F = ior == 0.0 ? 1.0 : slFresnelDielectric(c, eta);
+    mirror = mix(mirror, vec3(F), T);
+    refracted = ior == 0.0 ? vec3(0.0) : refract(d, s.N, 1.0 / eta);
+    transmitted = dot(refracted, refracted) > 0.0 ? T * (1.0 - F) * slMaterial.baseColor : vec3(0.0);
+  }
+#endif
+}
+
+// Sets the material and the model's parameters of the surface's instance, and returns the instance.
+GpuInstance slUseMaterial(SlSurface s)
+{
+  GpuInstance inst = slInstances[s.instance];
+  slMaterial = SlMaterialPoint(inst.baseColor.rgb * s.color.rgb, inst.material.x, inst.material.y);
+  slLoadBrdfParams(s.instance * slRay.options.y);
+  slShadedNg = s.Ng;
+  return inst;
+}
+
+// Where a ray from P along dir starts: off the surface on the side dir goes to.
+vec3 slLeave(SlSurface s, vec3 dir) { return slOffsetRay(s.P, dot(dir, s.Ng) >= 0.0 ? s.Ng : -s.Ng); }
 
 // Radiance (rgb) and coverage (a) along the camera ray through `pixelPosition` (in pixels).
 vec4 slRadiance(vec2 pixelPosition)
@@ -109,12 +162,38 @@ vec4 slRadiance(vec2 pixelPosition)
   vec3 toNear = mat3(slRay.cameraToWorld) * (perspective ? p : vec3(0.0, 0.0, p.z));
   vec3 d = perspective ? normalize(toNear) : slRay.forward.xyz;
   float tMin = length(toNear);
-  vec3 radiance = vec3(0.0), weight = vec3(1.0);
+  vec3 radiance = vec3(0.0);
   float coverage = 0.0;
+#if SL_RAY_REFRACTION
+  // A ray tree: each hit may send a mirror and a refracted ray; the pending ones wait here (a full
+  // stack drops the new ray, documented in docs/raytrace.md).
+  vec3 stackO[SL_RAY_BRANCHES], stackD[SL_RAY_BRANCHES], stackW[SL_RAY_BRANCHES];
+  uint stackDepth[SL_RAY_BRANCHES];
+  int top = 0;
+  stackO[0] = o;
+  stackD[0] = d;
+  stackW[0] = vec3(1.0);
+  stackDepth[0] = 1u;
+  top = 1;
+  while (top > 0) {
+    --top;
+    o = stackO[top];
+    d = stackD[top];
+    vec3 weight = stackW[top];
+    uint depth = stackDepth[top];
+#else
+  // One path: the mirror ray of each hit.
+  vec3 weight = vec3(1.0);
   for (uint depth = 1u; depth <= slRay.image.w; ++depth) {
+#endif
     SlHit h;
-    if (!slTrace(o, d, depth == 1u ? tMin : 0.0, 3.0e38, false, h))
+    if (!slTrace(o, d, depth == 1u ? tMin : 0.0, 3.0e38, false, h)) {
+#if SL_RAY_REFRACTION
+      continue;
+#else
       break;
+#endif
+    }
     SlSurface s = slSurfaceAt(h, o, d);
     if (depth == 1u) {
       coverage = 1.0;
@@ -123,20 +202,36 @@ vec4 slRadiance(vec2 pixelPosition)
       if (slRay.options.w == SL_RAY_OUTPUT_NORMAL)
         return vec4(s.N * 0.5 + 0.5, 1.0);
     }
-    GpuInstance inst = slInstances[s.instance];
-    slMaterial = SlMaterialPoint(inst.baseColor.rgb * s.color.rgb, inst.material.x, inst.material.y);
-    slLoadBrdfParams(s.instance * slRay.options.y);
-    slShadedNg = s.Ng;
-    vec3 V = -d;
-    radiance += weight * slShadeToward(s.P, s.N, s.X, s.Y, V, inst.unlit.rgb);
-    // The mirror ray, weighted by Schlick's Fresnel reflectance of the material's F0.
-    weight *= slFresnelSchlick(max(dot(s.N, V), 0.0), slMaterialValue(SL_MAP_SPECULAR_COLOR));
-    // A path whose weight falls below 1/255 ends, as POV-Ray's adc_bailout does by default: what
-    // it could still add is below one step of an 8-bit white.
-    if (!(max(weight.r, max(weight.g, weight.b)) >= 1.0 / 255.0))
+    GpuInstance inst = slUseMaterial(s);
+    vec3 local, mirror, transmitted, refracted;
+    slScatter(s, d, inst, local, mirror, transmitted, refracted);
+    radiance += weight * local;
+#if SL_RAY_REFRACTION
+    if (depth >= slRay.image.w)
+      continue;
+    vec3 wt = weight * transmitted, wm = weight * mirror;
+    if (slMax(wt) >= SL_RAY_BAILOUT && top < SL_RAY_BRANCHES) {
+      stackO[top] = slLeave(s, refracted);
+      stackD[top] = refracted;
+      stackW[top] = wt;
+      stackDepth[top] = depth + 1u;
+      ++top;
+    }
+    vec3 r = reflect(d, s.N);
+    if (slMax(wm) >= SL_RAY_BAILOUT && top < SL_RAY_BRANCHES) {
+      stackO[top] = slLeave(s, r);
+      stackD[top] = r;
+      stackW[top] = wm;
+      stackDepth[top] = depth + 1u;
+      ++top;
+    }
+#else
+    weight *= mirror;
+    if (!(slMax(weight) >= SL_RAY_BAILOUT))
       break;
     d = reflect(d, s.N);
-    o = slOffsetRay(s.P, dot(d, s.Ng) >= 0.0 ? s.Ng : -s.Ng);
+    o = slLeave(s, d);
+#endif
   }
   return vec4(radiance, coverage);
 }

@@ -1,4 +1,8 @@
 #version 460
+#if SL_RAY_PACKETS
+#extension GL_KHR_shader_subgroup_vote : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#endif
 // The trace entry point: the closest (or any) hit of each given ray, for tests and tools.
 #include "common/ray_layout.h"
 layout(local_size_x = SL_RAY_QUERY_LOCAL_SIZE) in;

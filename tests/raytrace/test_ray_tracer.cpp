@@ -339,3 +339,100 @@ TEST_F(RayTracerTest, ModelsThatReturnNaNAreReplacedAndCounted)
   for (float v : img.rgba)
     ASSERT_TRUE(std::isfinite(v));
 }
+
+namespace {
+
+// Unpolarised Fresnel reflectance of a dielectric boundary, eta = n_t / n_i, in double precision;
+// 1 under total internal reflection.
+double fresnel(double cosI, double eta)
+{
+  const double sin2T = (1.0 - cosI * cosI) / (eta * eta);
+  if (sin2T >= 1.0) return 1.0;
+  const double cosT = std::sqrt(1.0 - sin2T);
+  const double rs = (cosI - eta * cosT) / (cosI + eta * cosT), rp = (eta * cosI - cosT) / (eta * cosI + cosT);
+  return 0.5 * (rs * rs + rp * rp);
+}
+
+// Snell's law for unit d and unit n facing against d; false under total internal reflection.
+bool refractRay(glm::dvec3 d, glm::dvec3 n, double etaRatio /* n_i / n_t */, glm::dvec3& out)
+{
+  const double c = -glm::dot(d, n);
+  const double k = 1.0 - etaRatio * etaRatio * (1.0 - c * c);
+  if (k < 0.0) return false;
+  out = etaRatio * d + (etaRatio * c - std::sqrt(k)) * n;
+  return true;
+}
+
+}  // namespace
+
+TEST_F(RayTracerTest, AGlassSphereInvertsTheImageBehindItAsSnellsLawPredicts)
+{
+  // A glass sphere (transmission 1, ior 1.5) before a wall whose left half glows red and right half
+  // green; no lights. Through the sphere's middle the halves swap.
+  Scene s;
+  Material glass = plainMaterial(glm::vec3(1.0f));
+  glass.transmission = 1.0f;
+  glass.ior = 1.5f;
+  Material red = plainMaterial(glm::vec3(0.0f)), green = red;
+  red.emissive = glm::vec3(1.0f, 0.0f, 0.0f);
+  green.emissive = glm::vec3(0.0f, 1.0f, 0.0f);
+  s.materials = {glass, red, green};
+  s.meshes.push_back(makeSphere(0.5f, 8, 0));
+  s.meshes.push_back(makePlane(6.0f, 6.0f, 1, 1));
+  s.meshes.push_back(makePlane(6.0f, 6.0f, 1, 2));
+  s.instances.push_back(Instance{.mesh = 0});
+  s.instances.push_back(Instance{.mesh = 1, .transform = glm::translate(glm::mat4(1.0f), glm::vec3(-3.0f, 0.0f, -2.0f))});
+  s.instances.push_back(Instance{.mesh = 2, .transform = glm::translate(glm::mat4(1.0f), glm::vec3(3.0f, 0.0f, -2.0f))});
+  Camera camera;
+  camera.cameraToWorld = glm::inverse(glm::lookAt(glm::vec3(0.0f, 0.0f, 3.0f), glm::vec3(0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+  camera.yfov = glm::radians(30.0f);
+  const uint32_t w = 160, h = 160;
+  const RenderedImage img = render(s, "lambert", {.width = w, .height = h, .maxDepth = 6}, &camera);
+
+  // The double-precision path through the sphere: in, across, out, to the wall (z = -2).
+  // 1: the wall's red half, 2: its green half, 0: no wall or total internal reflection, -1: not
+  // through the sphere (not tested).
+  std::vector<double> weight(size_t(w) * h, 0.0);
+  auto expected = [&](uint32_t x, uint32_t y) {
+    const PixelRay r = pixelRay(camera, w, h, x, y);
+    double margin = 0.0;
+    const double t = hitSphere(r, glm::dvec3(0.0), 0.5, &margin);
+    if (t <= 0.0 || margin < 0.05) return -1;
+    const glm::dvec3 p = r.origin + t * r.direction, n = glm::normalize(p);
+    glm::dvec3 inside, out;
+    if (!refractRay(r.direction, n, 1.0 / 1.5, inside)) return 0;
+    const double chord = -2.0 * glm::dot(p, inside);  // |p + s inside| = 0.5 again
+    const glm::dvec3 q = p + chord * inside, m = glm::normalize(q);
+    if (!refractRay(inside, -m, 1.5, out)) return 0;
+    const double f = (1.0 - fresnel(-glm::dot(r.direction, n), 1.5)) * (1.0 - fresnel(glm::dot(inside, m), 1.0 / 1.5));
+    weight[size_t(y) * w + x] = f;
+    if (out.z >= 0.0) return 0;
+    const glm::dvec3 wall = q + ((-2.0 - q.z) / out.z) * out;
+    if (std::abs(wall.x) > 5.9 || std::abs(wall.y) > 2.9) return 0;
+    return wall.x < 0.0 ? 1 : 2;
+  };
+  auto actual = [](glm::vec4 v) { return v.r > 0.05f && v.r > v.g ? 1 : v.g > 0.05f && v.g > v.r ? 2 : 0; };
+  size_t compared = 0;
+  expectWithinOnePixel(img, expected, actual, "through the glass", &compared);
+  EXPECT_GT(compared, 2000u);
+  // Inverted: left of the sphere's centre the green half shows, right of it the red one.
+  EXPECT_EQ(actual(img.at(w / 2 - 8, h / 2)), 2);
+  EXPECT_EQ(actual(img.at(w / 2 + 8, h / 2)), 1);
+  // The light that comes through is Fresnel's transmittance in and out; internal reflections add
+  // a few percent at most.
+  size_t checked = 0;
+  for (uint32_t y = 1; y + 1 < h; ++y)
+    for (uint32_t x = 1; x + 1 < w; ++x) {
+      const int e = expected(x, y);
+      if (e <= 0) continue;
+      bool uniform = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          uniform = uniform && expected(uint32_t(int(x) + dx), uint32_t(int(y) + dy)) == e;
+      if (!uniform) continue;
+      ++checked;
+      const glm::vec4 v = img.at(x, y);
+      EXPECT_NEAR(e == 1 ? v.r : v.g, weight[size_t(y) * w + x], 0.05) << "(" << x << ", " << y << ")";
+    }
+  EXPECT_GT(checked, 1000u);
+}

@@ -316,6 +316,31 @@ TEST_F(GltfHostile, BadCamerasAndLights)
   expectLoadError(write(w), {"nodes[0].extensions.KHR_lights_punctual.light"});
 }
 
+TEST_F(GltfHostile, BadTransmissionAndIor)
+{
+  GltfWriter w = triangle();
+  w.doc["extensionsUsed"] = {"KHR_materials_transmission", "KHR_materials_ior"};
+  w.doc["extensionsRequired"] = {"KHR_materials_transmission", "KHR_materials_ior"};
+  w.doc["meshes"][0]["primitives"][0]["material"] = 0;
+  auto material = [&](const json& extensions) { w.doc["materials"] = {{{"extensions", extensions}}}; };
+  material({{"KHR_materials_transmission", {{"transmissionFactor", 1.5}}}});
+  expectLoadError(write(w), {"materials[0].extensions.KHR_materials_transmission.transmissionFactor", "[0, 1]"});
+  material({{"KHR_materials_transmission", {{"transmissionTexture", {{"index", 4}}}}}});
+  expectLoadError(write(w), {"materials[0].extensions.KHR_materials_transmission.transmissionTexture"});
+  material({{"KHR_materials_ior", {{"ior", 0.5}}}});
+  expectLoadError(write(w), {"materials[0].extensions.KHR_materials_ior.ior", ">= 1"});
+  material({{"KHR_materials_ior", {{"ior", "glass"}}}});
+  expectLoadError(write(w), {"materials[0].extensions.KHR_materials_ior.ior"});
+  // Valid values reach the material; ior 0 is the extension's infinite index.
+  material({{"KHR_materials_transmission", {{"transmissionFactor", 0.75}}}, {"KHR_materials_ior", {{"ior", 1.33}}}});
+  const Scene s = loadGltf(write(w));
+  ASSERT_EQ(s.materials.size(), 1u);
+  EXPECT_FLOAT_EQ(s.materials[0].transmission, 0.75f);
+  EXPECT_FLOAT_EQ(s.materials[0].ior, 1.33f);
+  material({{"KHR_materials_ior", {{"ior", 0}}}});
+  EXPECT_FLOAT_EQ(loadGltf(write(w)).materials[0].ior, 0.0f);
+}
+
 // stb_image 2.27 overflows its Huffman size table on a DHT with more than 256 codes; the loader
 // refuses such JPEGs (a warning, the image dropped) however stb would find them: after 0xFF fill
 // bytes before SOI (found by the sanitize-loader fuzz run), and in a DHT cut off by the file's end.
