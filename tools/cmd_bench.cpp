@@ -9,6 +9,7 @@
 
 #include "bench/compare.h"
 #include "bench/runner.h"
+#include "render/ray_tracer.h"
 #include "brdf/model.h"
 #include "commands.h"
 #include "error.h"
@@ -32,6 +33,8 @@ struct BenchArgs {
   int64_t lights = 0;
   std::string format = "rgba16f";
   std::string math = "precise";
+  std::string renderer = "raster";
+  int64_t spp = 1, maxDepth = 4;
   std::string device;
   std::string json;
   std::vector<std::string> compare;
@@ -105,6 +108,15 @@ void runBenchCommand(const BenchArgs& a)
   s.lights = uint32_t(a.lights);
   s.colorFormat = a.format;
   s.math = a.math;
+  if (a.renderer != "raster" && a.renderer != "ray") throw UsageError("--renderer " + a.renderer + ": expected raster or ray");
+  if (a.spp < 1 || a.spp > kMaxSamplesPerPixel)
+    throw UsageError("--spp " + std::to_string(a.spp) + ": expected 1 to " + std::to_string(kMaxSamplesPerPixel));
+  if (a.maxDepth < 1 || a.maxDepth > kMaxRayDepth)
+    throw UsageError("--max-depth " + std::to_string(a.maxDepth) + ": expected 1 to " + std::to_string(kMaxRayDepth));
+  if (a.renderer == "raster" && (a.spp != 1 || a.maxDepth != 4)) throw UsageError("--spp and --max-depth apply to --renderer ray");
+  s.renderer = a.renderer;
+  s.spp = uint32_t(a.spp);
+  s.maxDepth = uint32_t(a.maxDepth);
 
   if (s.scene == "default") checkTessellationFitsHost(a.tessellation);
   Context ctx(ContextOptions{.validation = a.validate, .device = a.device, .gpuTimeoutSeconds = a.timeout});
@@ -159,6 +171,9 @@ void addBenchCommand(CLI::App& app)
   cmd->add_option("--format", args->format, "Colour target: rgba16f (what render writes) or rgba32f")->capture_default_str();
   cmd->add_option("--math", args->math, "The models' pow, log, acos, ...: precise (shadelab's) or native (the device's own)")
     ->capture_default_str();
+  cmd->add_option("--renderer", args->renderer, "raster, or ray: time the ray tracer (one case per model)")->capture_default_str();
+  cmd->add_option("--spp", args->spp, "Ray tracer: samples per pixel")->capture_default_str();
+  cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path")->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
   cmd->add_option("--json", args->json, "Also write the JSON report here (docs/bench.md)");
   cmd->add_option("--compare", args->compare, "Compare two JSON reports A B instead of running")->expected(2);

@@ -38,6 +38,9 @@ ReportComparison compareReports(const BenchReport& a, const BenchReport& b)
   differs(r.settingsDifferences, "lights", std::to_string(sa.lights), std::to_string(sb.lights));
   differs(r.settingsDifferences, "colour format", sa.colorFormat, sb.colorFormat);
   differs(r.settingsDifferences, "math", sa.math, sb.math);
+  differs(r.settingsDifferences, "renderer", sa.renderer, sb.renderer);
+  differs(r.settingsDifferences, "spp", std::to_string(sa.spp), std::to_string(sb.spp));
+  differs(r.settingsDifferences, "max depth", std::to_string(sa.maxDepth), std::to_string(sb.maxDepth));
   differs(r.settingsDifferences, "time source", a.timeSource, b.timeSource);
 
   std::map<std::string, const BenchCaseResult*> inB;

@@ -143,7 +143,10 @@ std::string reportToJson(const BenchReport& r)
       {"tessellation", s.tessellation},
       {"lights", s.lights},
       {"colorFormat", s.colorFormat},
-      {"math", s.math}}},
+      {"math", s.math},
+      {"renderer", s.renderer},
+      {"spp", s.spp},
+      {"maxDepth", s.maxDepth}}},
     {"triangles", r.triangles},
     {"lightCount", r.lightCount},
     {"timeSource", r.timeSource},
@@ -193,6 +196,9 @@ BenchReport reportFromJson(const std::string& text, const std::string& name)
     r.settings.lights = u32(s, "lights", 0, name);
     r.settings.colorFormat = s.at("colorFormat").get<std::string>();
     r.settings.math = s.value("math", "precise");  // reports before it was a setting were precise
+    r.settings.renderer = s.value("renderer", "raster");  // and raster, before the ray tracer
+    r.settings.spp = s.value("spp", 1u);
+    r.settings.maxDepth = s.value("maxDepth", 4u);
     r.triangles = j.at("triangles").get<uint64_t>();
     r.lightCount = j.at("lightCount").get<uint32_t>();
     r.timeSource = j.at("timeSource").get<std::string>();
@@ -255,7 +261,7 @@ std::string formatReport(const BenchReport& r)
   }
   out += format(
     "score %.2f: geometric mean of the non-null cases' Mpixels/s. Comparable only between runs with\n"
-    "the same settings (scene, size, models, shadings, interpolations, tessellation, lights, format, math).\n",
+    "the same settings (scene, size, models, shadings, interpolations, tessellation, lights, format, math, renderer).\n",
     r.score);
   if (r.validationMessages > 0)
     out += format("warning: the validation layer reported %u messages; timings include its overhead\n", r.validationMessages);

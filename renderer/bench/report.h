@@ -28,6 +28,10 @@ struct BenchSettings {
   uint32_t lights = 0;           // > 0: a ring of this many point lights replaces the scene's lights
   std::string colorFormat = "rgba16f";
   std::string math = "precise";  // the models' pow, log, ...: shadelab's precise versions, or native (Variant::nativeMath)
+  // "raster", or "ray": the ray tracer, with its samples per pixel and maximum depth (the shadings
+  // and interpolations do not apply; its cases' shading is "ray", their interpolation "-").
+  std::string renderer = "raster";
+  uint32_t spp = 1, maxDepth = 4;
 };
 
 struct BenchCase {

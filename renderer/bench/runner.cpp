@@ -8,6 +8,7 @@
 #include "bench/host_info.h"
 #include "error.h"
 #include "render/raster.h"
+#include "render/ray_tracer.h"
 #include "scene/builtin.h"
 #include "scene/gltf.h"
 #include "shadelab/version.h"
@@ -66,12 +67,12 @@ BenchDevice benchDevice(const Context& ctx)
           .timestampPeriodNs = ctx.timestampPeriod()};
 }
 
-// Times one prepared case: the first draw, the warm-up, then the timed frames.
-void timeFrames(RasterRenderer& renderer, const BenchSettings& s, BenchCaseResult& result)
+// Times one prepared case: the first frame, the warm-up, then the timed frames.
+void timeFrames(const std::function<FrameTiming()>& frame, const BenchSettings& s, BenchCaseResult& result)
 {
-  result.firstDrawMilliseconds = renderer.submitFrame().cpuMilliseconds;
+  result.firstDrawMilliseconds = frame().cpuMilliseconds;
   for (uint32_t i = 0; i < s.warmupFrames; ++i)
-    renderer.submitFrame();
+    frame();
   std::vector<double> cpu, gpu;
   bool allGpu = true;
   const auto start = Clock::now();
@@ -79,7 +80,7 @@ void timeFrames(RasterRenderer& renderer, const BenchSettings& s, BenchCaseResul
   cpu.reserve(wanted);
   gpu.reserve(wanted);
   while (wanted ? cpu.size() < wanted : (cpu.size() < 3 || secondsSince(start) < s.durationSeconds)) {
-    const FrameTiming t = renderer.submitFrame();
+    const FrameTiming t = frame();
     cpu.push_back(t.cpuMilliseconds);
     if (t.gpuMilliseconds)
       gpu.push_back(*t.gpuMilliseconds);
@@ -95,6 +96,12 @@ void timeFrames(RasterRenderer& renderer, const BenchSettings& s, BenchCaseResul
 std::vector<BenchCase> benchCases(const BenchSettings& s)
 {
   std::vector<BenchCase> cases;
+  if (s.renderer == "ray") {
+    cases.push_back({"null", "ray", "-", s.width, s.height, true});
+    for (const std::string& brdf : s.brdfs)
+      cases.push_back({brdf, "ray", "-", s.width, s.height, false});
+    return cases;
+  }
   for (const std::string& interpolation : s.interpolations) {
     cases.push_back({"null", "phong", interpolation, s.width, s.height, true});
     for (const std::string& brdf : s.brdfs)
@@ -114,7 +121,8 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
   report.device = benchDevice(ctx);
   report.host = hostInfo();
   report.settings = settings;
-  report.timeSource = ctx.timestampPeriod() ? "gpu" : "cpu";
+  // The ray tracer's frames are whole renders timed on the host.
+  report.timeSource = ctx.timestampPeriod() && settings.renderer != "ray" ? "gpu" : "cpu";
   const uint32_t validationBefore = ctx.validationLog().count;
 
   const uint32_t maxDim = ctx.limits().maxImageDimension2D;
@@ -128,6 +136,8 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
   std::map<std::string, BrdfModel> models;  // resolved before any work, so a bad name fails at once
   for (const std::string& name : settings.brdfs)
     models.emplace(name, resolveModel(name));
+  const bool ray = settings.renderer == "ray";
+  if (!ray && settings.renderer != "raster") throw UsageError("--renderer " + settings.renderer + ": expected raster or ray");
   for (const std::string& s : settings.shadings)
     if (!parseShading(s)) throw UsageError("--shading " + s + ": expected flat, gouraud or phong");
   for (const std::string& i : settings.interpolations)
@@ -138,6 +148,7 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
   report.lightCount = uint32_t(scene.lights.size());
 
   RasterRenderer renderer(ctx);
+  RayTracer tracer(ctx);
   const std::vector<BenchCase> cases = benchCases(settings);
   std::string modelOnDevice;
   std::map<std::string, double> nullMilliseconds;  // by interpolation
@@ -147,23 +158,49 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
     // The scene is uploaded once per model; the renderer keeps that model's pipelines meanwhile.
     if (c.brdf != modelOnDevice) {
       const BrdfModel& model = c.isNull ? nullModel() : models.at(c.brdf);
-      renderer.setScene(scene, model, instanceParams(scene, model));
+      if (ray) {
+        tracer.setScene(scene, model, instanceParams(scene, model));
+        report.triangles = tracer.rayScene().triangles;
+      } else {
+        renderer.setScene(scene, model, instanceParams(scene, model));
+        report.triangles = renderer.gpuScene().triangleCount;
+      }
       modelOnDevice = c.brdf;
-      report.triangles = renderer.gpuScene().triangleCount;
     }
-    const Variant variant{*parseShading(c.shading), *parseInterpolation(c.interpolation),
-                          c.isNull ? Output::Uv : Output::Radiance, nativeMath};
     BenchCaseResult result;
     result.benchCase = c;
-    result.pipelineSeconds = renderer.preparePipeline(camera, variant, format);
-    renderer.prepareFrameLoop(camera, RenderOptions{.width = c.width,
-                                                    .height = c.height,
-                                                    .shading = variant.shading,
-                                                    .interpolation = variant.interpolation,
-                                                    .output = variant.output,
-                                                    .colorFormat = format,
-                                                    .nativeMath = nativeMath});
-    timeFrames(renderer, settings, result);
+    if (ray) {
+      // A frame is a whole render: the tiles' dispatches and the readback (docs/bench.md). The null
+      // case writes the camera rays' uv: traversal without shading.
+      const RayRenderOptions options{.width = c.width,
+                                     .height = c.height,
+                                     .samplesPerPixel = settings.spp,
+                                     .maxDepth = settings.maxDepth,
+                                     .output = c.isNull ? Output::Uv : Output::Radiance,
+                                     .nativeMath = nativeMath};
+      const auto built = Clock::now();
+      tracer.render(camera, RayRenderOptions{.width = 1, .height = 1, .output = options.output, .nativeMath = nativeMath});
+      result.pipelineSeconds = secondsSince(built);
+      timeFrames(
+        [&] {
+          const auto t = Clock::now();
+          tracer.render(camera, options);
+          return FrameTiming{.cpuMilliseconds = secondsSince(t) * 1e3};
+        },
+        settings, result);
+    } else {
+      const Variant variant{*parseShading(c.shading), *parseInterpolation(c.interpolation),
+                            c.isNull ? Output::Uv : Output::Radiance, nativeMath};
+      result.pipelineSeconds = renderer.preparePipeline(camera, variant, format);
+      renderer.prepareFrameLoop(camera, RenderOptions{.width = c.width,
+                                                      .height = c.height,
+                                                      .shading = variant.shading,
+                                                      .interpolation = variant.interpolation,
+                                                      .output = variant.output,
+                                                      .colorFormat = format,
+                                                      .nativeMath = nativeMath});
+      timeFrames([&] { return renderer.submitFrame(); }, settings, result);
+    }
     const double ms = result.frameMilliseconds();
     if (ms > 0.0) {
       result.mpixelsPerSecond = double(c.width) * c.height / (ms * 1e3);

@@ -62,6 +62,30 @@ TEST_F(BenchRun, TinyMatrixCompletesWithoutValidationMessages)
   EXPECT_TRUE(errors.empty()) << errors.front();
 }
 
+TEST_F(BenchRun, RayTracerCasesAreOnePerModelAfterTheirFloor)
+{
+  BenchSettings s = tinySettings();
+  s.renderer = "ray";
+  s.spp = 2;
+  s.brdfs = {"lambert", "blinn-phong"};
+  const BenchReport r = runBench(ctx(), s);
+  ASSERT_EQ(r.cases.size(), 3u);
+  EXPECT_TRUE(r.cases[0].benchCase.isNull);
+  EXPECT_EQ(r.cases[1].benchCase.key(), "lambert/ray/-/64x64");
+  for (const BenchCaseResult& c : r.cases) {
+    EXPECT_EQ(c.cpuMilliseconds.count, 3u) << c.benchCase.key();
+    EXPECT_GT(c.frameMilliseconds(), 0.0) << c.benchCase.key();
+  }
+  EXPECT_EQ(r.timeSource, "cpu");
+  EXPECT_EQ(r.validationMessages, 0u);
+  const json j = json::parse(reportToJson(r));
+  const auto errors = testing::checkSchema(benchSchema(), j);
+  EXPECT_TRUE(errors.empty()) << errors.front();
+  const BenchReport back = reportFromJson(reportToJson(r), "ray.json");
+  EXPECT_EQ(back.settings.renderer, "ray");
+  EXPECT_EQ(back.settings.spp, 2u);
+}
+
 TEST_F(BenchRun, LightRingSetsTheLightCount)
 {
   BenchSettings s = tinySettings();
