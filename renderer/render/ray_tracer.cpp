@@ -19,6 +19,16 @@ namespace {
 // Pixels per side of a tile: one submission, waited on with the device timeout, then progress.
 constexpr uint32_t kTileSize = 256;
 
+// Samples one dispatch takes: lavapipe ends a loop nest silently after 65535 iterations, counted over
+// all its loops, and a sample nests the path's segments, a trace per segment and light, and each
+// trace's node and leaf loops. Those are estimated at 8 per BVH level, and the samples kept to
+// half the limit; more samples per dispatch spare the tile's sums a load and a store per sample.
+uint32_t samplesPerDispatch(uint32_t maxDepth, uint32_t lights, uint32_t bvhDepth)
+{
+  const uint64_t perSample = uint64_t(maxDepth) * (1 + lights) * 8 * std::max(bvhDepth, 1u);
+  return uint32_t(std::clamp<uint64_t>(32768 / perSample, 1, 16));
+}
+
 // Whether the device's subgroups can traverse as packets (SL_RAY_PACKETS): vote and arithmetic
 // operations in compute shaders.
 bool packetsFor(const Context& ctx)
@@ -213,24 +223,24 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   image.height = o.height;
   image.rgba.resize(size_t(o.width) * o.height * 4);
   const uint32_t tilesX = (o.width + tileW - 1) / tileW, tilesY = (o.height + tileH - 1) / tileH;
+  const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, scene_.depth);
   ctx_.setActivity("ray tracing with model " + model_->name);
   for (uint32_t ty = 0; ty < tilesY; ++ty) {
     for (uint32_t tx = 0; tx < tilesX; ++tx) {
       const uint32_t x0 = tx * tileW, y0 = ty * tileH;
       const uint32_t w = std::min(tileW, o.width - x0), h = std::min(tileH, o.height - y0);
-      // One sample per dispatch: lavapipe ends a loop nest silently after 65535 iterations, and a
-      // sample's traversal loops already nest inside the depth loop.
       ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
-        for (uint32_t s = 0; s < o.samplesPerPixel; ++s) {
+        for (uint32_t s = 0; s < o.samplesPerPixel; s += perDispatch) {
           if (s > 0) shaderWritesToShader(cmd);
+          const uint32_t n = std::min(perDispatch, o.samplesPerPixel - s);
           program.dispatch(cmd, glm::uvec2(w, h),
                            gpu::GpuRayPush{.tileX = x0,
                                            .tileY = y0,
                                            .tileWidth = w,
                                            .tileHeight = h,
                                            .firstSample = s,
-                                           .sampleCount = 1,
-                                           .last = s + 1 == o.samplesPerPixel ? 1u : 0u});
+                                           .sampleCount = n,
+                                           .last = s + n == o.samplesPerPixel ? 1u : 0u});
         }
         shaderWritesToHost(cmd);
       });
