@@ -1,6 +1,8 @@
 // shadelab render --renderer ray as a user meets it: the README's command, the header attributes,
 // --compare's two panels, a glTF scene, and every bad option a usage error with no file written.
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -92,4 +94,22 @@ TEST_F(RayCli, BadOptionsAreUsageErrorsAndWriteNothing)
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
     EXPECT_TRUE(fs::is_empty(dir)) << args;
   }
+}
+
+TEST_F(RayCli, AnEndlessModelStopsAtTheTimeoutWithNoFile)
+{
+  // Each tile is one submission waited on with --timeout, so a model that never returns ends the
+  // run (exit 1) instead of hanging it.
+  const std::string brdf = path("endless.brdf");
+  std::ofstream(brdf) << "analytic\n::begin parameters\nfloat step_ 0 1 0.5\n::end parameters\n::begin shader\n"
+                         "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
+                         "    float x = 0.0;\n    for (uint i = 0u; ; i++) {\n        x += step_ * sin(float(i));\n"
+                         "        if (x > 1e30) break;\n    }\n    return vec3(x);\n}\n::end shader\n";
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = runShadelab("render --renderer ray --brdf " + brdf + " -o " + path("x.exr") + " -W 1024 -H 1024 --timeout 2");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("did not finish within 2 s"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("x.exr")));
+  EXPECT_LT(seconds, 30.0);
 }
