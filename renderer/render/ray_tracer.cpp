@@ -73,6 +73,9 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, Mo
                                            {SL_BINDING_RAY_PRIMITIVES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVE_IDS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_VERTICES},
+                                           {SL_BINDING_RAY_TEXELS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_TEXTURES},
+                                           {SL_BINDING_RAY_INSTANCE_TEXTURES},
                                            {SL_BINDING_RAY_ACCUM},
                                            {SL_BINDING_RAY_IMAGE},
                                            {SL_BINDING_RAY_STATS}},
@@ -160,6 +163,7 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
                   " parameters; model '" + model.name + "' has " + std::to_string(paramsPerSet_));
     params.insert(params.end(), perInstance[i].begin(), perInstance[i].end());
   }
+  uploadTextures(scene);
   scene_ = buildRayScene(scene);
   nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", nodeView_, nodeLinkView_);
   primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", primitiveView_, primitiveIdView_);
@@ -170,6 +174,49 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   // The programs bake the model and the light count.
   model_ = model;
   programs_->render.clear();
+}
+
+void RayTracer::uploadTextures(const Scene& scene)
+{
+  // Every texture's RGBA8 texels in one buffer (a texture whose texels do not match its size is
+  // one white texel, as on the raster path), then a white texel for the slots without one.
+  std::vector<uint8_t> texels;
+  std::vector<gpu::GpuRayTexture> table;
+  auto add = [&](const Texture& t) {
+    const bool whole = t.width > 0 && t.height > 0 && t.rgba8.size() == size_t(t.width) * t.height * 4;
+    const uint32_t wrap = uint32_t(t.wrapS) | uint32_t(t.wrapT) << 2 |
+                          (t.magFilter == Texture::Filter::Linear ? SL_RAY_TEXTURE_LINEAR : 0u);
+    table.push_back({glm::uvec4(uint32_t(texels.size() / 4), whole ? t.width : 1, whole ? t.height : 1, wrap)});
+    if (whole)
+      texels.insert(texels.end(), t.rgba8.begin(), t.rgba8.end());
+    else
+      texels.insert(texels.end(), {255, 255, 255, 255});
+  };
+  for (const Texture& t : scene.textures)
+    add(t);
+  add(Texture{.width = 1, .height = 1, .rgba8 = {255, 255, 255, 255}, .magFilter = Texture::Filter::Nearest});
+  const uint32_t white = uint32_t(scene.textures.size());
+  std::vector<glm::uvec4> slots;
+  for (const Instance& inst : scene.instances) {
+    glm::uvec4 s(white);
+    if (const Material* m = scene.materialOf(inst)) {
+      const TextureRef* refs[4] = {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture, &m->emissiveTexture};
+      for (int k = 0; k < 4; ++k)
+        if (refs[k]->texture >= 0 && size_t(refs[k]->texture) < scene.textures.size()) s[k] = uint32_t(refs[k]->texture);
+    }
+    slots.push_back(s);
+  }
+  const uint64_t limit = ctx_.limits().maxTexelBufferElements;
+  if (texels.size() / 4 > limit)
+    throw Error("the scene's textures are too large for the ray tracer on " + ctx_.deviceInfo().name + ": " +
+                std::to_string(texels.size() / 4) + " texels, more than the device's maxTexelBufferElements of " +
+                std::to_string(limit));
+  texels_ = createBufferWith<uint8_t>(ctx_, texels, vk::BufferUsageFlagBits::eUniformTexelBuffer);
+  texelView_ = vk::raii::BufferView(
+    ctx_.device(),
+    vk::BufferViewCreateInfo{.buffer = *texels_.buffer, .format = vk::Format::eR8G8B8A8Unorm, .range = texels.size()});
+  textures_ = storageBuffer(ctx_, table, "texture table");
+  instanceTextures_ = storageBuffer(ctx_, slots, "instance textures");
 }
 
 RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
@@ -214,6 +261,9 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_RAY_PRIMITIVES, primitiveView_);
   program.bind(SL_BINDING_RAY_PRIMITIVE_IDS, primitiveIdView_);
   program.bind(SL_BINDING_RAY_VERTICES, vertices_);
+  program.bind(SL_BINDING_RAY_TEXELS, texelView_);
+  program.bind(SL_BINDING_RAY_TEXTURES, textures_);
+  program.bind(SL_BINDING_RAY_INSTANCE_TEXTURES, instanceTextures_);
   program.bind(SL_BINDING_RAY_ACCUM, accum);
   program.bind(SL_BINDING_RAY_IMAGE, tile);
   program.bind(SL_BINDING_RAY_STATS, stats);

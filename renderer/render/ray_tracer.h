@@ -67,6 +67,7 @@ public:
 
 private:
   struct Programs;
+  void uploadTextures(const Scene& scene);
   const Context& ctx_;
   RayScene scene_;
   std::optional<BrdfModel> model_;
@@ -75,6 +76,8 @@ private:
   bool refraction_ = false;  // a material transmits
   Buffer nodes_, primitives_, vertices_, instances_, lights_, params_;
   vk::raii::BufferView nodeView_{nullptr}, nodeLinkView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
+  Buffer texels_, textures_, instanceTextures_;
+  vk::raii::BufferView texelView_{nullptr};
   std::unique_ptr<Programs> programs_;
 };
 

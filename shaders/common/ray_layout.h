@@ -23,6 +23,18 @@ using mat4 = glm::mat4;
 #define SL_BINDING_RAY_PRIMITIVES 12
 #define SL_BINDING_RAY_NODE_LINKS 18
 #define SL_BINDING_RAY_PRIMITIVE_IDS 19
+// The scene's textures: every texel of every texture in one RGBA8 texel buffer, a GpuRayTexture per
+// texture (the last one a white texel), and per instance the textures of its four material slots.
+#define SL_BINDING_RAY_TEXELS 20
+#define SL_BINDING_RAY_TEXTURES 21
+#define SL_BINDING_RAY_INSTANCE_TEXTURES 22
+
+// GpuRayTexture.info.w: wrap S (bits 0-1) and T (bits 2-3) as Texture::Wrap, 16 for linear
+// magnification.
+#define SL_RAY_WRAP_REPEAT 0u
+#define SL_RAY_WRAP_MIRRORED 1u
+#define SL_RAY_WRAP_CLAMP 2u
+#define SL_RAY_TEXTURE_LINEAR 16u
 #define SL_BINDING_RAY_VERTICES 13
 #define SL_BINDING_RAY_ACCUM 14
 #define SL_BINDING_RAY_IMAGE 15
@@ -107,6 +119,11 @@ struct GpuRayPush {
   uint pad0;
   uint pad1;
   uint pad2;
+};
+
+// x the first texel in SL_BINDING_RAY_TEXELS, y width, z height, w wrap and filter.
+struct GpuRayTexture {
+  uvec4 info;
 };
 
 // The render program's counters (SL_BINDING_RAY_STATS).

@@ -1,12 +1,25 @@
 // The glTF material at a shaded point: factors times textures times COLOR_0 (base colour decoded
 // from sRGB by the sRGB views, metallic in B and roughness in G of the metallic-roughness texture).
+// Both renderers use it: the raster shaders and the ray tracer (SL_RAY_TEXTURES).
 #ifndef SHADELAB_MATERIAL_GLSL
 #define SHADELAB_MATERIAL_GLSL
+#ifndef SL_RAY_TEXTURES
+#define SL_RAY_TEXTURES 0
+#endif
 
+// The ray tracer (SL_RAY_TEXTURES) names the four slots by number and samples them itself
+// (ray/textures.glsl); the raster shaders bind the drawn material's textures as set 1.
+#if SL_RAY_TEXTURES
+#define slBaseColorTexture 0u
+#define slMetallicRoughnessTexture 1u
+#define slNormalTexture 2u
+#define slEmissiveTexture 3u
+#else
 layout(set = 1, binding = SL_BINDING_BASE_COLOR_TEXTURE) uniform sampler2D slBaseColorTexture;        // sRGB view
 layout(set = 1, binding = SL_BINDING_METALLIC_ROUGHNESS_TEXTURE) uniform sampler2D slMetallicRoughnessTexture;
 layout(set = 1, binding = SL_BINDING_NORMAL_TEXTURE) uniform sampler2D slNormalTexture;
 layout(set = 1, binding = SL_BINDING_EMISSIVE_TEXTURE) uniform sampler2D slEmissiveTexture;         // sRGB view
+#endif
 
 // The instance's metallic and roughness factors: specialisation constants when every instance has
 // the same (SL_SPEC_SHARED_FACTORS), so the parameters mapped from them fold to constants.
@@ -17,7 +30,9 @@ layout(constant_id = SL_SPEC_ROUGHNESS) const float slSharedRoughness = 0.5;
 vec2 slFactors(GpuInstance inst) { return slSharedFactors ? vec2(slSharedMetallic, slSharedRoughness) : inst.material.xy; }
 
 // Vertex shaders have no derivatives, so they read the top mip level.
-#ifdef SL_VERTEX_STAGE
+#if SL_RAY_TEXTURES
+#define SL_SAMPLE(slot, uv) slRaySample(slot, uv)
+#elif defined(SL_VERTEX_STAGE)
 #define SL_SAMPLE(tex, uv) textureLod(tex, uv, 0.0)
 #else
 #define SL_SAMPLE(tex, uv) texture(tex, uv)

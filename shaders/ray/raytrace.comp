@@ -16,6 +16,9 @@ layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) i
 #include "common/fresnel.glsl"
 #include "common/pixel_sampling.glsl"
 #include "ray/intersect.glsl"
+#include "ray/textures.glsl"
+#define SL_RAY_TEXTURES 1
+#include "raster/material.glsl"
 
 layout(std140, set = 0, binding = SL_BINDING_RAY_FRAME) uniform SlRayFrameBlock { GpuRayFrame slRay; };
 layout(std430, set = 0, binding = SL_BINDING_INSTANCES) readonly buffer SlInstanceBlock { GpuInstance slInstances[]; };
@@ -115,12 +118,13 @@ const float SL_RAY_BAILOUT = 1.0 / 255.0;
 // Fresnel of its index, whose remainder refracts (tinted by the base colour, as glTF's transmission
 // is); the local term keeps the share that does not transmit. Total internal reflection gives the
 // refracted ray no weight.
-void slScatter(SlSurface s, vec3 d, GpuInstance inst, out vec3 local, out vec3 mirror, out vec3 transmitted, out vec3 refracted)
+void slScatter(SlSurface s, vec3 d, GpuInstance inst, vec3 unlit, out vec3 local, out vec3 mirror, out vec3 transmitted,
+               out vec3 refracted)
 {
   vec3 V = -d;
   float c = max(dot(s.N, V), 0.0);
-  float T = clamp(inst.optics.x, 0.0, 1.0) * (1.0 - clamp(inst.material.x, 0.0, 1.0));
-  local = (1.0 - T) * slShadeToward(s.P, s.N, s.X, s.Y, V, inst.unlit.rgb);
+  float T = clamp(inst.optics.x, 0.0, 1.0) * (1.0 - clamp(slMaterial.metallic, 0.0, 1.0));
+  local = (1.0 - T) * slShadeToward(s.P, s.N, s.X, s.Y, V, unlit);
   mirror = slFresnelSchlick(c, slMaterialValue(SL_MAP_SPECULAR_COLOR));
   transmitted = vec3(0.0);
   refracted = vec3(0.0);
@@ -136,11 +140,21 @@ void slScatter(SlSurface s, vec3 d, GpuInstance inst, out vec3 local, out vec3 m
 #endif
 }
 
-// Sets the material and the model's parameters of the surface's instance, and returns the instance.
-GpuInstance slUseMaterial(SlSurface s)
+// Sets the material at the surface point (factors times textures times COLOR_0, raster/material.glsl),
+// bends the shading frame by the normal map, loads the model's parameters of the surface's instance,
+// and returns the instance and the point's ambient term plus emission.
+GpuInstance slUseMaterial(inout SlSurface s, out vec3 unlit)
 {
   GpuInstance inst = slInstances[s.instance];
-  slMaterial = SlMaterialPoint(inst.baseColor.rgb * s.color.rgb, inst.material.x, inst.material.y);
+  slSlotTextures = slInstanceTextures[s.instance];
+  slSetMaterial(inst, s.uv, slBaseColor(inst, s.uv, s.color));
+  unlit = slUnlit(inst, s.uv);
+  if (inst.textures.z != 0u) {
+    float sign = dot(cross(s.N, s.X), s.Y) < 0.0 ? -1.0 : 1.0;
+    s.N = slMappedNormal(inst, s.uv, s.N, s.X, s.Y);
+    s.X = slNormalizeOr(s.X - s.N * dot(s.N, s.X), s.X);
+    s.Y = cross(s.N, s.X) * sign;
+  }
   slLoadBrdfParams(s.instance * slRay.options.y);
   slShadedNg = s.Ng;
   return inst;
@@ -202,9 +216,10 @@ vec4 slRadiance(vec2 pixelPosition)
       if (slRay.options.w == SL_RAY_OUTPUT_NORMAL)
         return vec4(s.N * 0.5 + 0.5, 1.0);
     }
-    GpuInstance inst = slUseMaterial(s);
+    vec3 unlit;
+    GpuInstance inst = slUseMaterial(s, unlit);
     vec3 local, mirror, transmitted, refracted;
-    slScatter(s, d, inst, local, mirror, transmitted, refracted);
+    slScatter(s, d, inst, unlit, local, mirror, transmitted, refracted);
     radiance += weight * local;
 #if SL_RAY_REFRACTION
     if (depth >= slRay.image.w)

@@ -436,3 +436,54 @@ TEST_F(RayTracerTest, AGlassSphereInvertsTheImageBehindItAsSnellsLawPredicts)
     }
   EXPECT_GT(checked, 1000u);
 }
+
+TEST_F(RayTracerTest, TexturesMatchTheRasterPath)
+{
+  // A quad facing the camera with a 4 x 4 base-colour and emissive texture, magnified (the raster
+  // path reads the top level there too), under a directional light: the ray tracer's texture lookup
+  // and sRGB decoding match the raster path's sampler within 8-bit filtering's rounding.
+  Scene s;
+  Texture t;
+  t.width = t.height = 4;
+  for (uint32_t i = 0; i < 16; ++i)
+    t.rgba8.insert(t.rgba8.end(), {uint8_t(40 + 13 * i), uint8_t(255 - 15 * i), uint8_t((i % 3) * 100), 255});
+  t.wrapS = Texture::Wrap::MirroredRepeat;
+  s.textures = {t};
+  Material m = plainMaterial(glm::vec3(1.0f));
+  m.baseColorTexture.texture = 0;
+  m.emissive = glm::vec3(0.2f, 0.1f, 0.0f);
+  m.emissiveTexture.texture = 0;
+  s.materials = {m};
+  Mesh quad = makePlane(2.0f, 2.0f, 1, 0);
+  for (Vertex& v : quad.vertices)
+    v.uv = v.uv * glm::vec2(1.5f, 1.0f) - glm::vec2(0.25f, 0.0f);  // past the edge: the wrap modes
+  s.meshes.push_back(quad);
+  s.instances.push_back(Instance{.mesh = 0});
+  Light sun;
+  sun.type = Light::Type::Directional;
+  sun.direction = glm::normalize(glm::vec3(0.2f, -0.3f, -1.0f));
+  sun.intensity = 2.0f;
+  s.lights = {sun};
+  Camera camera;
+  camera.cameraToWorld = glm::inverse(glm::lookAt(glm::vec3(0.0f, 0.0f, 3.0f), glm::vec3(0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+  const BrdfModel model = resolveModel("lambert");
+  const auto params = instanceParams(s, model);
+  const uint32_t w = 96, h = 96;
+  RasterRenderer raster(ctx());
+  raster.setScene(s, model, params);
+  const RenderedImage a = raster.render(camera, RenderOptions{.width = w, .height = h});
+  RayTracer tracer(ctx());
+  tracer.setScene(s, model, params);
+  const RenderedImage b = tracer.render(camera, {.width = w, .height = h, .maxDepth = 1, .shadows = false});
+  size_t compared = 0;
+  for (uint32_t y = 1; y + 1 < h; ++y)
+    for (uint32_t x = 1; x + 1 < w; ++x) {
+      if (a.at(x, y).a != 1.0f || a.at(x - 1, y).a != 1.0f || a.at(x + 1, y).a != 1.0f || a.at(x, y - 1).a != 1.0f ||
+          a.at(x, y + 1).a != 1.0f)
+        continue;
+      ++compared;
+      for (int k = 0; k < 3; ++k)
+        ASSERT_NEAR(b.at(x, y)[k], a.at(x, y)[k], 0.01 + 0.02 * a.at(x, y)[k]) << "(" << x << ", " << y << ") channel " << k;
+    }
+  EXPECT_GT(compared, 2000u);
+}
