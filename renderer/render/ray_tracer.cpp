@@ -47,12 +47,14 @@ CompileOptions rayCompileOptions(const Context& ctx)
   return options;
 }
 
-// refraction: the scene has a transmissive material, so paths branch (SL_RAY_REFRACTION).
+// refraction: the scene has a transmissive material, so paths branch (SL_RAY_REFRACTION); textured:
+// a material has a texture (SL_RAY_TEXTURED; without, the lookups are compiled out).
 ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, ModelMath math, uint32_t lightCount,
-                                  bool refraction)
+                                  bool refraction, bool textured)
 {
   CompileOptions options = rayCompileOptions(ctx);
   options.defines.emplace_back("SL_RAY_REFRACTION", refraction ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_TEXTURED", textured ? "1" : "0");
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model, math));
   const CompileResult r = compileEmbedded("ray/raytrace.comp", ShaderStage::Compute, options);
   if (!r.ok()) throw Error("model '" + model.name + "' does not compile for the ray tracer:\n" + r.errorText());
@@ -153,11 +155,13 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
   paramsPerSet_ = uint32_t(model.params.size());
   refraction_ = false;
+  textured_ = false;
   std::vector<gpu::GpuInstance> instances;
   std::vector<glm::vec4> params;
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     instances.push_back(gpuInstance(scene, scene.instances[i]));
     refraction_ = refraction_ || instances.back().optics.x > 0.0f;
+    textured_ = textured_ || glm::any(glm::notEqual(instances.back().textures, glm::uvec4(0u)));
     if (perInstance[i].size() != paramsPerSet_)
       throw Error("RayTracer::setScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
                   " parameters; model '" + model.name + "' has " + std::to_string(paramsPerSet_));
@@ -230,7 +234,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   const ModelMath math = o.nativeMath ? ModelMath::Native : ModelMath::Precise;
   auto found = programs_->render.find(math);
   if (found == programs_->render.end())
-    found = programs_->render.emplace(math, buildRenderProgram(ctx_, *model_, math, lightCount_, refraction_)).first;
+    found = programs_->render.emplace(math, buildRenderProgram(ctx_, *model_, math, lightCount_, refraction_, textured_)).first;
   ComputeProgram& program = found->second;
 
   const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));

@@ -74,6 +74,7 @@ private:
   uint32_t paramsPerSet_ = 0;
   uint32_t lightCount_ = 0;
   bool refraction_ = false;  // a material transmits
+  bool textured_ = false;    // a material has a texture
   Buffer nodes_, primitives_, vertices_, instances_, lights_, params_;
   vk::raii::BufferView nodeView_{nullptr}, nodeLinkView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
   Buffer texels_, textures_, instanceTextures_;

@@ -146,6 +146,7 @@ void slScatter(SlSurface s, vec3 d, GpuInstance inst, vec3 unlit, out vec3 local
 GpuInstance slUseMaterial(inout SlSurface s, out vec3 unlit)
 {
   GpuInstance inst = slInstances[s.instance];
+#if SL_RAY_TEXTURED
   slSlotTextures = slInstanceTextures[s.instance];
   slSetMaterial(inst, s.uv, slBaseColor(inst, s.uv, s.color));
   unlit = slUnlit(inst, s.uv);
@@ -155,6 +156,11 @@ GpuInstance slUseMaterial(inout SlSurface s, out vec3 unlit)
     s.X = slNormalizeOr(s.X - s.N * dot(s.N, s.X), s.X);
     s.Y = cross(s.N, s.X) * sign;
   }
+#else
+  // No texture in the scene: the factors alone (llvmpipe would run every slot's lookup anyway).
+  slMaterial = SlMaterialPoint(inst.baseColor.rgb * s.color.rgb, slFactors(inst).x, slFactors(inst).y);
+  unlit = inst.unlit.rgb;
+#endif
   slLoadBrdfParams(s.instance * slRay.options.y);
   slShadedNg = s.Ng;
   return inst;
