@@ -113,7 +113,8 @@ void runBenchCommand(const BenchArgs& a)
     throw UsageError("--spp " + std::to_string(a.spp) + ": expected 1 to " + std::to_string(kMaxSamplesPerPixel));
   if (a.maxDepth < 1 || a.maxDepth > kMaxRayDepth)
     throw UsageError("--max-depth " + std::to_string(a.maxDepth) + ": expected 1 to " + std::to_string(kMaxRayDepth));
-  if (a.renderer == "raster" && (a.spp != 1 || a.maxDepth != 4)) throw UsageError("--spp and --max-depth apply to --renderer ray");
+  if (a.renderer == "raster" && (a.spp != 1 || a.maxDepth != 4))
+    throw UsageError("--spp and --max-depth apply to --renderer ray");
   s.renderer = a.renderer;
   s.spp = uint32_t(a.spp);
   s.maxDepth = uint32_t(a.maxDepth);
@@ -171,7 +172,8 @@ void addBenchCommand(CLI::App& app)
   cmd->add_option("--format", args->format, "Colour target: rgba16f (what render writes) or rgba32f")->capture_default_str();
   cmd->add_option("--math", args->math, "The models' pow, log, acos, ...: precise (shadelab's) or native (the device's own)")
     ->capture_default_str();
-  cmd->add_option("--renderer", args->renderer, "raster, or ray: time the ray tracer (one case per model)")->capture_default_str();
+  cmd->add_option("--renderer", args->renderer, "raster, or ray: time the ray tracer (one case per model)")
+    ->capture_default_str();
   cmd->add_option("--spp", args->spp, "Ray tracer: samples per pixel")->capture_default_str();
   cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path")->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");

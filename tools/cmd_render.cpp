@@ -215,8 +215,9 @@ void runRender(const RenderArgs& a)
   if (!ray && (a.spp != 1 || a.maxDepth != 4 || a.noShadows || a.filter != "gaussian"))
     throw UsageError("--spp, --filter, --max-depth and --no-shadows apply to --renderer ray");
   if (ray && (*shading != Shading::Phong || *interpolation != Interpolation::Perspective))
-    throw UsageError("--shading and --interpolation apply to --renderer raster: the ray tracer shades every hit with its "
-                     "exact (spheres) or interpolated (triangles) normal");
+    throw UsageError(
+      "--shading and --interpolation apply to --renderer raster: the ray tracer shades every hit with its "
+      "exact (spheres) or interpolated (triangles) normal");
   if (ray && a.compare && *output != Output::Radiance) throw UsageError("--compare with --renderer ray compares radiance");
 
   // Fail before any work when the outputs cannot be written or would overwrite an input.
@@ -301,10 +302,7 @@ void runRender(const RenderArgs& a)
       std::fprintf(stderr, "shadelab: BVH of %llu triangles and %llu spheres: %zu nodes, depth %u, built in %.3f s\n",
                    (unsigned long long)rs.triangles, (unsigned long long)rs.spheres, rs.nodes.size(), rs.depth, rs.buildSeconds);
   }
-  if (!ray || a.compare) {
-    renderer.setScene(scene, model, params);
-    options.colorFormat = ray ? vk::Format::eR32G32B32A32Sfloat : options.colorFormat;
-  }
+  if (!ray || a.compare) renderer.setScene(scene, model, params);
   timer.mark("scene");
   const auto renderStart = Clock::now();
   if (!ray || a.compare) renderer.preparePipeline(camera, options.variant(), options.colorFormat);
@@ -388,8 +386,7 @@ void runRender(const RenderArgs& a)
   const uint32_t messages = ctx.validationLog().count;
   std::printf("shadelab: wrote %s%s%s (%ux%u, %s, %s shading) in %.3f s (render %.3f s) on %s\n", a.output.c_str(),
               a.png.empty() ? "" : " and ", a.png.c_str(), layers[0].width, layers[0].height, model.name.c_str(),
-              shadingName.c_str(), secondsSince(start), renderSeconds,
-              ctx.deviceInfo().name.c_str());
+              shadingName.c_str(), secondsSince(start), renderSeconds, ctx.deviceInfo().name.c_str());
   if (messages > 0) throw Error("the validation layer reported " + std::to_string(messages) + " messages (see above)");
 }
 
@@ -420,14 +417,20 @@ void addRenderCommand(CLI::App& app)
     "--compare", args->compare,
     "Flat, Gouraud and Phong side by side (3W x H), with each one's difference from Phong in the EXR layer 'difference'");
   cmd->add_option("--sweep", args->sweep, "NAME=FROM:TO: vary one parameter across the sphere grid's columns (default scene)");
-  cmd->add_option("--tessellation", args->tessellation, "Latitude rings of the built-in spheres (raster; the ray tracer's are exact)")
+  cmd
+    ->add_option("--tessellation", args->tessellation,
+                 "Latitude rings of the built-in spheres (raster; the ray tracer's are exact)")
     ->capture_default_str();
-  cmd->add_option("--renderer", args->renderer, "raster, or ray: the Whitted ray tracer (exact spheres, shadows, mirror reflection)")
+  cmd
+    ->add_option("--renderer", args->renderer,
+                 "raster, or ray: the Whitted ray tracer (exact spheres, shadows, mirror reflection)")
     ->capture_default_str();
-  cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path (1: camera rays only)")->capture_default_str();
+  cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path (1: camera rays only)")
+    ->capture_default_str();
   cmd->add_option("--spp", args->spp, "Ray tracer: samples per pixel (1: the pixel's centre)")->capture_default_str();
   cmd->add_option("--filter", args->filter, "Ray tracer: pixel filter, box, tent, gaussian or mitchell")->capture_default_str();
-  cmd->add_flag("--no-shadows", args->noShadows, "Ray tracer: no shadow rays (every light reaches every point, as in the raster path)");
+  cmd->add_flag("--no-shadows", args->noShadows,
+                "Ray tracer: no shadow rays (every light reaches every point, as in the raster path)");
   cmd
     ->add_option("--math", args->math,
                  "The model's pow, log, acos, ...: precise (shadelab's, a few ulp) or native (the device's)")

@@ -195,7 +195,7 @@ BenchReport reportFromJson(const std::string& text, const std::string& name)
     r.settings.tessellation = u32(s, "tessellation", 2, name);
     r.settings.lights = u32(s, "lights", 0, name);
     r.settings.colorFormat = s.at("colorFormat").get<std::string>();
-    r.settings.math = s.value("math", "precise");  // reports before it was a setting were precise
+    r.settings.math = s.value("math", "precise");         // reports before it was a setting were precise
     r.settings.renderer = s.value("renderer", "raster");  // and raster, before the ray tracer
     r.settings.spp = s.value("spp", 1u);
     r.settings.maxDepth = s.value("maxDepth", 4u);

@@ -62,9 +62,7 @@ struct Builder {
       std::array<Aabb, kBins> bins;
       std::array<uint32_t, kBins> counts{};
       const float scale = float(kBins) / extent[axis];
-      auto binOf = [&](uint32_t ref) {
-        return std::min(int((centroids[ref][axis] - centroidBox.lo[axis]) * scale), kBins - 1);
-      };
+      auto binOf = [&](uint32_t ref) { return std::min(int((centroids[ref][axis] - centroidBox.lo[axis]) * scale), kBins - 1); };
       for (uint32_t i = first; i < first + count; ++i) {
         const int b = binOf(refs[i]);
         bins[size_t(b)].grow(boxes[refs[i]]);
@@ -100,9 +98,9 @@ struct Builder {
         std::nth_element(refs.begin() + first, refs.begin() + mid, refs.begin() + first + count,
                          [&](uint32_t a, uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
       } else {
-        mid = uint32_t(std::partition(refs.begin() + first, refs.begin() + first + count,
-                                      [&](uint32_t r) { return binOf(r) <= split; }) -
-                       refs.begin());
+        mid = uint32_t(
+          std::partition(refs.begin() + first, refs.begin() + first + count, [&](uint32_t r) { return binOf(r) <= split; }) -
+          refs.begin());
       }
     }
     node->axis = uint32_t(axis);

@@ -15,8 +15,8 @@ struct RayScene {
   std::vector<gpu::GpuRayPrimitive> primitives;  // in BVH leaf order
   std::vector<gpu::GpuRayVertex> vertices;
   uint64_t triangles = 0, spheres = 0;
-  uint32_t depth = 0;          // the BVH's
-  double buildSeconds = 0.0;   // the BVH build alone
+  uint32_t depth = 0;         // the BVH's
+  double buildSeconds = 0.0;  // the BVH build alone
 };
 
 // Flattens every instance into world space: a mesh with a sphereRadius under a similarity transform

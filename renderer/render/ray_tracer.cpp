@@ -129,8 +129,10 @@ Buffer texelBuffer(const Context& ctx, const std::vector<T>& data, const char* w
   const uint64_t bytes = uint64_t(data.size()) * sizeof(T), limit = uint64_t(ctx.limits().maxTexelBufferElements) * 16;
   if (bytes > limit) throw Error(tooLarge(ctx, what, bytes, "maxTexelBufferElements (16-byte texels)", limit));
   Buffer b = createBufferWith<T>(ctx, std::span<const T>(data), vk::BufferUsageFlagBits::eUniformTexelBuffer);
-  for (auto [view, format] : {std::pair{&floats, vk::Format::eR32G32B32A32Sfloat}, std::pair{&uints, vk::Format::eR32G32B32A32Uint}})
-    *view = vk::raii::BufferView(ctx.device(), vk::BufferViewCreateInfo{.buffer = *b.buffer, .format = format, .range = VK_WHOLE_SIZE});
+  for (auto [view, format] :
+       {std::pair{&floats, vk::Format::eR32G32B32A32Sfloat}, std::pair{&uints, vk::Format::eR32G32B32A32Uint}})
+    *view =
+      vk::raii::BufferView(ctx.device(), vk::BufferViewCreateInfo{.buffer = *b.buffer, .format = format, .range = VK_WHOLE_SIZE});
   return b;
 }
 
@@ -188,8 +190,8 @@ void RayTracer::uploadTextures(const Scene& scene)
   std::vector<gpu::GpuRayTexture> table;
   auto add = [&](const Texture& t) {
     const bool whole = t.width > 0 && t.height > 0 && t.rgba8.size() == size_t(t.width) * t.height * 4;
-    const uint32_t wrap = uint32_t(t.wrapS) | uint32_t(t.wrapT) << 2 |
-                          (t.magFilter == Texture::Filter::Linear ? SL_RAY_TEXTURE_LINEAR : 0u);
+    const uint32_t wrap =
+      uint32_t(t.wrapS) | uint32_t(t.wrapT) << 2 | (t.magFilter == Texture::Filter::Linear ? SL_RAY_TEXTURE_LINEAR : 0u);
     table.push_back({glm::uvec4(uint32_t(texels.size() / 4), whole ? t.width : 1, whole ? t.height : 1, wrap)});
     if (whole)
       texels.insert(texels.end(), t.rgba8.begin(), t.rgba8.end());
@@ -239,8 +241,9 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
 
   const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));
   const glm::dmat4 clipToCamera = glm::inverse(glm::dmat4(cam.projection));
-  const uint32_t output = o.output == Output::Uv ? SL_RAY_OUTPUT_UV : o.output == Output::Normal ? SL_RAY_OUTPUT_NORMAL
-                                                                                                 : SL_RAY_OUTPUT_RADIANCE;
+  const uint32_t output = o.output == Output::Uv       ? SL_RAY_OUTPUT_UV
+                          : o.output == Output::Normal ? SL_RAY_OUTPUT_NORMAL
+                                                       : SL_RAY_OUTPUT_RADIANCE;
   const gpu::GpuRayFrame frame{.clipToCamera = glm::mat4(clipToCamera),
                                .cameraToWorld = camera.cameraToWorld,
                                .eye = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f),
@@ -301,7 +304,8 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
       invalidateForHost(ctx_, tile);
       const auto* src = static_cast<const float*>(tile.mapped);
       for (uint32_t y = 0; y < h; ++y)
-        std::memcpy(image.rgba.data() + (size_t(y0 + y) * o.width + x0) * 4, src + size_t(y) * w * 4, size_t(w) * 4 * sizeof(float));
+        std::memcpy(image.rgba.data() + (size_t(y0 + y) * o.width + x0) * 4, src + size_t(y) * w * 4,
+                    size_t(w) * 4 * sizeof(float));
       if (o.progress) o.progress(double(ty * tilesX + tx + 1) / double(tilesX * tilesY));
     }
   }

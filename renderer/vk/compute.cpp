@@ -126,10 +126,11 @@ void shaderWritesToHost(vk::CommandBuffer cmd)
 
 void shaderWritesToShader(vk::CommandBuffer cmd)
 {
-  const vk::MemoryBarrier2 next{.srcStageMask = vk::PipelineStageFlagBits2::eComputeShader,
-                                .srcAccessMask = vk::AccessFlagBits2::eShaderStorageWrite,
-                                .dstStageMask = vk::PipelineStageFlagBits2::eComputeShader,
-                                .dstAccessMask = vk::AccessFlagBits2::eShaderStorageRead | vk::AccessFlagBits2::eShaderStorageWrite};
+  const vk::MemoryBarrier2 next{
+    .srcStageMask = vk::PipelineStageFlagBits2::eComputeShader,
+    .srcAccessMask = vk::AccessFlagBits2::eShaderStorageWrite,
+    .dstStageMask = vk::PipelineStageFlagBits2::eComputeShader,
+    .dstAccessMask = vk::AccessFlagBits2::eShaderStorageRead | vk::AccessFlagBits2::eShaderStorageWrite};
   cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &next});
 }
 

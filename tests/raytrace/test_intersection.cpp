@@ -84,8 +84,7 @@ RefHit bruteForce(const Reference& ref, const Ray& ray)
       if (t > ray.tMin && t < tBest) {
         tBest = t;
         // How far inside the silhouette: the discriminant relative to its scale.
-        best = {t, disc / (b * b + std::abs(a * c) + 1e-300),
-                std::abs(glm::dot(glm::normalize(d), glm::normalize(f + t * d)))};
+        best = {t, disc / (b * b + std::abs(a * c) + 1e-300), std::abs(glm::dot(glm::normalize(d), glm::normalize(f + t * d)))};
         break;
       }
   }
@@ -128,8 +127,8 @@ void expectSameHits(const std::vector<Ray>& rays, const std::vector<RayHit>& gpu
   for (size_t i = 0; i < rays.size(); ++i) {
     const bool refHit = ref[i].t >= 0.0;
     hits += refHit;
-    const double gpuEdge = std::min({double(gpu[i].barycentrics.x), double(gpu[i].barycentrics.y),
-                                     1.0 - gpu[i].barycentrics.x - gpu[i].barycentrics.y});
+    const double gpuEdge = std::min(
+      {double(gpu[i].barycentrics.x), double(gpu[i].barycentrics.y), 1.0 - gpu[i].barycentrics.x - gpu[i].barycentrics.y});
     // A grazing ray's barycentrics move by the geometry's rounding over |cos|.
     const double grazing = refHit ? std::max(1.0, 0.1 / std::max(ref[i].cosine, 1e-6)) : 1.0;
     const bool nearEdge = (refHit && ref[i].edge < kEdgeMargin * grazing) || (gpu[i].hit && gpuEdge < kEdgeMargin);
@@ -143,8 +142,8 @@ void expectSameHits(const std::vector<Ray>& rays, const std::vector<RayHit>& gpu
     if (++failures <= 5)
       ADD_FAILURE() << what << ": ray " << i << " from (" << rays[i].origin.x << ", " << rays[i].origin.y << ", "
                     << rays[i].origin.z << "): device " << (gpu[i].hit ? "hit at t = " + std::to_string(gpu[i].t) : "miss")
-                    << ", reference " << (refHit ? "hit at t = " + std::to_string(ref[i].t) : "miss")
-                    << " (|cos| " << ref[i].cosine << ", edge " << ref[i].edge << ")";
+                    << ", reference " << (refHit ? "hit at t = " + std::to_string(ref[i].t) : "miss") << " (|cos| "
+                    << ref[i].cosine << ", edge " << ref[i].edge << ")";
   }
   EXPECT_EQ(failures, 0u) << what;
   // The rays test something: many hit, many miss, and edge cases stay rare.
@@ -158,7 +157,8 @@ protected:
   void compareWithBruteForce(const Scene& scene, size_t rayCount, const std::string& what)
   {
     RayTracer tracer(ctx());
-    tracer.setScene(scene, resolveModel("lambert"), std::vector<ParamValues>(scene.instances.size(), defaultValues(resolveModel("lambert"))));
+    tracer.setScene(scene, resolveModel("lambert"),
+                    std::vector<ParamValues>(scene.instances.size(), defaultValues(resolveModel("lambert"))));
     const std::vector<Ray> rays = randomRays(scene.worldBounds(), rayCount, 7);
     const std::vector<RayHit> gpu = tracer.trace(rays);
     const Reference ref = referenceOf(scene);
@@ -282,9 +282,9 @@ TEST_F(Intersection, AMillionTrianglesMatchEmbree)
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(rtc, &context, &rh);
     if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID)
-      expected[i] = {double(rh.ray.tfar), std::min({double(rh.hit.u), double(rh.hit.v), 1.0 - rh.hit.u - rh.hit.v}),
-                     std::abs(glm::dot(glm::dvec3(rays[i].direction),
-                                       glm::normalize(glm::dvec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z))))};
+      expected[i] = {
+        double(rh.ray.tfar), std::min({double(rh.hit.u), double(rh.hit.v), 1.0 - rh.hit.u - rh.hit.v}),
+        std::abs(glm::dot(glm::dvec3(rays[i].direction), glm::normalize(glm::dvec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z))))};
   });
   rtcReleaseScene(rtc);
   rtcReleaseDevice(device);

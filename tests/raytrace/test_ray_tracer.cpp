@@ -86,7 +86,8 @@ Scene floorAndSphere(glm::vec3 centre, float r)
 
 class RayTracerTest : public shadelab::testing::GpuTest {
 protected:
-  RenderedImage render(const Scene& scene, const std::string& modelName, const RayRenderOptions& options, const Camera* camera = nullptr)
+  RenderedImage render(const Scene& scene, const std::string& modelName, const RayRenderOptions& options,
+                       const Camera* camera = nullptr)
   {
     const BrdfModel model = resolveModel(modelName);
     RayTracer tracer(ctx());
@@ -177,7 +178,8 @@ TEST_F(RayTracerTest, ShadowsFallWhereTheSpheresProjectionFalls)
       return hitSphere({p, toLight}, centre, radius) > 0.0 ? 0 : 1;
     };
     size_t compared = 0;
-    expectWithinOnePixel(lit, expected, [](glm::vec4 v) { return v.r > 0.0f ? 1 : 0; }, "shadow", &compared);
+    expectWithinOnePixel(
+      lit, expected, [](glm::vec4 v) { return v.r > 0.0f ? 1 : 0; }, "shadow", &compared);
     EXPECT_GT(compared, size_t(w) * h / 2);
     // No acne: away from the shadow's edge a lit floor pixel is exactly what it is without shadow rays.
     size_t shadowed = 0, clean = 0;
@@ -211,7 +213,8 @@ TEST_F(RayTracerTest, AMirrorShowsTheSphereWhereReflectionPutsItWithFresnelsWeig
     s.materials[0] = plainMaterial(glm::vec3(1.0f), metallic);
     s.materials[1].emissive = glm::vec3(1.0f, 0.5f, 0.25f);
     Camera camera;
-    camera.cameraToWorld = glm::inverse(glm::lookAt(glm::vec3(0.0f, 1.2f, 4.0f), glm::vec3(0.0f, 0.0f, 0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+    camera.cameraToWorld =
+      glm::inverse(glm::lookAt(glm::vec3(0.0f, 1.2f, 4.0f), glm::vec3(0.0f, 0.0f, 0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
     const uint32_t w = 200, h = 150;
     const RenderedImage img = render(s, "lambert", {.width = w, .height = h, .maxDepth = 2}, &camera);
     // -1: not the floor; 1: the floor mirrors the sphere; 0: it mirrors the black sky.
@@ -228,7 +231,8 @@ TEST_F(RayTracerTest, AMirrorShowsTheSphereWhereReflectionPutsItWithFresnelsWeig
       return hitSphere({p, m}, centre, radius) > 0.0 ? 1 : 0;
     };
     size_t compared = 0;
-    expectWithinOnePixel(img, expected, [](glm::vec4 v) { return v.r > 1e-6f ? 1 : 0; }, "mirror image", &compared);
+    expectWithinOnePixel(
+      img, expected, [](glm::vec4 v) { return v.r > 1e-6f ? 1 : 0; }, "mirror image", &compared);
     EXPECT_GT(compared, size_t(w) * h / 3);
     size_t mirrored = 0;
     for (uint32_t y = 1; y + 1 < h; ++y)
@@ -248,8 +252,7 @@ TEST_F(RayTracerTest, AMirrorShowsTheSphereWhereReflectionPutsItWithFresnelsWeig
   }
 }
 
-class RayRasterAgreement : public shadelab::testing::BuiltinModelTest {
-};
+class RayRasterAgreement : public shadelab::testing::BuiltinModelTest {};
 
 TEST_P(RayRasterAgreement, DefaultSceneWithoutSecondaryRaysMatchesRasterPhongAwayFromSilhouettes)
 {
@@ -329,8 +332,9 @@ TEST_F(RayTracerTest, OptionsOutOfRangeAreRefused)
 TEST_F(RayTracerTest, ModelsThatReturnNaNAreReplacedAndCounted)
 {
   // A model that returns NaN everywhere: every lit pixel keeps only its ambient term and is counted.
-  const BrdfModel nan = parseBrdf("analytic\n::begin shader\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(0.0 / 0.0); }\n::end shader\n",
-                                  "nan.brdf", "nan");
+  const BrdfModel nan = parseBrdf(
+    "analytic\n::begin shader\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(0.0 / 0.0); }\n::end shader\n",
+    "nan.brdf", "nan");
   const Scene scene = makeDefaultScene({.tessellation = 4});
   RayTracer tracer(ctx());
   tracer.setScene(scene, nan, instanceParams(scene, nan));
