@@ -2,6 +2,8 @@
 // at exactly 90 degrees (cos 90 in double is 6.1e-17, a normal float that passes N.L > 0) and 1e-30
 // above the horizon, and L = -V there, where the half vector is undefined. The built-in models and
 // every file of the corpus on the device, and the renderer lit and seen at exact grazing.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -187,7 +189,9 @@ uint32_t expectFiniteGrazingRenders(Context& ctx, const BrdfModel& m)
       const PixelCheck target = checkPixels(floats(img));
       EXPECT_EQ(target.nonFinite, 0u);
       if (half) { EXPECT_EQ(target.aboveClamp, 0u); }
-      const auto path = std::filesystem::path(::testing::TempDir()) / "shadelab_grazing.exr";
+      // A name of this process and model: ctest -j runs the models' tests side by side.
+      const auto path = std::filesystem::path(::testing::TempDir()) /
+                        ("shadelab_grazing_" + std::to_string(::getpid()) + "_" + m.name + ".exr");
       writeExr(path,
                {ExrLayer{"", img.width, img.height, img.rgba.empty() ? nullptr : img.rgba.data(),
                          img.rgbaHalf.empty() ? nullptr : img.rgbaHalf.data()}},
