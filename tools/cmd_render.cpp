@@ -273,7 +273,7 @@ void runRender(const RenderArgs& a)
 
   const bool floatOut = a.exrType == "float";
 
-  RasterRenderer renderer(ctx);
+  std::optional<RasterRenderer> raster;  // not for a ray-traced render alone
   RenderOptions options{.width = uint32_t(a.width),
                         .height = uint32_t(a.height),
                         .shading = *shading,
@@ -302,10 +302,13 @@ void runRender(const RenderArgs& a)
       std::fprintf(stderr, "shadelab: BVH of %llu triangles and %llu spheres: %zu nodes, depth %u, built in %.3f s\n",
                    (unsigned long long)rs.triangles, (unsigned long long)rs.spheres, rs.nodes.size(), rs.depth, rs.buildSeconds);
   }
-  if (!ray || a.compare) renderer.setScene(scene, model, params);
+  if (!ray || a.compare) {
+    raster.emplace(ctx);
+    raster->setScene(scene, model, params);
+  }
   timer.mark("scene");
   const auto renderStart = Clock::now();
-  if (!ray || a.compare) renderer.preparePipeline(camera, options.variant(), options.colorFormat);
+  if (raster) raster->preparePipeline(camera, options.variant(), options.colorFormat);
   timer.mark("pipeline");
   std::vector<ExrLayer> layers;
   RenderedImage image;
@@ -314,12 +317,12 @@ void runRender(const RenderArgs& a)
   if (a.compare) {
     std::vector<RenderedImage> panels;
     if (ray) {
-      panels.push_back(renderer.render(camera, options));
+      panels.push_back(raster->render(camera, options));
       panels.push_back(tracer->render(camera, rayOptions));
     } else {
       for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
         options.shading = s;
-        panels.push_back(renderer.render(camera, options));
+        panels.push_back(raster->render(camera, options));
       }
     }
     for (const RenderedImage& p : panels)
@@ -328,7 +331,7 @@ void runRender(const RenderArgs& a)
     layers = {ExrLayer{"", comparison.width, comparison.height, comparison.sideBySide.data()},
               ExrLayer{"difference", comparison.width, comparison.height, comparison.difference.data()}};
   } else {
-    image = ray ? tracer->render(camera, rayOptions) : renderer.render(camera, options);
+    image = ray ? tracer->render(camera, rayOptions) : raster->render(camera, options);
     nonFinite = image.nonFiniteCount;
     layers = {ExrLayer{"", image.width, image.height, image.rgba.empty() ? nullptr : image.rgba.data(),
                        image.rgbaHalf.empty() ? nullptr : image.rgbaHalf.data()}};

@@ -124,15 +124,26 @@ gpu::GpuInstance gpuInstance(const Scene& scene, const Instance& inst)
   if (mat) {
     gi.material = glm::vec4(mat->metallic, mat->roughness, mat->alphaCutoff, mat->normalTexture.scale);
     gi.optics = glm::vec4(mat->transmission, mat->ior, 0.0f, 0.0f);
-    const TextureRef* refs[4] = {&mat->baseColorTexture, &mat->metallicRoughnessTexture, &mat->normalTexture,
-                                 &mat->emissiveTexture};
+    const std::array<uint32_t, 4> slots = textureSlots(scene, inst);
     for (int k = 0; k < 4; ++k)
-      gi.textures[k] = refs[k]->texture >= 0 && size_t(refs[k]->texture) < scene.textures.size() ? 1u : 0u;
+      gi.textures[k] = slots[size_t(k)] < scene.textures.size() ? 1u : 0u;
   } else {
     gi.material = glm::vec4(0.0f, 0.5f, 0.5f, 1.0f);
     gi.optics = glm::vec4(0.0f, 1.5f, 0.0f, 0.0f);
   }
   return gi;
+}
+
+std::array<uint32_t, 4> textureSlots(const Scene& scene, const Instance& instance)
+{
+  const uint32_t white = uint32_t(scene.textures.size());
+  std::array<uint32_t, 4> slots{white, white, white, white};
+  if (const Material* m = scene.materialOf(instance)) {
+    const TextureRef* refs[4] = {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture, &m->emissiveTexture};
+    for (size_t k = 0; k < 4; ++k)
+      if (refs[k]->texture >= 0 && size_t(refs[k]->texture) < scene.textures.size()) slots[k] = uint32_t(refs[k]->texture);
+  }
+  return slots;
 }
 
 std::vector<gpu::GpuLight> gpuLights(const Scene& scene)
@@ -190,15 +201,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     const Mesh& mesh = scene.meshes[inst.mesh];
     const Material* mat = scene.materialOf(inst);
     const gpu::GpuInstance gi = gpuInstance(scene, inst);
-    const uint32_t white = uint32_t(scene.textures.size());
-    std::array<uint32_t, 4> bound{white, white, white, white};
-    if (mat) {
-      const TextureRef* refs[4] = {&mat->baseColorTexture, &mat->metallicRoughnessTexture, &mat->normalTexture,
-                                   &mat->emissiveTexture};
-      for (size_t k = 0; k < 4; ++k)
-        if (gi.textures[int(k)] != 0) bound[k] = uint32_t(refs[k]->texture);
-    }
-    g.instanceTextures.push_back(bound);
+    g.instanceTextures.push_back(textureSlots(scene, inst));
     if (perInstance[i].size() * sizeof(glm::vec4) > g.paramBytes)
       throw Error("uploadScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
                   " parameters, the first " + std::to_string(paramCount));

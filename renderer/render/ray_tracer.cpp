@@ -201,16 +201,10 @@ void RayTracer::uploadTextures(const Scene& scene)
   for (const Texture& t : scene.textures)
     add(t);
   add(Texture{.width = 1, .height = 1, .rgba8 = {255, 255, 255, 255}, .magFilter = Texture::Filter::Nearest});
-  const uint32_t white = uint32_t(scene.textures.size());
   std::vector<glm::uvec4> slots;
   for (const Instance& inst : scene.instances) {
-    glm::uvec4 s(white);
-    if (const Material* m = scene.materialOf(inst)) {
-      const TextureRef* refs[4] = {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture, &m->emissiveTexture};
-      for (int k = 0; k < 4; ++k)
-        if (refs[k]->texture >= 0 && size_t(refs[k]->texture) < scene.textures.size()) s[k] = uint32_t(refs[k]->texture);
-    }
-    slots.push_back(s);
+    const std::array<uint32_t, 4> s = textureSlots(scene, inst);
+    slots.emplace_back(s[0], s[1], s[2], s[3]);
   }
   const uint64_t limit = ctx_.limits().maxTexelBufferElements;
   if (texels.size() / 4 > limit)

@@ -148,6 +148,13 @@ vec3 slNormalizeOr(vec3 v, vec3 fallback)
   return len2 > 1e-30 ? v * inversesqrt(len2) : fallback;
 }
 
+// A unit vector perpendicular to N along T where T has a part perpendicular to N, else any
+// perpendicular one: the shading frame's tangent in every renderer.
+vec3 slTangentAlong(vec3 N, vec3 T)
+{
+  return slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
+}
+
 // No component is NaN or infinite.
 bool slIsFinite(vec3 v) { return !any(isnan(v)) && !any(isinf(v)); }
 

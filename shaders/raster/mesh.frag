@@ -68,7 +68,7 @@ void main()
 #endif
 #if SL_NEEDS_TANGENT
   vec3 T = vTangent.xyz;
-  vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
+  vec3 X = slTangentAlong(N, T);
   vec3 Y = cross(N, X) * (vTangent.w < 0.0 ? -1.0 : 1.0);
 #else
   const vec3 X = vec3(0.0), Y = vec3(0.0);  // nothing reads them

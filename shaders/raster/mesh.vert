@@ -123,7 +123,7 @@ void main()
   vTangent = vec4(T, inTangent.w);
 #endif
 #else
-  vec3 X = slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
+  vec3 X = slTangentAlong(N, T);
   vec3 Y = cross(N, X) * (inTangent.w < 0.0 ? -1.0 : 1.0);
 #if SL_MATERIAL_INPUTS
   slSetMaterial(inst, inUv, slBaseColor(inst, inUv, inColor));

@@ -53,13 +53,6 @@ struct SlSurface {
   bool entering;  // the ray arrived on the front of the surface (its outward normal's side)
 };
 
-// A unit vector perpendicular to N along T where T has a part perpendicular to N (the raster
-// shaders' frame).
-vec3 slTangentAlong(vec3 N, vec3 T)
-{
-  return slNormalizeOr(T - N * dot(N, T), abs(N.x) < 0.9 ? normalize(cross(N, vec3(1.0, 0.0, 0.0))) : vec3(0.0, 1.0, 0.0));
-}
-
 SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
 {
   GpuRayPrimitive p = slPrimitive(h.primitive);

@@ -106,7 +106,8 @@ TEST_F(RayCli, AnEndlessModelStopsAtTheTimeoutWithNoFile)
                          "    float x = 0.0;\n    for (uint i = 0u; ; i++) {\n        x += step_ * sin(float(i));\n"
                          "        if (x > 1e30) break;\n    }\n    return vec3(x);\n}\n::end shader\n";
   const auto start = std::chrono::steady_clock::now();
-  const auto r = runShadelab("render --renderer ray --brdf " + brdf + " -o " + path("x.exr") + " -W 1024 -H 1024 --timeout 2");
+  const auto r =
+    runShadelab("render --renderer ray --brdf " + brdf + " -o " + path("x.exr") + " -W 1024 -H 1024 --timeout 2 --validate");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.exitCode, 1) << r.err;
   EXPECT_NE(r.err.find("did not finish within 2 s"), std::string::npos) << r.err;
