@@ -109,12 +109,10 @@ void runBenchCommand(const BenchArgs& a)
   s.colorFormat = a.format;
   s.math = a.math;
   if (a.renderer != "raster" && a.renderer != "ray") throw UsageError("--renderer " + a.renderer + ": expected raster or ray");
-  if (a.spp < 1 || a.spp > kMaxSamplesPerPixel)
-    throw UsageError("--spp " + std::to_string(a.spp) + ": expected 1 to " + std::to_string(kMaxSamplesPerPixel));
+  checkSampling(a.spp, PixelFilter::Gaussian);
   if (a.maxDepth < 1 || a.maxDepth > kMaxRayDepth)
     throw UsageError("--max-depth " + std::to_string(a.maxDepth) + ": expected 1 to " + std::to_string(kMaxRayDepth));
-  if (a.renderer == "raster" && (a.spp != 1 || a.maxDepth != 4))
-    throw UsageError("--spp and --max-depth apply to --renderer ray");
+  if (a.renderer == "raster" && a.maxDepth != 4) throw UsageError("--max-depth applies to --renderer ray");
   s.renderer = a.renderer;
   s.spp = uint32_t(a.spp);
   s.maxDepth = uint32_t(a.maxDepth);
@@ -174,7 +172,7 @@ void addBenchCommand(CLI::App& app)
     ->capture_default_str();
   cmd->add_option("--renderer", args->renderer, "raster, or ray: time the ray tracer (one case per model)")
     ->capture_default_str();
-  cmd->add_option("--spp", args->spp, "Ray tracer: samples per pixel")->capture_default_str();
+  cmd->add_option("--spp", args->spp, "Samples per pixel (anti-aliasing, Gaussian filter), both renderers")->capture_default_str();
   cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path")->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
   cmd->add_option("--json", args->json, "Also write the JSON report here (docs/bench.md)");

@@ -41,6 +41,7 @@ struct RenderArgs {
   std::string exrCompression = "zip";
   double timeout = 120.0;
   float exposure = 0.0f;
+  std::string tonemap = "clamp";
   std::string show = "radiance";
   bool compare = false;
   std::string sweep;
@@ -203,6 +204,8 @@ void runRender(const RenderArgs& a)
     throw UsageError("--tessellation " + std::to_string(a.tessellation) + ": expected 2 to 4096 rings");
   const auto output = parseOutput(a.show);
   if (!output) throw UsageError("--show " + a.show + ": expected radiance, uv or normal");
+  const auto curve = parseToneCurve(a.tonemap);
+  if (!curve) throw UsageError("--tonemap " + a.tonemap + ": expected clamp, reinhard or aces");
   if (a.renderer != "raster" && a.renderer != "ray") throw UsageError("--renderer " + a.renderer + ": expected raster or ray");
   const bool ray = a.renderer == "ray";
   const auto filter = parsePixelFilter(a.filter);
@@ -210,10 +213,8 @@ void runRender(const RenderArgs& a)
   if (a.maxDepth < 1 || a.maxDepth > kMaxRayDepth)
     throw UsageError("--max-depth " + std::to_string(a.maxDepth) + ": expected 1 (camera rays only) to " +
                      std::to_string(kMaxRayDepth));
-  if (a.spp < 1 || a.spp > kMaxSamplesPerPixel)
-    throw UsageError("--spp " + std::to_string(a.spp) + ": expected 1 to " + std::to_string(kMaxSamplesPerPixel));
-  if (!ray && (a.spp != 1 || a.maxDepth != 4 || a.noShadows || a.filter != "gaussian"))
-    throw UsageError("--spp, --filter, --max-depth and --no-shadows apply to --renderer ray");
+  checkSampling(a.spp, *filter);
+  if (!ray && (a.maxDepth != 4 || a.noShadows)) throw UsageError("--max-depth and --no-shadows apply to --renderer ray");
   if (ray && (*shading != Shading::Phong || *interpolation != Interpolation::Perspective))
     throw UsageError(
       "--shading and --interpolation apply to --renderer raster: the ray tracer shades every hit with its "
@@ -280,7 +281,9 @@ void runRender(const RenderArgs& a)
                         .interpolation = *interpolation,
                         .output = *output,
                         .colorFormat = floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat,
-                        .nativeMath = a.math == "native"};
+                        .nativeMath = a.math == "native",
+                        .samplesPerPixel = uint32_t(a.spp),
+                        .filter = *filter};
   std::optional<RayTracer> tracer;
   const bool progress = ray && isatty(STDERR_FILENO);
   RayRenderOptions rayOptions{.width = uint32_t(a.width),
@@ -308,7 +311,7 @@ void runRender(const RenderArgs& a)
   }
   timer.mark("scene");
   const auto renderStart = Clock::now();
-  if (raster) raster->preparePipeline(camera, options.variant(), options.colorFormat);
+  if (raster) raster->preparePipeline(camera, options.variant(), options.colorFormat, options.accumulates());
   timer.mark("pipeline");
   std::vector<ExrLayer> layers;
   RenderedImage image;
@@ -365,10 +368,10 @@ void runRender(const RenderArgs& a)
     {"worldToNDC", cam.worldToClip},
     {"renderTimeSeconds", renderSeconds},
   };
+  attributes["spp"] = double(a.spp);
+  attributes["filter"] = a.filter;
   if (ray) {
     attributes["maxDepth"] = double(a.maxDepth);
-    attributes["spp"] = double(a.spp);
-    attributes["filter"] = a.filter;
     attributes["shadows"] = std::string(a.noShadows ? "off" : "on");
   }
   // The preview is encoded on a second thread while OpenEXR compresses.
@@ -377,9 +380,9 @@ void runRender(const RenderArgs& a)
     png = std::async(std::launch::async, [&] {
       const ExrLayer& l = layers[0];
       if (l.rgbaHalf)
-        writePngPreview(a.png, l.width, l.height, l.rgbaHalf, ToneMap{.exposure = a.exposure});
+        writePngPreview(a.png, l.width, l.height, l.rgbaHalf, ToneMap{.exposure = a.exposure, .curve = *curve});
       else
-        writePngPreview(a.png, l.width, l.height, l.rgba, ToneMap{.exposure = a.exposure});
+        writePngPreview(a.png, l.width, l.height, l.rgba, ToneMap{.exposure = a.exposure, .curve = *curve});
     });
   writeExr(a.output, layers, floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes, *compression);
   if (png.valid()) png.get();
@@ -430,8 +433,10 @@ void addRenderCommand(CLI::App& app)
     ->capture_default_str();
   cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path (1: camera rays only)")
     ->capture_default_str();
-  cmd->add_option("--spp", args->spp, "Ray tracer: samples per pixel (1: the pixel's centre)")->capture_default_str();
-  cmd->add_option("--filter", args->filter, "Ray tracer: pixel filter, box, tent, gaussian or mitchell")->capture_default_str();
+  cmd->add_option("--spp", args->spp, "Samples per pixel, anti-aliasing at every shading frequency (1: the pixel's centre)")
+    ->capture_default_str();
+  cmd->add_option("--filter", args->filter, "Pixel reconstruction filter: box, tent, gaussian or mitchell (docs/sampling.md)")
+    ->capture_default_str();
   cmd->add_flag("--no-shadows", args->noShadows,
                 "Ray tracer: no shadow rays (every light reaches every point, as in the raster path)");
   cmd
@@ -444,6 +449,8 @@ void addRenderCommand(CLI::App& app)
   cmd->add_option("--exposure", args->exposure, "PNG preview exposure in stops")
     ->capture_default_str()
     ->check(finiteNumber(-64, 64));
+  cmd->add_option("--tonemap", args->tonemap, "PNG preview tone curve: clamp, reinhard or aces (docs/cli.md)")
+    ->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
   cmd->add_option("--timeout", args->timeout, "Seconds to wait for the device before giving up (a shader that never ends)")
     ->capture_default_str()

@@ -28,8 +28,9 @@ struct BenchSettings {
   uint32_t lights = 0;           // > 0: a ring of this many point lights replaces the scene's lights
   std::string colorFormat = "rgba16f";
   std::string math = "precise";  // the models' pow, log, ...: shadelab's precise versions, or native (Variant::nativeMath)
-  // "raster", or "ray": the ray tracer, with its samples per pixel and maximum depth (the shadings
-  // and interpolations do not apply; its cases' shading is "ray", their interpolation "-").
+  // "raster", or "ray": the ray tracer, with its maximum depth (the shadings and interpolations do
+  // not apply; its cases' shading is "ray", their interpolation "-"). Both renderers take samples
+  // per pixel (the Gaussian filter): a raster frame is then that many passes.
   std::string renderer = "raster";
   uint32_t spp = 1, maxDepth = 4;
 };

@@ -191,14 +191,15 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
     } else {
       const Variant variant{*parseShading(c.shading), *parseInterpolation(c.interpolation),
                             c.isNull ? Output::Uv : Output::Radiance, nativeMath};
-      result.pipelineSeconds = renderer.preparePipeline(camera, variant, format);
+      result.pipelineSeconds = renderer.preparePipeline(camera, variant, format, settings.spp > 1);
       renderer.prepareFrameLoop(camera, RenderOptions{.width = c.width,
                                                       .height = c.height,
                                                       .shading = variant.shading,
                                                       .interpolation = variant.interpolation,
                                                       .output = variant.output,
                                                       .colorFormat = format,
-                                                      .nativeMath = nativeMath});
+                                                      .nativeMath = nativeMath,
+                                                      .samplesPerPixel = settings.spp});
       timeFrames([&] { return renderer.submitFrame(); }, settings, result);
     }
     const double ms = result.frameMilliseconds();

@@ -43,6 +43,37 @@ void writeRgb8(const std::filesystem::path& path, uint32_t width, uint32_t heigh
 
 }  // namespace
 
+std::optional<ToneCurve> parseToneCurve(std::string_view name)
+{
+  for (ToneCurve c : {ToneCurve::Clamp, ToneCurve::Reinhard, ToneCurve::Aces})
+    if (name == toString(c)) return c;
+  return std::nullopt;
+}
+
+std::string_view toString(ToneCurve curve)
+{
+  switch (curve) {
+    case ToneCurve::Clamp: return "clamp";
+    case ToneCurve::Reinhard: return "reinhard";
+    case ToneCurve::Aces: return "aces";
+  }
+  return "clamp";
+}
+
+float toneMapped(float x, ToneCurve curve)
+{
+  if (std::isnan(x) || x <= 0.0f) return 0.0f;
+  if (std::isinf(x)) return 1.0f;
+  switch (curve) {
+    case ToneCurve::Clamp: return std::min(x, 1.0f);
+    case ToneCurve::Reinhard: return x / (1.0f + x);
+    case ToneCurve::Aces:
+      // In double: x^2 overflows float for the largest radiances.
+      return float(std::clamp(double(x) * (2.51 * x + 0.03) / (double(x) * (2.43 * x + 0.59) + 0.14), 0.0, 1.0));
+  }
+  return 0.0f;
+}
+
 void checkPngSize(const std::filesystem::path& path, uint64_t width, uint64_t height)
 {
   // stb_image_write counts the encoded file in an int: the raw rows, plus zlib's margin, must fit.
@@ -65,9 +96,11 @@ void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t
   std::vector<uint8_t> pixels(size_t(width) * height * 3);
   for (size_t i = 0, n = size_t(width) * height; i < n; ++i) {
     for (int c = 0; c < 3; ++c) {
-      float v = rgba[i * 4 + size_t(c)] * scale;
-      v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
-      pixels[i * 3 + size_t(c)] = table[size_t(v * 4096.0f)];
+      const float v = rgba[i * 4 + size_t(c)] * scale;
+      // Clamp (the default) as it always was: a NaN or an Inf gives black.
+      const float t = toneMap.curve == ToneCurve::Clamp ? (std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f)
+                                                        : toneMapped(v, toneMap.curve);
+      pixels[i * 3 + size_t(c)] = table[size_t(t * 4096.0f)];
     }
   }
   writeRgb8(path, width, height, pixels);
@@ -76,11 +109,13 @@ void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t
 void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t height, const uint16_t* rgbaHalf,
                      const ToneMap& toneMap)
 {
-  // Every half value has its own entry: exposure, clamp and sRGB folded into one lookup.
+  // Every half value has its own entry: exposure, the curve and sRGB folded into one lookup.
   const float scale = std::exp2(toneMap.exposure);
   std::vector<uint8_t> table(65536);
-  for (uint32_t bits = 0; bits < 65536; ++bits)
-    table[bits] = uint8_t(std::lround(linearToSrgb(float(half(half::FromBits, uint16_t(bits))) * scale) * 255.0f));
+  for (uint32_t bits = 0; bits < 65536; ++bits) {
+    const float v = float(half(half::FromBits, uint16_t(bits))) * scale;
+    table[bits] = uint8_t(std::lround(linearToSrgb(toneMap.curve == ToneCurve::Clamp ? v : toneMapped(v, toneMap.curve)) * 255.0f));
+  }
   std::vector<uint8_t> pixels(size_t(width) * height * 3);
   for (size_t i = 0, n = size_t(width) * height; i < n; ++i)
     for (int c = 0; c < 3; ++c)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <future>
 
 #include <glm/gtc/packing.hpp>
@@ -28,6 +29,8 @@ struct RasterRenderer::Targets {
 
 namespace {
 constexpr vk::Format kDepthFormat = vk::Format::eD32Sfloat;
+// Anti-aliasing passes per submission: each submission waits within the device timeout.
+constexpr size_t kPassesPerSubmit = 16;
 // Set 0. The instance and its parameter set are dynamic uniform buffers (one record per draw); the
 // frame and the lights are uniform buffers; flat shading pulls its vertices from storage buffers.
 struct SetBinding {
@@ -68,8 +71,15 @@ vk::raii::Pipeline createPipeline(const vk::raii::Device& device, vk::PipelineLa
   const vk::PipelineMultisampleStateCreateInfo multisample{.rasterizationSamples = vk::SampleCountFlagBits::e1};
   const vk::PipelineDepthStencilStateCreateInfo depth{
     .depthTestEnable = VK_TRUE, .depthWriteEnable = VK_TRUE, .depthCompareOp = vk::CompareOp::eLess};
+  // Accumulating passes add their weighted samples (mesh.frag's slSampleValue) to the target.
   const vk::PipelineColorBlendAttachmentState blendAttachment{
-    .blendEnable = VK_FALSE,
+    .blendEnable = key.accumulate ? VK_TRUE : VK_FALSE,
+    .srcColorBlendFactor = vk::BlendFactor::eOne,
+    .dstColorBlendFactor = vk::BlendFactor::eOne,
+    .colorBlendOp = vk::BlendOp::eAdd,
+    .srcAlphaBlendFactor = vk::BlendFactor::eOne,
+    .dstAlphaBlendFactor = vk::BlendFactor::eOne,
+    .alphaBlendOp = vk::BlendOp::eAdd,
     .colorWriteMask = vk::ColorComponentFlagBits::eR | vk::ColorComponentFlagBits::eG | vk::ColorComponentFlagBits::eB |
                       vk::ColorComponentFlagBits::eA};
   const vk::PipelineColorBlendStateCreateInfo blend{.attachmentCount = 1, .pAttachments = &blendAttachment};
@@ -241,10 +251,10 @@ void RasterRenderer::writeMaterialSets()
   }
 }
 
-double RasterRenderer::preparePipeline(const Camera& camera, const Variant& variant, vk::Format colorFormat)
+double RasterRenderer::preparePipeline(const Camera& camera, const Variant& variant, vk::Format colorFormat, bool accumulate)
 {
   const auto start = std::chrono::steady_clock::now();
-  pipelines(variant, colorFormat, camera);
+  pipelines(variant, accumulate ? vk::Format::eR32G32B32A32Sfloat : colorFormat, accumulate, camera);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -265,12 +275,14 @@ const RasterRenderer::Modules& RasterRenderer::modules(const RasterPipelineKey& 
   return modules_.emplace(std::move(id), std::move(m)).first->second;
 }
 
-std::vector<vk::Pipeline> RasterRenderer::pipelines(const Variant& variant, vk::Format colorFormat, const Camera& camera)
+std::vector<vk::Pipeline> RasterRenderer::pipelines(const Variant& variant, vk::Format colorFormat, bool accumulate,
+                                                    const Camera& camera)
 {
   if (!model_) throw Error("RasterRenderer: no scene set");
   RasterPipelineKey pass = sceneKey_;
   pass.variant = variant;
   pass.colorFormat = colorFormat;
+  pass.accumulate = accumulate;
   if (policy_ == BakePolicy::Baked) pass.viewer = viewerOf(camera);
   std::vector<RasterPipelineKey> keys(groups_.size(), pass);
   for (size_t g = 0; g < groups_.size(); ++g)
@@ -325,72 +337,93 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
   std::memcpy(frame_.mapped, &frame, sizeof(frame));
 }
 
-void RasterRenderer::recordPass(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, const RenderOptions& options,
-                                const Image& color, PassEnd end, vk::Buffer readbackTo)
+void RasterRenderer::recordPasses(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, const RenderOptions& options,
+                                  const Image& color, std::span<const PassSample> passes, bool first, PassEnd end,
+                                  vk::Buffer readbackTo)
 {
   Targets& t = *targets_;
   using P = vk::PipelineStageFlagBits2;
   using A = vk::AccessFlagBits2;
-  transitionImage(cmd, *color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal, P::eNone, A::eNone,
-                  P::eColorAttachmentOutput, A::eColorAttachmentWrite);
-  transitionImage(cmd, *t.depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal, P::eNone, A::eNone,
-                  P::eEarlyFragmentTests | P::eLateFragmentTests, A::eDepthStencilAttachmentWrite,
-                  vk::ImageAspectFlagBits::eDepth);
-  if (*queryPool_) {
-    cmd.resetQueryPool(*queryPool_, 0, 2);
-    cmd.writeTimestamp2(P::eTopOfPipe, *queryPool_, 0);
-  }
-  const vk::RenderingAttachmentInfo colorAttachment{
-    .imageView = *color.view,
-    .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
-    .loadOp = vk::AttachmentLoadOp::eClear,
-    .storeOp = vk::AttachmentStoreOp::eStore,
-    .clearValue = vk::ClearValue{.color = vk::ClearColorValue{std::array<float, 4>{0.0f, 0.0f, 0.0f, 0.0f}}}};
-  const vk::RenderingAttachmentInfo depthAttachment{
-    .imageView = *t.depth.view,
-    .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
-    .loadOp = vk::AttachmentLoadOp::eClear,
-    .storeOp = vk::AttachmentStoreOp::eDontCare,
-    .clearValue = vk::ClearValue{.depthStencil = vk::ClearDepthStencilValue{1.0f, 0}}};
-  cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, {t.width, t.height}},
-                                       .layerCount = 1,
-                                       .colorAttachmentCount = 1,
-                                       .pColorAttachments = &colorAttachment,
-                                       .pDepthAttachment = &depthAttachment});
-  cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
-  cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
-  const bool pulled = options.variant().pullsVertices();
-  if (!pulled) {
-    cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
-    cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
-  }
-  std::optional<vk::CullModeFlags> cull;
-  std::optional<uint32_t> boundSet;
-  for (size_t g = 0; g < pipes.size(); ++g) {
-    // Each group's pipeline; the bound sets and the cull mode stay (one pipeline layout).
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, pipes[g]);
-    for (uint32_t i : groups_[g].instances) {
-      const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
-      if (m.indexCount == 0) continue;
-      if (boundSet != instanceMaterialSet_[i])
-        cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 1, *materialSets_[instanceMaterialSet_[i]],
-                               {});
-      boundSet = instanceMaterialSet_[i];
-      const vk::CullModeFlags want = scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack;
-      if (cull != want) cmd.setCullMode(want);
-      cull = want;
-      // Dynamic offsets in binding order: the instance, then its parameter set.
-      const uint32_t offsets[] = {uint32_t(i * scene_->instanceStride), uint32_t(i * scene_->paramStride)};
-      cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);
-      const gpu::GpuRasterPush push{m.firstIndex, m.vertexOffset};
-      cmd.pushConstants<gpu::GpuRasterPush>(*pipelineLayout_, kStages, 0, push);
-      if (pulled)
-        cmd.draw(m.indexCount, 1, 0, 0);
-      else
-        cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
+  constexpr auto kDepthStages = P::eEarlyFragmentTests | P::eLateFragmentTests;
+  if (first) {
+    transitionImage(cmd, *color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal, P::eNone,
+                    A::eNone, P::eColorAttachmentOutput, A::eColorAttachmentWrite);
+    if (*queryPool_) {
+      cmd.resetQueryPool(*queryPool_, 0, 2);
+      cmd.writeTimestamp2(P::eTopOfPipe, *queryPool_, 0);
     }
   }
-  cmd.endRendering();
+  const bool pulled = options.variant().pullsVertices();
+  for (size_t pass = 0; pass < passes.size(); ++pass) {
+    const bool clears = first && pass == 0;
+    if (!clears) {
+      // The next pass blends onto the last one's samples.
+      const vk::MemoryBarrier2 blend{.srcStageMask = P::eColorAttachmentOutput,
+                                     .srcAccessMask = A::eColorAttachmentWrite,
+                                     .dstStageMask = P::eColorAttachmentOutput,
+                                     .dstAccessMask = A::eColorAttachmentRead | A::eColorAttachmentWrite};
+      cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &blend});
+    }
+    // Each pass clears the depth: its contents from the last pass are not needed.
+    transitionImage(cmd, *t.depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal,
+                    clears ? P::eNone : P::eLateFragmentTests, clears ? A::eNone : A::eDepthStencilAttachmentWrite, kDepthStages,
+                    A::eDepthStencilAttachmentRead | A::eDepthStencilAttachmentWrite, vk::ImageAspectFlagBits::eDepth);
+    const vk::RenderingAttachmentInfo colorAttachment{
+      .imageView = *color.view,
+      .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
+      .loadOp = clears ? vk::AttachmentLoadOp::eClear : vk::AttachmentLoadOp::eLoad,
+      .storeOp = vk::AttachmentStoreOp::eStore,
+      .clearValue = vk::ClearValue{.color = vk::ClearColorValue{std::array<float, 4>{0.0f, 0.0f, 0.0f, 0.0f}}}};
+    const vk::RenderingAttachmentInfo depthAttachment{
+      .imageView = *t.depth.view,
+      .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
+      .loadOp = vk::AttachmentLoadOp::eClear,
+      .storeOp = vk::AttachmentStoreOp::eDontCare,
+      .clearValue = vk::ClearValue{.depthStencil = vk::ClearDepthStencilValue{1.0f, 0}}};
+    cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, {t.width, t.height}},
+                                         .layerCount = 1,
+                                         .colorAttachmentCount = 1,
+                                         .pColorAttachments = &colorAttachment,
+                                         .pDepthAttachment = &depthAttachment});
+    cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
+    cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
+    if (!pulled) {
+      cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
+      cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
+    }
+    // The sample at offset o from the pixels' centres is where the centres see the image moved by -o.
+    const PassSample& sample = passes[pass];
+    const float jitterX = -2.0f * sample.offset.x / float(t.width), jitterY = -2.0f * sample.offset.y / float(t.height);
+    std::optional<vk::CullModeFlags> cull;
+    std::optional<uint32_t> boundSet;
+    for (size_t g = 0; g < pipes.size(); ++g) {
+      // Each group's pipeline; the bound sets and the cull mode stay (one pipeline layout).
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, pipes[g]);
+      for (uint32_t i : groups_[g].instances) {
+        const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
+        if (m.indexCount == 0) continue;
+        if (boundSet != instanceMaterialSet_[i])
+          cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 1, *materialSets_[instanceMaterialSet_[i]],
+                                 {});
+        boundSet = instanceMaterialSet_[i];
+        const vk::CullModeFlags want =
+          scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack;
+        if (cull != want) cmd.setCullMode(want);
+        cull = want;
+        // Dynamic offsets in binding order: the instance, then its parameter set.
+        const uint32_t offsets[] = {uint32_t(i * scene_->instanceStride), uint32_t(i * scene_->paramStride)};
+        cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);
+        const gpu::GpuRasterPush push{m.firstIndex, m.vertexOffset, jitterX, jitterY, sample.weight};
+        cmd.pushConstants<gpu::GpuRasterPush>(*pipelineLayout_, kStages, 0, push);
+        if (pulled)
+          cmd.draw(m.indexCount, 1, 0, 0);
+        else
+          cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
+      }
+    }
+    cmd.endRendering();
+  }
+  if (end == PassEnd::More) return;
   if (*queryPool_) cmd.writeTimestamp2(P::eColorAttachmentOutput, *queryPool_, 1);
   using L = vk::ImageLayout;
   if (end == PassEnd::Copy) {
@@ -425,11 +458,24 @@ std::optional<double> RasterRenderer::readTimestamps() const
 RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& options)
 {
   if (!scene_) throw Error("RasterRenderer: no scene set");
-  const std::vector<vk::Pipeline> pipes = pipelines(options.variant(), options.colorFormat, camera);
-  ensureTargets(options.width, options.height, options.colorFormat, false);
+  checkSampling(options.samplesPerPixel, options.filter);
+  const std::vector<vk::Pipeline> pipes = pipelines(options.variant(), options.targetFormat(), options.accumulates(), camera);
+  ensureTargets(options.width, options.height, options.targetFormat(), false);
   Targets& t = *targets_;
   writeFrameConstants(camera, options);
   ctx_.setActivity("rendering with model " + model_->file);
+  const std::vector<PassSample> samples = passSamples(options.samplesPerPixel, options.filter, options.seed);
+  // The passes in submissions of a few, each within the device timeout, the last one ending with `end`.
+  auto submitPasses = [&](const Image& color, PassEnd end, vk::Buffer readbackTo) {
+    const std::span<const PassSample> all(samples);
+    for (size_t first = 0; first < all.size(); first += kPassesPerSubmit) {
+      const size_t count = std::min(kPassesPerSubmit, all.size() - first);
+      const bool last = first + count == all.size();
+      ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
+        recordPasses(cmd, pipes, options, color, all.subspan(first, count), first == 0, last ? end : PassEnd::More, readbackTo);
+      });
+    }
+  };
 
   RenderedImage out;
   out.width = t.width;
@@ -443,35 +489,45 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   // draws into them (a linear image over them), others copy the image into them. Elsewhere the
   // image is copied into a readback buffer, and that into the vectors.
   const vk::Extent2D extent{t.width, t.height};
-  if (const auto drawn = importHostImage(ctx_, pixels, extent, t.format, vk::ImageUsageFlagBits::eColorAttachment)) {
-    ctx_.submitAndWait([&](vk::CommandBuffer cmd) { recordPass(cmd, pipes, options, *drawn, PassEnd::HostRead); });
+  using F = vk::FormatFeatureFlagBits;
+  if (const auto drawn = importHostImage(ctx_, pixels, extent, t.format, vk::ImageUsageFlagBits::eColorAttachment,
+                                         options.accumulates() ? F::eColorAttachmentBlend : F::eColorAttachment)) {
+    submitPasses(*drawn, PassEnd::HostRead, nullptr);
   } else {
-    ensureTargets(options.width, options.height, options.colorFormat, true);
+    ensureTargets(options.width, options.height, options.targetFormat(), true);
     const std::optional<Buffer> imported = importHostMemory(ctx_, pixels, bytes, vk::BufferUsageFlagBits::eTransferDst);
     if (!imported && !*t.readback.buffer)
       t.readback = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback);
-    ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
-      recordPass(cmd, pipes, options, t.color, PassEnd::Copy, imported ? *imported->buffer : *t.readback.buffer);
-    });
+    submitPasses(t.color, PassEnd::Copy, imported ? *imported->buffer : *t.readback.buffer);
     if (!imported) {
       invalidateForHost(ctx_, t.readback);
       std::memcpy(pixels, t.readback.mapped, bytes);
     }
   }
 
-  // Pixels whose lighting had a non-finite value replaced carry alpha SL_ALPHA_NONFINITE: count
-  // them and give them the alpha of any covered pixel.
+  // Pixels whose lighting had a non-finite value replaced carry SL_ALPHA_NONFINITE in their alpha:
+  // count them and keep their coverage. Anti-aliased pixels' sums may be slightly negative
+  // (Mitchell's lobes), or beyond float's range: clamped to [0, max], coverage to [0, 1], as the ray
+  // tracer does.
   if (!half) {
-    for (size_t i = 3; i < count; i += 4)
-      if (out.rgba[i] == float(SL_ALPHA_NONFINITE)) {
-        out.rgba[i] = 1.0f;
+    const bool accumulated = options.accumulates();
+    for (size_t i = 0; i < count; i += 4) {
+      float* px = &out.rgba[i];
+      if (px[3] >= float(SL_ALPHA_NONFINITE) - 4.0f) {
+        px[3] -= float(SL_ALPHA_NONFINITE) * std::floor((px[3] + 4.0f) / float(SL_ALPHA_NONFINITE));
         ++out.nonFiniteCount;
       }
+      if (!accumulated) continue;
+      for (int k = 0; k < 3; ++k)
+        px[k] = std::isfinite(px[k]) ? std::max(px[k], 0.0f) : 0.0f;
+      px[3] = std::clamp(px[3], 0.0f, 1.0f);
+    }
   } else {
     // Radiance above half's range became Inf in the target: clamp it to the largest finite half.
     // A pixel is four halves in a uint64; most have no all-ones exponent and no flag, which one
     // test per pixel finds (a 16-bit lane of (p & E) ^ E is zero where the exponent is all ones).
-    const uint16_t flagged = glm::packHalf1x16(float(SL_ALPHA_NONFINITE)), one = glm::packHalf1x16(1.0f);
+    // One sample per pixel (half targets never accumulate): alpha 1 + the flag.
+    const uint16_t flagged = glm::packHalf1x16(1.0f + float(SL_ALPHA_NONFINITE)), one = glm::packHalf1x16(1.0f);
     constexpr uint64_t E = 0x7c007c007c007c00ull, kLow = 0x0001000100010001ull, kHigh = 0x8000800080008000ull;
     uint16_t* h = out.rgbaHalf.data();
     for (size_t p = 0; p < count; p += 4) {
@@ -494,8 +550,8 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
 void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions& options)
 {
   if (!scene_) throw Error("RasterRenderer: no scene set");
-  const std::vector<vk::Pipeline> pipes = pipelines(options.variant(), options.colorFormat, camera);
-  ensureTargets(options.width, options.height, options.colorFormat, true);
+  const std::vector<vk::Pipeline> pipes = pipelines(options.variant(), options.targetFormat(), options.accumulates(), camera);
+  ensureTargets(options.width, options.height, options.targetFormat(), true);
   writeFrameConstants(camera, options);
   loop_.reset();
   auto loop = std::make_unique<FrameLoop>();
@@ -505,7 +561,8 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
                      .commandPool = *loop->pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
   loop->fence = vk::raii::Fence(ctx_.device(), vk::FenceCreateInfo{});
   loop->commands.begin(vk::CommandBufferBeginInfo{});
-  recordPass(*loop->commands, pipes, options, targets_->color, PassEnd::None);
+  const std::vector<PassSample> samples = passSamples(options.samplesPerPixel, options.filter, options.seed);
+  recordPasses(*loop->commands, pipes, options, targets_->color, samples, true, PassEnd::None);
   loop->commands.end();
   loop_ = std::move(loop);
 }

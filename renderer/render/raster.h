@@ -5,12 +5,14 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <unordered_map>
 
 #include "render/camera.h"
 #include "render/draw_groups.h"
 #include "render/gpu_scene.h"
 #include "render/pipeline_key.h"
+#include "render/pixel_filter.h"
 #include "render/variant.h"
 #include "shader/compiler.h"
 
@@ -24,12 +26,21 @@ struct RenderOptions {
   // RGBA32F keeps full float precision (tests, --exr-type float); RGBA16F halves the memory.
   vk::Format colorFormat = vk::Format::eR32G32B32A32Sfloat;
   bool nativeMath = false;  // Variant::nativeMath
+  // Anti-aliasing (docs/sampling.md): this many passes, each with the pixels' sample at another
+  // sub-pixel offset, summed with the filter's weights in an RGBA32F target.
+  uint32_t samplesPerPixel = 1;
+  PixelFilter filter = PixelFilter::Gaussian;
+  uint32_t seed = 0;  // of the sample pattern
   Variant variant() const { return {shading, interpolation, output, nativeMath}; }
+  bool accumulates() const { return samplesPerPixel > 1; }
+  // The target's format: colorFormat, RGBA32F where the passes accumulate.
+  vk::Format targetFormat() const { return accumulates() ? vk::Format::eR32G32B32A32Sfloat : colorFormat; }
 };
 
 struct RenderedImage {
   uint32_t width = 0, height = 0;
-  // Linear radiance, row 0 at the top, alpha 1 where covered: in `rgba` for an RGBA32F target, in
+  // Linear radiance, row 0 at the top, alpha the pixel's coverage (1 where covered; between 0 and 1
+  // at anti-aliased edges): in `rgba` for an RGBA32F target (every anti-aliased render), in
   // `rgbaHalf` (IEEE half bits, non-finite values already replaced) for RGBA16F, so half output
   // goes to the EXR without a round trip through float.
   HostVector<float> rgba;
@@ -64,8 +75,8 @@ public:
   FrameTiming submitFrame();
 
   // Builds (or finds) the pipelines of a variant for a viewpoint without drawing; returns the
-  // seconds it took.
-  double preparePipeline(const Camera& camera, const Variant& variant, vk::Format colorFormat);
+  // seconds it took. `accumulate`: those of an anti-aliased render (RenderOptions::accumulates).
+  double preparePipeline(const Camera& camera, const Variant& variant, vk::Format colorFormat, bool accumulate = false);
 
   // Under BakePolicy::Baked instances are drawn in groups of equal metallic and roughness factors,
   // each with its own pipeline in which the two are constants. A scene with more distinct pairs
@@ -90,14 +101,17 @@ private:
   void writeSceneSet();
   void writeMaterialSets();
   void writeFrameConstants(const Camera& camera, const RenderOptions& options);
-  // How a pass ends: nothing more (the frame loop), a copy of `color` into readbackTo, or `color`
-  // made readable by the host (an image over host memory).
-  enum class PassEnd { None, Copy, HostRead };
-  void recordPass(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, const RenderOptions& options, const Image& color,
-                  PassEnd end, vk::Buffer readbackTo = nullptr);
+  // How recorded passes end: more passes follow in another submission, nothing more (the frame
+  // loop), a copy of `color` into readbackTo, or `color` made readable by the host (an image over
+  // host memory).
+  enum class PassEnd { More, None, Copy, HostRead };
+  // Records `passes` (one per sample; `first`: they begin the image) into `color`.
+  void recordPasses(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, const RenderOptions& options,
+                    const Image& color, std::span<const PassSample> passes, bool first, PassEnd end,
+                    vk::Buffer readbackTo = nullptr);
   std::optional<double> readTimestamps() const;
   // The pipelines of a pass, one per draw group (built where missing).
-  std::vector<vk::Pipeline> pipelines(const Variant& variant, vk::Format colorFormat, const Camera& camera);
+  std::vector<vk::Pipeline> pipelines(const Variant& variant, vk::Format colorFormat, bool accumulate, const Camera& camera);
   // The shader modules of a key's defines (compiled where missing). Throws Error with the log.
   const Modules& modules(const RasterPipelineKey& key);
   // The depth target, and the colour target too when `color`.

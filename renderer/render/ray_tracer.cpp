@@ -223,8 +223,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
 {
   if (!model_) throw Error("RayTracer::render before setScene");
   if (o.width == 0 || o.height == 0) throw UsageError("the image size must be positive");
-  if (o.samplesPerPixel < 1 || o.samplesPerPixel > kMaxSamplesPerPixel)
-    throw UsageError("--spp " + std::to_string(o.samplesPerPixel) + ": expected 1 to " + std::to_string(kMaxSamplesPerPixel));
+  checkSampling(o.samplesPerPixel, o.filter);
   if (o.maxDepth < 1 || o.maxDepth > kMaxRayDepth)
     throw UsageError("--max-depth " + std::to_string(o.maxDepth) + ": expected 1 to " + std::to_string(kMaxRayDepth));
   const ModelMath math = o.nativeMath ? ModelMath::Native : ModelMath::Precise;

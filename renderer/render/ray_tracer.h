@@ -27,9 +27,8 @@ struct RayRenderOptions {
   std::function<void(double)> progress;
 };
 
-// The most maxDepth and samplesPerPixel a render takes.
+// The most maxDepth a render takes.
 inline constexpr uint32_t kMaxRayDepth = 64;
-inline constexpr uint32_t kMaxSamplesPerPixel = 65536;
 
 // A ray for trace(): origin + t direction, t in (tMin, tMax).
 struct Ray {

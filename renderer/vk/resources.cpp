@@ -83,11 +83,11 @@ std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::Devic
 }
 
 std::optional<Image> importHostImage(const Context& ctx, void* data, vk::Extent2D extent, vk::Format format,
-                                     vk::ImageUsageFlags usage)
+                                     vk::ImageUsageFlags usage, vk::FormatFeatureFlags features)
 {
   // Linear tiling is a CPU device's own layout; a GPU would draw into it slowly.
   if (ctx.deviceInfo().type != vk::PhysicalDeviceType::eCpu || !importable(ctx, data) ||
-      !(ctx.physicalDevice().getFormatProperties(format).linearTilingFeatures & vk::FormatFeatureFlagBits::eColorAttachment))
+      (ctx.physicalDevice().getFormatProperties(format).linearTilingFeatures & features) != features)
     return std::nullopt;
   const vk::PhysicalDeviceExternalImageFormatInfo externalInfo{.handleType = kHostAllocation};
   const vk::PhysicalDeviceImageFormatInfo2 formatInfo{

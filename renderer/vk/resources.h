@@ -97,8 +97,10 @@ std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::Devic
 // A linear colour image over host memory at data (whole rows, no padding), on CPU devices, where
 // linear is the device's own layout; nullopt elsewhere, or where the device cannot import it.
 // The host reads it in the General layout once the device is done. The memory must outlive it.
+// `features`: what the format must support in linear tiling (blending, for an accumulating target).
 std::optional<Image> importHostImage(const Context& ctx, void* data, vk::Extent2D extent, vk::Format format,
-                                     vk::ImageUsageFlags usage);
+                                     vk::ImageUsageFlags usage,
+                                     vk::FormatFeatureFlags features = vk::FormatFeatureFlagBits::eColorAttachment);
 
 // Device-local memory allocated for `image` and bound to it.
 vk::raii::DeviceMemory bindDeviceLocalMemory(const Context& ctx, const vk::raii::Image& image);

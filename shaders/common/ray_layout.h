@@ -54,12 +54,6 @@ using mat4 = glm::mat4;
 // GpuRayPrimitive.ids.y for an analytic sphere (a triangle holds its first vertex index there).
 #define SL_RAY_SPHERE 0xffffffffu
 
-// Pixel filters (GpuRayFrame.pixelFilter.x), render/pixel_filter.h.
-#define SL_FILTER_BOX 0
-#define SL_FILTER_TENT 1
-#define SL_FILTER_GAUSSIAN 2
-#define SL_FILTER_MITCHELL 3
-
 // What a render writes (GpuRayFrame.options.w), as RenderOptions::output.
 #define SL_RAY_OUTPUT_RADIANCE 0
 #define SL_RAY_OUTPUT_UV 1

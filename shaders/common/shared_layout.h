@@ -39,9 +39,10 @@ using uvec4 = glm::uvec4;
 #define SL_SPEC_PARAM_TAGS 256
 #define SL_SPEC_PARAM_VALUES 512
 
-// A pixel whose lighting had a non-finite value replaced leaves the raster pass with this alpha
-// (covered pixels otherwise have 1, empty ones 0); the readback counts and resets them.
-#define SL_ALPHA_NONFINITE (-1.0)
+// A raster sample whose lighting had a non-finite value replaced adds this to its alpha, which is
+// otherwise the sample's weight (1 at one sample per pixel; the pixel's alpha sums its samples'
+// weights, within [-4, 12) for every filter); the readback counts the flagged pixels and removes it.
+#define SL_ALPHA_NONFINITE 16.0
 
 // Light types in GpuLight.positionType.w.
 #define SL_LIGHT_DIRECTIONAL 0
@@ -87,10 +88,15 @@ struct GpuFrame {
 };
 
 // The push constants of both raster stages: where the drawn mesh starts in the index and vertex
-// buffers (flat shading pulls its vertices through them).
+// buffers (flat shading pulls its vertices through them), and the pass's sample: the shift of clip
+// space's x and y per unit of w that moves the sample to the pixels' centres, and the sample's weight
+// (its filter weight over the sum of all passes'; 1 at one sample per pixel).
 struct GpuRasterPush {
   uint firstIndex;
   int vertexOffset;
+  float jitterX;
+  float jitterY;
+  float weight;
 };
 
 struct GpuInstance {
@@ -114,7 +120,7 @@ struct GpuInstance {
 static_assert(sizeof(GpuLight) == 4 * sizeof(vec4) && alignof(GpuLight) <= 16);
 static_assert(sizeof(GpuFrame) == 2 * sizeof(mat4) + sizeof(vec4));
 static_assert(sizeof(GpuInstance) == 2 * sizeof(mat4) + 8 * sizeof(vec4));
-static_assert(sizeof(GpuRasterPush) == 2 * sizeof(uint));
+static_assert(sizeof(GpuRasterPush) == 5 * sizeof(uint));
 }  // namespace shadelab::gpu
 #endif
 #endif

@@ -44,6 +44,13 @@ layout(location = 0) out vec4 outRadiance;
 layout(early_fragment_tests) in;
 #endif
 
+// What the pass's sample adds to the pixel: its weighted value, and its weight as coverage plus the
+// non-finite flag (SL_ALPHA_NONFINITE).
+vec4 slSampleValue(vec3 value, bool nonFinite)
+{
+  return vec4(value * slPush.weight, slPush.weight + (nonFinite ? SL_ALPHA_NONFINITE : 0.0));
+}
+
 void main()
 {
   GpuInstance inst = slInstance;
@@ -57,9 +64,9 @@ void main()
     discard;
 #endif
 #if SL_OUTPUT == SL_OUTPUT_UV
-  outRadiance = vec4(vUv, 0.0, 1.0);
+  outRadiance = slSampleValue(vec3(vUv, 0.0), false);
 #elif SL_OUTPUT == SL_OUTPUT_NORMAL
-  outRadiance = vec4(slNormalizeOr(vNormal, vec3(0.0)) * 0.5 + 0.5, 1.0);
+  outRadiance = slSampleValue(slNormalizeOr(vNormal, vec3(0.0)) * 0.5 + 0.5, false);
 #elif SL_SHADING == SL_SHADING_PHONG
   vec3 N = slNormalizeOr(vNormal, vec3(0.0, 0.0, 1.0));
 #if SL_DOUBLE_SIDED
@@ -86,7 +93,7 @@ void main()
   vec3 unlit = inst.unlit.rgb;
 #endif
   slLoadBrdfParams(0u);  // the draw's parameter set (dynamic offset)
-  outRadiance = vec4(slShade(vWorldPosition, N, X, Y, unlit), slNonFiniteReplaced ? SL_ALPHA_NONFINITE : 1.0);
+  outRadiance = slSampleValue(slShade(vWorldPosition, N, X, Y, unlit), slNonFiniteReplaced);
 #else
   vec3 radiance = vRadiance;
   float nonFinite = vNonFinite;
@@ -96,6 +103,6 @@ void main()
     nonFinite = vBack.w;
   }
 #endif
-  outRadiance = vec4(radiance, nonFinite > 0.0 ? SL_ALPHA_NONFINITE : 1.0);
+  outRadiance = slSampleValue(radiance, nonFinite > 0.0);
 #endif
 }

@@ -137,4 +137,6 @@ void main()
   vNormal = N;
 #endif
 #endif
+  // The pass's sub-pixel sample (GpuRasterPush): lighting stays where it is, coverage moves.
+  gl_Position.xy += vec2(slPush.jitterX, slPush.jitterY) * gl_Position.w;
 }

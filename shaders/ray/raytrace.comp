@@ -14,7 +14,7 @@ layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) i
 #include "sl_brdf_model.glsl"
 #include "common/lighting.glsl"
 #include "common/fresnel.glsl"
-#include "common/pixel_sampling.glsl"
+#include "common/pixel_sampling.h"
 #include "ray/intersect.glsl"
 #include "ray/textures.glsl"
 #define SL_RAY_TEXTURES 1
@@ -265,8 +265,9 @@ void main()
   }
   uint spp = slRay.image.z;
   for (uint i = slPush.firstSample; i < slPush.firstSample + slPush.sampleCount; ++i) {
-    vec2 offset = (slPixelSample(pixel, i, spp, slRay.options.z) - 0.5) * (spp > 1u ? 2.0 * slRay.pixelFilter.y : 0.0);
-    float w = spp > 1u ? slFilterWeight(offset, slRay.pixelFilter) : 1.0;
+    vec3 at = slFilterSample(pixel, i, spp, slRay.options.z, slRay.pixelFilter);  // offset, weight
+    vec2 offset = at.xy;
+    float w = at.z;
     slNonFiniteReplaced = false;
     vec4 L = slRadiance(vec2(pixel) + 0.5 + offset);
     sum += w * L;

@@ -1,1 +1,1 @@
-shadelab_add_gtest(test_cli test_cli.cpp test_outputs.cpp test_inputs.cpp test_ray_cli.cpp)
+shadelab_add_gtest(test_cli test_cli.cpp test_outputs.cpp test_inputs.cpp test_ray_cli.cpp test_aa_cli.cpp)

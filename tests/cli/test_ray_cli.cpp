@@ -84,7 +84,8 @@ TEST_F(RayCli, BadOptionsAreUsageErrorsAndWriteNothing)
     {"--renderer ray --spp 0", "--spp 0"},
     {"--renderer ray --filter lanczos", "--filter lanczos"},
     {"--renderer pathtracer", "--renderer pathtracer"},
-    {"--spp 4", "apply to --renderer ray"},
+    {"--max-depth 3", "apply to --renderer ray"},
+    {"--renderer ray --spp 3 --filter mitchell", "--filter mitchell with --spp 3"},
     {"--renderer ray --shading flat", "apply to --renderer raster"},
   };
   for (const auto& [args, message] : cases) {

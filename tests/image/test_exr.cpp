@@ -1,3 +1,4 @@
+#include <set>
 #include <filesystem>
 #include <fstream>
 
@@ -134,6 +135,44 @@ TEST(Png, PreviewIsToneMappedAndWrittenAtomically)
   ASSERT_GT(png.size(), 8u);
   EXPECT_EQ(png.substr(1, 3), "PNG");
   EXPECT_EQ(dir.fileCount(), 1u);
+}
+
+// --tonemap's curves: clamp clips at 1; Reinhard's x / (1 + x) and the ACES fit compress highlights
+// and keep the darks' order; a NaN is black and an Inf white under every curve but clamp's (black,
+// as the preview always gave it).
+TEST(Png, ToneCurves)
+{
+  EXPECT_EQ(toneMapped(2.0f, ToneCurve::Clamp), 1.0f);
+  EXPECT_EQ(toneMapped(0.25f, ToneCurve::Clamp), 0.25f);
+  EXPECT_FLOAT_EQ(toneMapped(1.0f, ToneCurve::Reinhard), 0.5f);
+  EXPECT_FLOAT_EQ(toneMapped(3.0f, ToneCurve::Reinhard), 0.75f);
+  EXPECT_NEAR(toneMapped(0.18f, ToneCurve::Aces), 0.26690f, 1e-4f);
+  EXPECT_EQ(toneMapped(3.0e38f, ToneCurve::Aces), 1.0f);
+  for (ToneCurve c : {ToneCurve::Clamp, ToneCurve::Reinhard, ToneCurve::Aces}) {
+    EXPECT_EQ(toneMapped(std::nanf(""), c), 0.0f) << toString(c);
+    EXPECT_EQ(toneMapped(-1.0f, c), 0.0f) << toString(c);
+    EXPECT_EQ(toneMapped(INFINITY, c), 1.0f) << toString(c);
+    float last = 0.0f;
+    for (float x = 1e-4f; x < 1e4f; x *= 1.1f) {
+      const float t = toneMapped(x, c);
+      EXPECT_GE(t, last) << toString(c) << " at " << x;
+      EXPECT_LE(t, 1.0f);
+      last = t;
+    }
+    EXPECT_EQ(parseToneCurve(toString(c)), c);
+  }
+  EXPECT_FALSE(parseToneCurve("filmic"));
+  // Each curve gives its own preview of the same HDR pixels.
+  TempDir dir;
+  auto px = gradient(16, 16);
+  for (float& v : px)
+    v *= 8.0f;
+  std::set<std::string> previews;
+  for (ToneCurve c : {ToneCurve::Clamp, ToneCurve::Reinhard, ToneCurve::Aces}) {
+    writePngPreview(dir.path / "t.png", 16, 16, px.data(), ToneMap{.curve = c});
+    previews.insert(slurp(dir.path / "t.png"));
+  }
+  EXPECT_EQ(previews.size(), 3u);
 }
 
 TEST(Exr, HalfLayersAreWrittenBitForBit)
