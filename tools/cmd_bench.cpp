@@ -172,7 +172,8 @@ void addBenchCommand(CLI::App& app)
     ->capture_default_str();
   cmd->add_option("--renderer", args->renderer, "raster, or ray: time the ray tracer (one case per model)")
     ->capture_default_str();
-  cmd->add_option("--spp", args->spp, "Samples per pixel (anti-aliasing, Gaussian filter), both renderers")->capture_default_str();
+  cmd->add_option("--spp", args->spp, "Samples per pixel (anti-aliasing, Gaussian filter), both renderers")
+    ->capture_default_str();
   cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path")->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
   cmd->add_option("--json", args->json, "Also write the JSON report here (docs/bench.md)");

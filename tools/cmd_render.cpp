@@ -42,6 +42,7 @@ struct RenderArgs {
   double timeout = 120.0;
   float exposure = 0.0f;
   std::string tonemap = "clamp";
+  std::string aov;
   std::string show = "radiance";
   bool compare = false;
   std::string sweep;
@@ -204,6 +205,8 @@ void runRender(const RenderArgs& a)
     throw UsageError("--tessellation " + std::to_string(a.tessellation) + ": expected 2 to 4096 rings");
   const auto output = parseOutput(a.show);
   if (!output) throw UsageError("--show " + a.show + ": expected radiance, uv or normal");
+  const AovSet aovs = a.aov.empty() ? 0 : parseAovList(a.aov);
+  if (aovs && a.compare) throw UsageError("--aov writes the layers of one render; it does not apply to --compare");
   const auto curve = parseToneCurve(a.tonemap);
   if (!curve) throw UsageError("--tonemap " + a.tonemap + ": expected clamp, reinhard or aces");
   if (a.renderer != "raster" && a.renderer != "ray") throw UsageError("--renderer " + a.renderer + ": expected raster or ray");
@@ -283,7 +286,8 @@ void runRender(const RenderArgs& a)
                         .colorFormat = floatOut || a.compare ? vk::Format::eR32G32B32A32Sfloat : vk::Format::eR16G16B16A16Sfloat,
                         .nativeMath = a.math == "native",
                         .samplesPerPixel = uint32_t(a.spp),
-                        .filter = *filter};
+                        .filter = *filter,
+                        .aovs = aovs};
   std::optional<RayTracer> tracer;
   const bool progress = ray && isatty(STDERR_FILENO);
   RayRenderOptions rayOptions{.width = uint32_t(a.width),
@@ -294,6 +298,7 @@ void runRender(const RenderArgs& a)
                               .shadows = !a.noShadows,
                               .output = *output,
                               .nativeMath = a.math == "native",
+                              .aovs = aovs,
                               .progress = [progress](double done) {
                                 if (progress) std::fprintf(stderr, "\rshadelab: ray tracing %3d%%", int(done * 100.0 + 0.5));
                               }};
@@ -384,7 +389,8 @@ void runRender(const RenderArgs& a)
       else
         writePngPreview(a.png, l.width, l.height, l.rgba, ToneMap{.exposure = a.exposure, .curve = *curve});
     });
-  writeExr(a.output, layers, floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes, *compression);
+  writeExr(a.output, layers, floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes, *compression,
+           aovs ? aovChannels(image.aovs, aovs) : std::vector<ExrChannel>{});
   if (png.valid()) png.get();
   timer.mark("exr+png");
   timer.print();
@@ -449,6 +455,8 @@ void addRenderCommand(CLI::App& app)
   cmd->add_option("--exposure", args->exposure, "PNG preview exposure in stops")
     ->capture_default_str()
     ->check(finiteNumber(-64, 64));
+  cmd->add_option("--aov", args->aov,
+                  "Auxiliary EXR layers, comma-separated: depth, position, normal, albedo, uv, instance, material, nonfinite");
   cmd->add_option("--tonemap", args->tonemap, "PNG preview tone curve: clamp, reinhard or aces (docs/cli.md)")
     ->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");

@@ -103,7 +103,7 @@ std::optional<ExrCompression> parseExrCompression(std::string_view s)
 }
 
 void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& layers, ExrPixelType type,
-              const ExrAttributes& attributes, ExrCompression compression)
+              const ExrAttributes& attributes, ExrCompression compression, const std::vector<ExrChannel>& channels)
 {
   if (layers.empty()) throw Error(path.string() + ": no image to write");
   useAllCores();
@@ -172,6 +172,27 @@ void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& la
         fb.insert(channel, Imf::Slice(pixelType, base + c * elem, 4 * elem, 4 * elem * size_t(w)));
       }
     }
+    for (const ExrChannel& ch : channels) {
+      const size_t n = size_t(w) * size_t(h);
+      if (ch.uints) {
+        header.channels().insert(ch.name, Imf::Channel(Imf::UINT));
+        fb.insert(ch.name, Imf::Slice(Imf::UINT, reinterpret_cast<char*>(const_cast<uint32_t*>(ch.uints)), ch.stride * 4,
+                                      ch.stride * 4 * size_t(w)));
+        continue;
+      }
+      header.channels().insert(ch.name, Imf::Channel(pixelType));
+      if (type == ExrPixelType::Half) {
+        auto& buf = halves.emplace_back(n);
+        for (size_t i = 0; i < n; ++i)
+          buf[i] = half(std::clamp(toStorable(ch.floats[i * ch.stride]), -65504.0f, 65504.0f));
+        fb.insert(ch.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(buf.data()), sizeof(half), sizeof(half) * size_t(w)));
+      } else {
+        auto& buf = floats.emplace_back(n);
+        for (size_t i = 0; i < n; ++i)
+          buf[i] = toStorable(ch.floats[i * ch.stride]);
+        fb.insert(ch.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(buf.data()), sizeof(float), sizeof(float) * size_t(w)));
+      }
+    }
     OutputWriter out(path);
     WriterStream stream(out);
     try {
@@ -210,13 +231,42 @@ ExrImage readExr(const std::filesystem::path& path)
     }
     std::set<std::string> layerNames;
     const Imf::ChannelList& channels = file.header().channels();
-    for (auto c = channels.begin(); c != channels.end(); ++c) {
-      const std::string name = c.name();
+    auto split = [](const std::string& name) {
       const auto dot = name.rfind('.');
-      layerNames.insert(dot == std::string::npos ? "" : name.substr(0, dot));
-      img.type = c.channel().type == Imf::HALF ? ExrPixelType::Half : ExrPixelType::Float;
+      return dot == std::string::npos ? std::pair<std::string, std::string>{"", name}
+                                      : std::pair{name.substr(0, dot), name.substr(dot + 1)};
+    };
+    // RGBA layers: the unnamed one where it has R, named ones with R and A (not "Albedo.R").
+    for (auto c = channels.begin(); c != channels.end(); ++c) {
+      const auto [layer, base] = split(c.name());
+      if (base == "R" && (layer.empty() || channels.findChannel(layer + ".A"))) layerNames.insert(layer);
     }
     Imf::FrameBuffer fb;
+    const size_t pixels = size_t(img.width) * img.height;
+    const size_t origin = size_t(dw.min.x) + size_t(dw.min.y) * img.width;
+    std::map<std::string, std::vector<uint32_t>> uints;
+    for (auto c = channels.begin(); c != channels.end(); ++c) {
+      const std::string name = c.name();
+      const Imf::PixelType t = c.channel().type;
+      if (t != Imf::UINT) img.type = t == Imf::HALF ? ExrPixelType::Half : ExrPixelType::Float;
+      img.channelTypes[name] = t == Imf::UINT   ? ExrImage::ChannelType::Uint
+                               : t == Imf::HALF ? ExrImage::ChannelType::Half
+                                                : ExrImage::ChannelType::Float;
+      const auto [layer, base] = split(name);
+      if (layerNames.contains(layer) && base.size() == 1 && std::string_view("RGBA").find(base[0]) != std::string_view::npos)
+        continue;  // read into its layer below
+      if (t == Imf::UINT) {
+        auto& buf = uints[name];
+        buf.assign(pixels, 0u);
+        fb.insert(name, Imf::Slice(Imf::UINT, reinterpret_cast<char*>(buf.data()) - origin * sizeof(uint32_t), sizeof(uint32_t),
+                                   sizeof(uint32_t) * img.width));
+      } else {
+        auto& buf = img.channels[name];
+        buf.assign(pixels, 0.0f);
+        fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(buf.data()) - origin * sizeof(float), sizeof(float),
+                                   sizeof(float) * img.width));
+      }
+    }
     const size_t n = size_t(img.width) * img.height * 4;
     for (const std::string& layer : layerNames) {
       auto& buf = img.layers[layer];
@@ -231,6 +281,8 @@ ExrImage readExr(const std::filesystem::path& path)
     }
     file.setFrameBuffer(fb);
     file.readPixels(dw.min.y, dw.max.y);
+    for (const auto& [name, buf] : uints)
+      img.channels[name].assign(buf.begin(), buf.end());
   } catch (const std::exception& e) {
     throw Error(path.string() + ": cannot read the EXR file: " + e.what());
   }

@@ -20,6 +20,15 @@ struct ExrLayer {
   const uint16_t* rgbaHalf = nullptr;  // the same as IEEE half bits (finite), written as they are
 };
 
+// One more channel beside the RGBA layers (the AOVs): its full name ("Depth.Z"), and its values,
+// one per pixel `stride` apart, as floats (written in the file's type) or as uint32 (UINT).
+struct ExrChannel {
+  std::string name;
+  const float* floats = nullptr;
+  const uint32_t* uints = nullptr;
+  size_t stride = 1;
+};
+
 enum class ExrPixelType { Half, Float };
 enum class ExrCompression { None, Rle, Zip, Piz };
 
@@ -34,16 +43,21 @@ using ExrAttributes = std::map<std::string, ExrAttribute>;
 // All layers must share the first layer's size. The default, ZIP at zlib level 1 on every core,
 // costs a few tens of milliseconds at 1080p for files within about 20% of level 6's size.
 void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& layers, ExrPixelType type,
-              const ExrAttributes& attributes, ExrCompression compression = ExrCompression::Zip);
+              const ExrAttributes& attributes, ExrCompression compression = ExrCompression::Zip,
+              const std::vector<ExrChannel>& channels = {});
 
 struct ExrImage {
   uint32_t width = 0, height = 0;
-  std::map<std::string, std::vector<float>> layers;  // name -> rgba
+  std::map<std::string, std::vector<float>> layers;  // name -> rgba, the layers with an R channel
+  // The other channels by their full names, as floats (UINT ones converted), and every channel's type.
+  enum class ChannelType { Half, Float, Uint };
+  std::map<std::string, std::vector<float>> channels;
+  std::map<std::string, ChannelType> channelTypes;
   ExrAttributes attributes;
   ExrPixelType type = ExrPixelType::Half;
 };
 
-// Reads every RGBA layer of an EXR written by writeExr (and any plain RGBA EXR).
+// Reads every RGBA layer and every channel of an EXR written by writeExr (and any plain RGBA EXR).
 ExrImage readExr(const std::filesystem::path& path);
 
 }  // namespace shadelab

@@ -98,8 +98,8 @@ void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t
     for (int c = 0; c < 3; ++c) {
       const float v = rgba[i * 4 + size_t(c)] * scale;
       // Clamp (the default) as it always was: a NaN or an Inf gives black.
-      const float t = toneMap.curve == ToneCurve::Clamp ? (std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f)
-                                                        : toneMapped(v, toneMap.curve);
+      const float t =
+        toneMap.curve == ToneCurve::Clamp ? (std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f) : toneMapped(v, toneMap.curve);
       pixels[i * 3 + size_t(c)] = table[size_t(t * 4096.0f)];
     }
   }
@@ -114,7 +114,8 @@ void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t
   std::vector<uint8_t> table(65536);
   for (uint32_t bits = 0; bits < 65536; ++bits) {
     const float v = float(half(half::FromBits, uint16_t(bits))) * scale;
-    table[bits] = uint8_t(std::lround(linearToSrgb(toneMap.curve == ToneCurve::Clamp ? v : toneMapped(v, toneMap.curve)) * 255.0f));
+    table[bits] =
+      uint8_t(std::lround(linearToSrgb(toneMap.curve == ToneCurve::Clamp ? v : toneMapped(v, toneMap.curve)) * 255.0f));
   }
   std::vector<uint8_t> pixels(size_t(width) * height * 3);
   for (size_t i = 0, n = size_t(width) * height; i < n; ++i)

@@ -109,8 +109,9 @@ GpuTexture uploadTexture(const Context& ctx, const Texture& tex, vk::CommandBuff
 
 }  // namespace
 
-gpu::GpuInstance gpuInstance(const Scene& scene, const Instance& inst)
+gpu::GpuInstance gpuInstance(const Scene& scene, uint32_t index)
 {
+  const Instance& inst = scene.instances[index];
   const Material* mat = scene.materialOf(inst);
   gpu::GpuInstance gi{};
   gi.objectToWorld = inst.transform;
@@ -119,8 +120,8 @@ gpu::GpuInstance gpuInstance(const Scene& scene, const Instance& inst)
   gi.emissive = glm::vec4(mat ? mat->emissive : glm::vec3(0.0f), 0.0f);
   gi.ambient = glm::vec4(mat ? mat->ambient * scene.ambientLight : glm::vec3(0.0f), 0.0f);
   gi.unlit = gi.ambient + gi.emissive;
-  gi.indices =
-    glm::uvec4(0u, 0u, mat && mat->alphaMode == Material::AlphaMode::Mask ? SL_ALPHA_MODE_MASK : SL_ALPHA_MODE_OPAQUE, 0);
+  gi.indices = glm::uvec4(index + 1u, mat ? uint32_t(mat - scene.materials.data()) + 1u : 0u,
+                          mat && mat->alphaMode == Material::AlphaMode::Mask ? SL_ALPHA_MODE_MASK : SL_ALPHA_MODE_OPAQUE, 0);
   if (mat) {
     gi.material = glm::vec4(mat->metallic, mat->roughness, mat->alphaCutoff, mat->normalTexture.scale);
     gi.optics = glm::vec4(mat->transmission, mat->ior, 0.0f, 0.0f);
@@ -200,7 +201,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     const Instance& inst = scene.instances[i];
     const Mesh& mesh = scene.meshes[inst.mesh];
     const Material* mat = scene.materialOf(inst);
-    const gpu::GpuInstance gi = gpuInstance(scene, inst);
+    const gpu::GpuInstance gi = gpuInstance(scene, uint32_t(i));
     g.instanceTextures.push_back(textureSlots(scene, inst));
     if (perInstance[i].size() * sizeof(glm::vec4) > g.paramBytes)
       throw Error("uploadScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +

@@ -46,7 +46,7 @@ struct GpuScene {
 
 // An instance's record in the shaders' instance table, and the scene's lights as the shaders read
 // them (gpuLights throws Error beyond SL_MAX_LIGHTS); the raster path and the ray tracer share both.
-gpu::GpuInstance gpuInstance(const Scene& scene, const Instance& instance);
+gpu::GpuInstance gpuInstance(const Scene& scene, uint32_t instance);
 // The textures (indices into Scene::textures) of an instance's base colour, metallic-roughness,
 // normal and emissive slots; scene.textures.size() (a white texel after them) where a slot has none.
 std::array<uint32_t, 4> textureSlots(const Scene& scene, const Instance& instance);

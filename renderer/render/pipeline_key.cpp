@@ -27,6 +27,7 @@ CompileDefines RasterPipelineKey::defines() const
   flag("SL_NEEDS_TANGENT", features.tangentFrame);
   flag("SL_DOUBLE_SIDED", features.doubleSided);
   flag("SL_BAKED_VIEWER", viewer.has_value());
+  if (aovPass) flag("SL_AOV_PASS", true);
   return d;
 }
 
@@ -48,7 +49,7 @@ size_t RasterPipelineKeyHash::operator()(const RasterPipelineKey& key) const
   auto mix = [&h](uint64_t v) { h ^= std::hash<uint64_t>{}(v) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2); };
   const Variant& v = key.variant;
   mix(uint64_t(v.shading) | uint64_t(v.interpolation) << 8 | uint64_t(v.output) << 16 | uint64_t(v.nativeMath) << 24);
-  mix(uint64_t(key.colorFormat) | uint64_t(key.accumulate) << 40);
+  mix(uint64_t(key.colorFormat) | uint64_t(key.accumulate) << 40 | uint64_t(key.aovPass) << 41);
   const SceneFeatures& f = key.features;
   mix(uint64_t(f.materialInputs) | uint64_t(f.alphaMask) << 1 | uint64_t(f.tangentFrame) << 2 | uint64_t(f.doubleSided) << 3 |
       uint64_t(f.bakedLights) << 8);

@@ -52,6 +52,7 @@ struct RasterPipelineKey {
   Variant variant;
   vk::Format colorFormat = vk::Format::eR32G32B32A32Sfloat;
   bool accumulate = false;  // adds its samples to the target (blending), several passes per image
+  bool aovPass = false;     // raster/aov.frag into the AOV targets (RasterRenderer::kAovFormats)
   SceneFeatures features;
   // What every draw of the scene shares, as constants under either policy: the light count, the
   // parameters' {map} tags and their shared fixed values; with BakePolicy::Baked the first lights.

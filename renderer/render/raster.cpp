@@ -31,6 +31,9 @@ namespace {
 constexpr vk::Format kDepthFormat = vk::Format::eD32Sfloat;
 // Anti-aliasing passes per submission: each submission waits within the device timeout.
 constexpr size_t kPassesPerSubmit = 16;
+// The AOV pass's targets (raster/aov.frag): position and depth, normal and u, albedo and v, ids.
+constexpr vk::Format kAovFormats[] = {vk::Format::eR32G32B32A32Sfloat, vk::Format::eR32G32B32A32Sfloat,
+                                      vk::Format::eR32G32B32A32Sfloat, vk::Format::eR32G32Uint};
 // Set 0. The instance and its parameter set are dynamic uniform buffers (one record per draw); the
 // frame and the lights are uniform buffers; flat shading pulls its vertices from storage buffers.
 struct SetBinding {
@@ -82,12 +85,16 @@ vk::raii::Pipeline createPipeline(const vk::raii::Device& device, vk::PipelineLa
     .alphaBlendOp = vk::BlendOp::eAdd,
     .colorWriteMask = vk::ColorComponentFlagBits::eR | vk::ColorComponentFlagBits::eG | vk::ColorComponentFlagBits::eB |
                       vk::ColorComponentFlagBits::eA};
-  const vk::PipelineColorBlendStateCreateInfo blend{.attachmentCount = 1, .pAttachments = &blendAttachment};
+  // The AOV pass: three float targets blended alike, and the ids written as they are (integers).
+  std::vector<vk::PipelineColorBlendAttachmentState> blends(key.aovPass ? std::size(kAovFormats) : 1, blendAttachment);
+  if (key.aovPass) blends.back().blendEnable = VK_FALSE;
+  const vk::PipelineColorBlendStateCreateInfo blend{.attachmentCount = uint32_t(blends.size()), .pAttachments = blends.data()};
   const vk::DynamicState dynamicStates[] = {vk::DynamicState::eViewport, vk::DynamicState::eScissor, vk::DynamicState::eCullMode};
   const vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = uint32_t(std::size(dynamicStates)),
                                                    .pDynamicStates = dynamicStates};
-  const vk::PipelineRenderingCreateInfo rendering{
-    .colorAttachmentCount = 1, .pColorAttachmentFormats = &key.colorFormat, .depthAttachmentFormat = kDepthFormat};
+  const vk::PipelineRenderingCreateInfo rendering{.colorAttachmentCount = uint32_t(blends.size()),
+                                                  .pColorAttachmentFormats = key.aovPass ? kAovFormats : &key.colorFormat,
+                                                  .depthAttachmentFormat = kDepthFormat};
   const SpecializationConstants constants = key.constants();
   const vk::SpecializationInfo specialization = constants.info();
   const vk::PipelineShaderStageCreateInfo stages[] = {
@@ -121,7 +128,8 @@ CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Co
   CompileOptions options;
   options.defines = defines;
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model, math));
-  return compileEmbedded(fragment ? "raster/mesh.frag" : "raster/mesh.vert",
+  const bool aov = std::ranges::find(defines, std::pair<std::string, std::string>("SL_AOV_PASS", "1")) != defines.end();
+  return compileEmbedded(fragment ? (aov ? "raster/aov.frag" : "raster/mesh.frag") : "raster/mesh.vert",
                          fragment ? ShaderStage::Fragment : ShaderStage::Vertex, options);
 }
 
@@ -276,13 +284,14 @@ const RasterRenderer::Modules& RasterRenderer::modules(const RasterPipelineKey& 
 }
 
 std::vector<vk::Pipeline> RasterRenderer::pipelines(const Variant& variant, vk::Format colorFormat, bool accumulate,
-                                                    const Camera& camera)
+                                                    const Camera& camera, bool aovPass)
 {
   if (!model_) throw Error("RasterRenderer: no scene set");
   RasterPipelineKey pass = sceneKey_;
   pass.variant = variant;
   pass.colorFormat = colorFormat;
   pass.accumulate = accumulate;
+  pass.aovPass = aovPass;
   if (policy_ == BakePolicy::Baked) pass.viewer = viewerOf(camera);
   std::vector<RasterPipelineKey> keys(groups_.size(), pass);
   for (size_t g = 0; g < groups_.size(); ++g)
@@ -337,18 +346,62 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
   std::memcpy(frame_.mapped, &frame, sizeof(frame));
 }
 
+void RasterRenderer::recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, bool pulled,
+                                 const PassSample& sample)
+{
+  const Targets& t = *targets_;
+  cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
+  cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
+  if (!pulled) {
+    cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
+    cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
+  }
+  // The sample at offset o from the pixels' centres is where the centres see the image moved by -o.
+  const float jitterX = -2.0f * sample.offset.x / float(t.width), jitterY = -2.0f * sample.offset.y / float(t.height);
+  std::optional<vk::CullModeFlags> cull;
+  std::optional<uint32_t> boundSet;
+  for (size_t g = 0; g < pipes.size(); ++g) {
+    // Each group's pipeline; the bound sets and the cull mode stay (one pipeline layout).
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, pipes[g]);
+    for (uint32_t i : groups_[g].instances) {
+      const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
+      if (m.indexCount == 0) continue;
+      if (boundSet != instanceMaterialSet_[i])
+        cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 1, *materialSets_[instanceMaterialSet_[i]],
+                               {});
+      boundSet = instanceMaterialSet_[i];
+      const vk::CullModeFlags want = scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack;
+      if (cull != want) cmd.setCullMode(want);
+      cull = want;
+      // Dynamic offsets in binding order: the instance, then its parameter set.
+      const uint32_t offsets[] = {uint32_t(i * scene_->instanceStride), uint32_t(i * scene_->paramStride)};
+      cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);
+      const gpu::GpuRasterPush push{m.firstIndex, m.vertexOffset, jitterX, jitterY, sample.weight};
+      cmd.pushConstants<gpu::GpuRasterPush>(*pipelineLayout_, kStages, 0, push);
+      if (pulled)
+        cmd.draw(m.indexCount, 1, 0, 0);
+      else
+        cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
+    }
+  }
+}
+
 void RasterRenderer::recordPasses(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, const RenderOptions& options,
-                                  const Image& color, std::span<const PassSample> passes, bool first, PassEnd end,
-                                  vk::Buffer readbackTo)
+                                  std::span<const Image* const> colors, std::span<const PassSample> passes, bool first,
+                                  PassEnd end, std::span<const vk::Buffer> readbackTo)
 {
   Targets& t = *targets_;
   using P = vk::PipelineStageFlagBits2;
   using A = vk::AccessFlagBits2;
+  using L = vk::ImageLayout;
   constexpr auto kDepthStages = P::eEarlyFragmentTests | P::eLateFragmentTests;
+  // The AOV pass (several targets) is not the pass the timestamps measure.
+  const bool timed = colors.size() == 1 && *queryPool_;
   if (first) {
-    transitionImage(cmd, *color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal, P::eNone,
-                    A::eNone, P::eColorAttachmentOutput, A::eColorAttachmentWrite);
-    if (*queryPool_) {
+    for (const Image* color : colors)
+      transitionImage(cmd, *color->image, L::eUndefined, L::eColorAttachmentOptimal, P::eNone, A::eNone,
+                      P::eColorAttachmentOutput, A::eColorAttachmentWrite);
+    if (timed) {
       cmd.resetQueryPool(*queryPool_, 0, 2);
       cmd.writeTimestamp2(P::eTopOfPipe, *queryPool_, 0);
     }
@@ -365,85 +418,107 @@ void RasterRenderer::recordPasses(vk::CommandBuffer cmd, const std::vector<vk::P
       cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &blend});
     }
     // Each pass clears the depth: its contents from the last pass are not needed.
-    transitionImage(cmd, *t.depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal,
-                    clears ? P::eNone : P::eLateFragmentTests, clears ? A::eNone : A::eDepthStencilAttachmentWrite, kDepthStages,
+    transitionImage(cmd, *t.depth.image, L::eUndefined, L::eDepthAttachmentOptimal, clears ? P::eNone : P::eLateFragmentTests,
+                    clears ? A::eNone : A::eDepthStencilAttachmentWrite, kDepthStages,
                     A::eDepthStencilAttachmentRead | A::eDepthStencilAttachmentWrite, vk::ImageAspectFlagBits::eDepth);
-    const vk::RenderingAttachmentInfo colorAttachment{
-      .imageView = *color.view,
-      .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
-      .loadOp = clears ? vk::AttachmentLoadOp::eClear : vk::AttachmentLoadOp::eLoad,
-      .storeOp = vk::AttachmentStoreOp::eStore,
-      .clearValue = vk::ClearValue{.color = vk::ClearColorValue{std::array<float, 4>{0.0f, 0.0f, 0.0f, 0.0f}}}};
+    std::vector<vk::RenderingAttachmentInfo> attachments;
+    for (const Image* color : colors)
+      attachments.push_back(vk::RenderingAttachmentInfo{
+        .imageView = *color->view,
+        .imageLayout = L::eColorAttachmentOptimal,
+        .loadOp = clears ? vk::AttachmentLoadOp::eClear : vk::AttachmentLoadOp::eLoad,
+        .storeOp = vk::AttachmentStoreOp::eStore,
+        .clearValue = vk::ClearValue{.color = vk::ClearColorValue{.uint32 = std::array<uint32_t, 4>{0u, 0u, 0u, 0u}}}});
     const vk::RenderingAttachmentInfo depthAttachment{
       .imageView = *t.depth.view,
-      .imageLayout = vk::ImageLayout::eDepthAttachmentOptimal,
+      .imageLayout = L::eDepthAttachmentOptimal,
       .loadOp = vk::AttachmentLoadOp::eClear,
       .storeOp = vk::AttachmentStoreOp::eDontCare,
       .clearValue = vk::ClearValue{.depthStencil = vk::ClearDepthStencilValue{1.0f, 0}}};
     cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, {t.width, t.height}},
                                          .layerCount = 1,
-                                         .colorAttachmentCount = 1,
-                                         .pColorAttachments = &colorAttachment,
+                                         .colorAttachmentCount = uint32_t(attachments.size()),
+                                         .pColorAttachments = attachments.data(),
                                          .pDepthAttachment = &depthAttachment});
-    cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
-    cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
-    if (!pulled) {
-      cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
-      cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
-    }
-    // The sample at offset o from the pixels' centres is where the centres see the image moved by -o.
-    const PassSample& sample = passes[pass];
-    const float jitterX = -2.0f * sample.offset.x / float(t.width), jitterY = -2.0f * sample.offset.y / float(t.height);
-    std::optional<vk::CullModeFlags> cull;
-    std::optional<uint32_t> boundSet;
-    for (size_t g = 0; g < pipes.size(); ++g) {
-      // Each group's pipeline; the bound sets and the cull mode stay (one pipeline layout).
-      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, pipes[g]);
-      for (uint32_t i : groups_[g].instances) {
-        const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
-        if (m.indexCount == 0) continue;
-        if (boundSet != instanceMaterialSet_[i])
-          cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 1, *materialSets_[instanceMaterialSet_[i]],
-                                 {});
-        boundSet = instanceMaterialSet_[i];
-        const vk::CullModeFlags want =
-          scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack;
-        if (cull != want) cmd.setCullMode(want);
-        cull = want;
-        // Dynamic offsets in binding order: the instance, then its parameter set.
-        const uint32_t offsets[] = {uint32_t(i * scene_->instanceStride), uint32_t(i * scene_->paramStride)};
-        cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);
-        const gpu::GpuRasterPush push{m.firstIndex, m.vertexOffset, jitterX, jitterY, sample.weight};
-        cmd.pushConstants<gpu::GpuRasterPush>(*pipelineLayout_, kStages, 0, push);
-        if (pulled)
-          cmd.draw(m.indexCount, 1, 0, 0);
-        else
-          cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
-      }
-    }
+    recordDraws(cmd, pipes, pulled, passes[pass]);
     cmd.endRendering();
   }
   if (end == PassEnd::More) return;
-  if (*queryPool_) cmd.writeTimestamp2(P::eColorAttachmentOutput, *queryPool_, 1);
-  using L = vk::ImageLayout;
+  if (timed) cmd.writeTimestamp2(P::eColorAttachmentOutput, *queryPool_, 1);
+  for (size_t k = 0; k < colors.size(); ++k) {
+    const Image& color = *colors[k];
+    if (end == PassEnd::Copy) {
+      transitionImage(cmd, *color.image, L::eColorAttachmentOptimal, L::eTransferSrcOptimal, P::eColorAttachmentOutput,
+                      A::eColorAttachmentWrite, P::eCopy, A::eTransferRead);
+      cmd.copyImageToBuffer(*color.image, L::eTransferSrcOptimal, readbackTo[k],
+                            vk::BufferImageCopy{.bufferOffset = 0,
+                                                .bufferRowLength = 0,
+                                                .bufferImageHeight = 0,
+                                                .imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1},
+                                                .imageOffset = {0, 0, 0},
+                                                .imageExtent = {t.width, t.height, 1}});
+    } else if (end == PassEnd::HostRead) {
+      // The host reads a linear image in the General layout.
+      transitionImage(cmd, *color.image, L::eColorAttachmentOptimal, L::eGeneral, P::eColorAttachmentOutput,
+                      A::eColorAttachmentWrite, P::eHost, A::eHostRead);
+    }
+  }
   if (end == PassEnd::Copy) {
-    transitionImage(cmd, *color.image, L::eColorAttachmentOptimal, L::eTransferSrcOptimal, P::eColorAttachmentOutput,
-                    A::eColorAttachmentWrite, P::eCopy, A::eTransferRead);
-    cmd.copyImageToBuffer(*color.image, L::eTransferSrcOptimal, readbackTo,
-                          vk::BufferImageCopy{.bufferOffset = 0,
-                                              .bufferRowLength = 0,
-                                              .bufferImageHeight = 0,
-                                              .imageSubresource = {vk::ImageAspectFlagBits::eColor, 0, 0, 1},
-                                              .imageOffset = {0, 0, 0},
-                                              .imageExtent = {t.width, t.height, 1}});
     const vk::MemoryBarrier2 toHost{
       .srcStageMask = P::eCopy, .srcAccessMask = A::eTransferWrite, .dstStageMask = P::eHost, .dstAccessMask = A::eHostRead};
     cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &toHost});
-  } else if (end == PassEnd::HostRead) {
-    // The host reads a linear image in the General layout.
-    transitionImage(cmd, *color.image, L::eColorAttachmentOptimal, L::eGeneral, P::eColorAttachmentOutput,
-                    A::eColorAttachmentWrite, P::eHost, A::eHostRead);
   }
+}
+
+AovImage RasterRenderer::renderAovs(const Camera& camera, const RenderOptions& options, std::vector<PassSample> samples)
+{
+  // The ids' target does not blend, the others do.
+  if (!ctx_.independentBlend())
+    throw Error("--aov on the raster path needs the device's independentBlend feature, which " + ctx_.deviceInfo().name +
+                " does not have; use --renderer ray");
+  // The Phong variant's vertex stage passes the surface on unlit, at the render's interpolation.
+  const Variant variant{Shading::Phong, options.interpolation, Output::Radiance, options.nativeMath};
+  const std::vector<vk::Pipeline> pipes = pipelines(variant, kAovFormats[0], true, camera, true);
+  // The ids are the last pass's: the sample nearest the pixels' centres goes last.
+  std::stable_sort(samples.begin(), samples.end(),
+                   [](const PassSample& a, const PassSample& b) { return glm::length(a.offset) > glm::length(b.offset); });
+  const uint32_t w = targets_->width, h = targets_->height;
+  std::vector<Image> images;
+  std::vector<Buffer> buffers;
+  for (vk::Format f : kAovFormats) {
+    images.push_back(
+      createImage(ctx_, {w, h}, f, vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc));
+    buffers.push_back(
+      createBuffer(ctx_, vk::DeviceSize(w) * h * texelSize(f), vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback));
+  }
+  std::vector<const Image*> colors;
+  std::vector<vk::Buffer> readback;
+  for (size_t k = 0; k < images.size(); ++k) {
+    colors.push_back(&images[k]);
+    readback.push_back(*buffers[k].buffer);
+  }
+  const std::span<const PassSample> all(samples);
+  for (size_t first = 0; first < all.size(); first += kPassesPerSubmit) {
+    const size_t count = std::min(kPassesPerSubmit, all.size() - first);
+    const bool last = first + count == all.size();
+    ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
+      recordPasses(cmd, pipes, options, colors, all.subspan(first, count), first == 0, last ? PassEnd::Copy : PassEnd::More,
+                   readback);
+    });
+  }
+  AovImage out;
+  out.width = w;
+  out.height = h;
+  const size_t n = size_t(w) * h;
+  for (auto [k, target] : {std::pair{0, &out.positionDepth}, std::pair{1, &out.normalU}, std::pair{2, &out.albedoV}}) {
+    invalidateForHost(ctx_, buffers[size_t(k)]);
+    const auto* v = static_cast<const glm::vec4*>(buffers[size_t(k)].mapped);
+    target->assign(v, v + n);
+  }
+  invalidateForHost(ctx_, buffers[3]);
+  const auto* ids = static_cast<const glm::uvec2*>(buffers[3].mapped);
+  out.ids.assign(ids, ids + n);
+  return out;
 }
 
 std::optional<double> RasterRenderer::readTimestamps() const
@@ -472,7 +547,9 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
       const size_t count = std::min(kPassesPerSubmit, all.size() - first);
       const bool last = first + count == all.size();
       ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
-        recordPasses(cmd, pipes, options, color, all.subspan(first, count), first == 0, last ? end : PassEnd::More, readbackTo);
+        const Image* colors[] = {&color};
+        recordPasses(cmd, pipes, options, colors, all.subspan(first, count), first == 0, last ? end : PassEnd::More,
+                     std::span(&readbackTo, 1));
       });
     }
   };
@@ -505,6 +582,10 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
     }
   }
 
+  if (options.aovs) out.aovs = renderAovs(camera, options, samples);
+  std::vector<float>* nonFiniteLayer = has(options.aovs, Aov::NonFinite) ? &out.aovs.nonFinite : nullptr;
+  if (nonFiniteLayer) nonFiniteLayer->assign(size_t(t.width) * t.height, 0.0f);
+
   // Pixels whose lighting had a non-finite value replaced carry SL_ALPHA_NONFINITE in their alpha:
   // count them and keep their coverage. Anti-aliased pixels' sums may be slightly negative
   // (Mitchell's lobes), or beyond float's range: clamped to [0, max], coverage to [0, 1], as the ray
@@ -516,6 +597,7 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
       if (px[3] >= float(SL_ALPHA_NONFINITE) - 4.0f) {
         px[3] -= float(SL_ALPHA_NONFINITE) * std::floor((px[3] + 4.0f) / float(SL_ALPHA_NONFINITE));
         ++out.nonFiniteCount;
+        if (nonFiniteLayer) (*nonFiniteLayer)[i / 4] = 1.0f;
       }
       if (!accumulated) continue;
       for (int k = 0; k < 3; ++k)
@@ -540,6 +622,7 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
       if (h[p + 3] == flagged) {
         h[p + 3] = one;
         ++out.nonFiniteCount;
+        if (nonFiniteLayer) (*nonFiniteLayer)[p / 4] = 1.0f;
       }
     }
   }
@@ -562,7 +645,8 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
   loop->fence = vk::raii::Fence(ctx_.device(), vk::FenceCreateInfo{});
   loop->commands.begin(vk::CommandBufferBeginInfo{});
   const std::vector<PassSample> samples = passSamples(options.samplesPerPixel, options.filter, options.seed);
-  recordPasses(*loop->commands, pipes, options, targets_->color, samples, true, PassEnd::None);
+  const Image* colors[] = {&targets_->color};
+  recordPasses(*loop->commands, pipes, options, colors, samples, true, PassEnd::None, {});
   loop->commands.end();
   loop_ = std::move(loop);
 }

@@ -8,6 +8,7 @@
 #include <span>
 #include <unordered_map>
 
+#include "render/aov.h"
 #include "render/camera.h"
 #include "render/draw_groups.h"
 #include "render/gpu_scene.h"
@@ -31,6 +32,7 @@ struct RenderOptions {
   uint32_t samplesPerPixel = 1;
   PixelFilter filter = PixelFilter::Gaussian;
   uint32_t seed = 0;  // of the sample pattern
+  AovSet aovs = 0;    // the auxiliary layers to render (RenderedImage::aovs)
   Variant variant() const { return {shading, interpolation, output, nativeMath}; }
   bool accumulates() const { return samplesPerPixel > 1; }
   // The target's format: colorFormat, RGBA32F where the passes accumulate.
@@ -46,6 +48,7 @@ struct RenderedImage {
   HostVector<float> rgba;
   HostVector<uint16_t> rgbaHalf;
   uint32_t nonFiniteCount = 0;            // pixels whose lighting had a NaN or Inf replaced by 0
+  AovImage aovs;                          // the layers of RenderOptions::aovs (empty without)
   std::optional<double> gpuMilliseconds;  // timestamp queries around the pass, when supported
   glm::vec4 at(uint32_t x, uint32_t y) const;
 };
@@ -105,13 +108,19 @@ private:
   // loop), a copy of `color` into readbackTo, or `color` made readable by the host (an image over
   // host memory).
   enum class PassEnd { More, None, Copy, HostRead };
-  // Records `passes` (one per sample; `first`: they begin the image) into `color`.
+  // Records `passes` (one per sample; `first`: they begin the image) into `colors` (the image, or
+  // the AOV pass's targets), ending with `end` (a copy of colors[k] into readbackTo[k]).
   void recordPasses(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, const RenderOptions& options,
-                    const Image& color, std::span<const PassSample> passes, bool first, PassEnd end,
-                    vk::Buffer readbackTo = nullptr);
+                    std::span<const Image* const> colors, std::span<const PassSample> passes, bool first, PassEnd end,
+                    std::span<const vk::Buffer> readbackTo);
+  // One pass's draws, every pixel's sample at `sample`.
+  void recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, bool pulled, const PassSample& sample);
+  // The AOV layers (raster/aov.frag) at the same samples, after the image's passes.
+  AovImage renderAovs(const Camera& camera, const RenderOptions& options, std::vector<PassSample> samples);
   std::optional<double> readTimestamps() const;
   // The pipelines of a pass, one per draw group (built where missing).
-  std::vector<vk::Pipeline> pipelines(const Variant& variant, vk::Format colorFormat, bool accumulate, const Camera& camera);
+  std::vector<vk::Pipeline> pipelines(const Variant& variant, vk::Format colorFormat, bool accumulate, const Camera& camera,
+                                      bool aovPass = false);
   // The shader modules of a key's defines (compiled where missing). Throws Error with the log.
   const Modules& modules(const RasterPipelineKey& key);
   // The depth target, and the colour target too when `color`.

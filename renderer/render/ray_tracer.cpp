@@ -50,9 +50,10 @@ CompileOptions rayCompileOptions(const Context& ctx)
 // refraction: the scene has a transmissive material, so paths branch (SL_RAY_REFRACTION); textured:
 // a material has a texture (SL_RAY_TEXTURED; without, the lookups are compiled out).
 ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, ModelMath math, uint32_t lightCount,
-                                  bool refraction, bool textured)
+                                  bool refraction, bool textured, bool aovs)
 {
   CompileOptions options = rayCompileOptions(ctx);
+  options.defines.emplace_back("SL_RAY_AOVS", aovs ? "1" : "0");
   options.defines.emplace_back("SL_RAY_REFRACTION", refraction ? "1" : "0");
   options.defines.emplace_back("SL_RAY_TEXTURED", textured ? "1" : "0");
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model, math));
@@ -139,7 +140,7 @@ Buffer texelBuffer(const Context& ctx, const std::vector<T>& data, const char* w
 }  // namespace
 
 struct RayTracer::Programs {
-  std::map<ModelMath, ComputeProgram> render;
+  std::map<std::pair<ModelMath, bool>, ComputeProgram> render;  // by math and whether it writes AOVs
   std::optional<ComputeProgram> query;
 };
 
@@ -161,7 +162,7 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   std::vector<gpu::GpuInstance> instances;
   std::vector<glm::vec4> params;
   for (size_t i = 0; i < scene.instances.size(); ++i) {
-    instances.push_back(gpuInstance(scene, scene.instances[i]));
+    instances.push_back(gpuInstance(scene, uint32_t(i)));
     refraction_ = refraction_ || instances.back().optics.x > 0.0f;
     textured_ = textured_ || glm::any(glm::notEqual(instances.back().textures, glm::uvec4(0u)));
     if (perInstance[i].size() != paramsPerSet_)
@@ -227,9 +228,12 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   if (o.maxDepth < 1 || o.maxDepth > kMaxRayDepth)
     throw UsageError("--max-depth " + std::to_string(o.maxDepth) + ": expected 1 to " + std::to_string(kMaxRayDepth));
   const ModelMath math = o.nativeMath ? ModelMath::Native : ModelMath::Precise;
-  auto found = programs_->render.find(math);
+  const bool aovs = o.aovs != 0;
+  auto found = programs_->render.find({math, aovs});
   if (found == programs_->render.end())
-    found = programs_->render.emplace(math, buildRenderProgram(ctx_, *model_, math, lightCount_, refraction_, textured_)).first;
+    found = programs_->render
+              .emplace(std::pair(math, aovs), buildRenderProgram(ctx_, *model_, math, lightCount_, refraction_, textured_, aovs))
+              .first;
   ComputeProgram& program = found->second;
 
   const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));
@@ -248,8 +252,10 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   const Buffer frameBuffer = createBufferWith<gpu::GpuRayFrame>(ctx_, std::span(&frame, 1), U::eUniformBuffer);
   const uint32_t tileW = std::min(o.width, kTileSize), tileH = std::min(o.height, kTileSize);
   const vk::DeviceSize tilePixels = vk::DeviceSize(tileW) * tileH;
-  const Buffer accum = createBuffer(ctx_, tilePixels * 2 * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Device);
-  const Buffer tile = createBuffer(ctx_, tilePixels * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Readback);
+  // Per pixel: the sums (and the AOVs' sums), and the filtered pixel (and its AOVs), ray_layout.h.
+  const uint32_t accumVec4s = aovs ? SL_RAY_ACCUM_VEC4S_AOVS : 2, imageVec4s = aovs ? SL_RAY_IMAGE_VEC4S_AOVS : 1;
+  const Buffer accum = createBuffer(ctx_, tilePixels * accumVec4s * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Device);
+  const Buffer tile = createBuffer(ctx_, tilePixels * imageVec4s * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Readback);
   Buffer stats = createBuffer(ctx_, sizeof(gpu::GpuRayStats), U::eStorageBuffer, MemoryUse::Upload);
   std::memset(stats.mapped, 0, sizeof(gpu::GpuRayStats));
   program.bind(SL_BINDING_RAY_FRAME, frameBuffer);
@@ -272,6 +278,17 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   image.width = o.width;
   image.height = o.height;
   image.rgba.resize(size_t(o.width) * o.height * 4);
+  const size_t pixels = size_t(o.width) * o.height;
+  AovImage& aov = image.aovs;
+  if (aovs) {
+    aov.width = o.width;
+    aov.height = o.height;
+    aov.positionDepth.resize(pixels);
+    aov.normalU.resize(pixels);
+    aov.albedoV.resize(pixels);
+    aov.ids.resize(pixels);
+    if (has(o.aovs, Aov::NonFinite)) aov.nonFinite.resize(pixels);
+  }
   const uint32_t tilesX = (o.width + tileW - 1) / tileW, tilesY = (o.height + tileH - 1) / tileH;
   const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, scene_.depth);
   ctx_.setActivity("ray tracing with model " + model_->name);
@@ -295,10 +312,20 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
         shaderWritesToHost(cmd);
       });
       invalidateForHost(ctx_, tile);
-      const auto* src = static_cast<const float*>(tile.mapped);
-      for (uint32_t y = 0; y < h; ++y)
-        std::memcpy(image.rgba.data() + (size_t(y0 + y) * o.width + x0) * 4, src + size_t(y) * w * 4,
-                    size_t(w) * 4 * sizeof(float));
+      const auto* src = static_cast<const glm::vec4*>(tile.mapped);
+      for (uint32_t y = 0; y < h; ++y) {
+        for (uint32_t x = 0; x < w; ++x) {
+          const glm::vec4* p = src + (size_t(y) * w + x) * imageVec4s;
+          const size_t i = size_t(y0 + y) * o.width + x0 + x;
+          std::memcpy(image.rgba.data() + i * 4, p, sizeof(glm::vec4));
+          if (!aovs) continue;
+          aov.positionDepth[i] = p[1];
+          aov.normalU[i] = p[2];
+          aov.albedoV[i] = p[3];
+          aov.ids[i] = glm::uvec2(std::bit_cast<uint32_t>(p[4].x), std::bit_cast<uint32_t>(p[4].y));
+          if (!aov.nonFinite.empty()) aov.nonFinite[i] = p[4].z;
+        }
+      }
       if (o.progress) o.progress(double(ty * tilesX + tx + 1) / double(tilesX * tilesY));
     }
   }

@@ -23,6 +23,7 @@ struct RayRenderOptions {
   Output output = Output::Radiance;
   bool nativeMath = false;
   uint32_t seed = 0;  // of the sample pattern
+  AovSet aovs = 0;    // the auxiliary layers to render (RenderedImage::aovs)
   // Called after each tile with the fraction done.
   std::function<void(double)> progress;
 };

@@ -233,6 +233,8 @@ Context::Context(const ContextOptions& options)
   vk::PhysicalDeviceFeatures2 enable{.pNext = &enable12};
   const auto& f10 = features.get<vk::PhysicalDeviceFeatures2>().features;
   enable.features.samplerAnisotropy = f10.samplerAnisotropy;
+  enable.features.independentBlend = f10.independentBlend;
+  independentBlend_ = f10.independentBlend;
   // VK_EXT_external_memory_host lets the device copy a rendered image straight into the host
   // memory the CPU reads (RasterRenderer::render): no staging buffer, no second copy.
   std::vector<const char*> deviceExtensions;

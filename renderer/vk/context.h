@@ -68,6 +68,8 @@ public:
   ValidationLog& validationLog() { return *log_; }
   // Nanoseconds per timestamp tick, or nullopt when the queue has no timestamps.
   std::optional<double> timestampPeriod() const { return timestampPeriod_; }
+  // Whether attachments of one pipeline may blend differently (enabled where the device has it).
+  bool independentBlend() const { return independentBlend_; }
   // minImportedHostPointerAlignment with VK_EXT_external_memory_host enabled, else 0.
   vk::DeviceSize hostImportAlignment() const { return hostImportAlignment_; }
 
@@ -107,6 +109,7 @@ private:
   vk::PhysicalDeviceLimits limits_{};
   vk::PhysicalDeviceMemoryProperties memoryProperties_{};
   std::optional<double> timestampPeriod_;
+  bool independentBlend_ = false;
   uint32_t queueFamily_ = 0;
   vk::DeviceSize hostImportAlignment_ = 0;
   vk::raii::Device device_{nullptr};

@@ -227,7 +227,8 @@ uint32_t texelSize(vk::Format format)
 {
   switch (format) {
     case vk::Format::eR32G32B32A32Sfloat: return 16;
-    case vk::Format::eR16G16B16A16Sfloat: return 8;
+    case vk::Format::eR16G16B16A16Sfloat:
+    case vk::Format::eR32G32Uint: return 8;
     case vk::Format::eR8G8B8A8Unorm:
     case vk::Format::eR8G8B8A8Srgb:
     case vk::Format::eR32Sfloat: return 4;

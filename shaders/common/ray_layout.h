@@ -36,6 +36,12 @@ using mat4 = glm::mat4;
 #define SL_RAY_WRAP_CLAMP 2u
 #define SL_RAY_TEXTURE_LINEAR 16u
 #define SL_BINDING_RAY_VERTICES 13
+// vec4s per pixel of the tile's sums and of its filtered pixels: 2 and 1, or with AOVs (SL_RAY_AOVS)
+// these: the sums, then position-depth, normal-u, albedo-v sums and the ids of the sample nearest
+// the centre (x, y as uint bits, z its squared distance); the pixel, then the three filtered AOVs
+// and (ids, 1 where a sample was non-finite).
+#define SL_RAY_ACCUM_VEC4S_AOVS 6
+#define SL_RAY_IMAGE_VEC4S_AOVS 5
 #define SL_BINDING_RAY_ACCUM 14
 #define SL_BINDING_RAY_IMAGE 15
 #define SL_BINDING_RAY_STATS 16

@@ -108,7 +108,7 @@ struct GpuInstance {
   // rgb ambient + emissive: all the radiance the lights do not give, where no emissive texture
   // changes it. One value, because on lavapipe every uniform a pixel reads costs (docs/bench.md).
   vec4 unlit;
-  uvec4 indices;        // z alpha mode (x, y, w unused)
+  uvec4 indices;        // x 1 + the instance's index, y 1 + its material's (0: none), z alpha mode (w unused)
   vec4 material;        // x metallic, y roughness factors, z alpha cutoff, w normal-map scale
   uvec4 textures;       // 1 where the material has a base colour, metallic-roughness, normal, emissive texture
   vec4 optics;          // x transmission, y index of refraction (0: infinite) (the ray tracer's)

@@ -41,8 +41,12 @@
 #ifndef SL_NEEDS_TANGENT
 #define SL_NEEDS_TANGENT 1
 #endif
-#define SL_NEEDS_UV (SL_MATERIAL_INPUTS || SL_OUTPUT == SL_OUTPUT_UV)
-#define SL_NEEDS_COLOR SL_MATERIAL_INPUTS
+// The AOV pass (raster/aov.frag, with the Phong variant's vertex stage) reads uv and COLOR_0 always.
+#ifndef SL_AOV_PASS
+#define SL_AOV_PASS 0
+#endif
+#define SL_NEEDS_UV (SL_MATERIAL_INPUTS || SL_OUTPUT == SL_OUTPUT_UV || SL_AOV_PASS)
+#define SL_NEEDS_COLOR (SL_MATERIAL_INPUTS || SL_AOV_PASS)
 
 // The model's parameters come from a dynamic uniform buffer holding the draw's set (the generated
 // sl_brdf_model.glsl; the evaluation pipelines index a storage buffer of sets instead).

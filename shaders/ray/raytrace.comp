@@ -162,9 +162,20 @@ GpuInstance slUseMaterial(inout SlSurface s, out vec3 unlit)
 // Where a ray from P along dir starts: off the surface on the side dir goes to.
 vec3 slLeave(SlSurface s, vec3 dir) { return slOffsetRay(s.P, dot(dir, s.Ng) >= 0.0 ? s.Ng : -s.Ng); }
 
+#if SL_RAY_AOVS
+// The camera ray's hit as the AOV layers take it (render/aov.h): position and depth along the
+// view, shading normal and u, base colour and v; and its ids. Zero where the ray misses.
+vec4 slAov[3];
+uvec2 slAovIds;
+#endif
+
 // Radiance (rgb) and coverage (a) along the camera ray through `pixelPosition` (in pixels).
 vec4 slRadiance(vec2 pixelPosition)
 {
+#if SL_RAY_AOVS
+  slAov = vec4[3](vec4(0.0), vec4(0.0), vec4(0.0));
+  slAovIds = uvec2(0u);
+#endif
   // The point on the near plane in camera space, where it is small and exact to a few ulps; the
   // ray starts there (tMin), as the raster path clips there. Perspective rays leave the eye itself.
   vec2 ndc = pixelPosition / vec2(slRay.image.xy) * 2.0 - 1.0;
@@ -217,6 +228,14 @@ vec4 slRadiance(vec2 pixelPosition)
     }
     vec3 unlit;
     GpuInstance inst = slUseMaterial(s, unlit);
+#if SL_RAY_AOVS
+    if (depth == 1u) {
+      slAov[0] = vec4(s.P, dot(s.P - slRay.eye.xyz, slRay.forward.xyz));
+      slAov[1] = vec4(s.N, s.uv.x);
+      slAov[2] = vec4(slMaterial.baseColor, s.uv.y);
+      slAovIds = inst.indices.xy;
+    }
+#endif
     vec3 local, mirror, transmitted, refracted;
     slScatter(s, d, inst, unlit, local, mirror, transmitted, refracted);
     radiance += weight * local;
@@ -250,18 +269,35 @@ vec4 slRadiance(vec2 pixelPosition)
   return vec4(radiance, coverage);
 }
 
+#if SL_RAY_AOVS
+#define SL_ACCUM_VEC4S SL_RAY_ACCUM_VEC4S_AOVS
+#define SL_IMAGE_VEC4S SL_RAY_IMAGE_VEC4S_AOVS
+#else
+#define SL_ACCUM_VEC4S 2u
+#define SL_IMAGE_VEC4S 1u
+#endif
+
 void main()
 {
   uvec2 local = uvec2(slPush.baseX, slPush.baseY) + gl_GlobalInvocationID.xy;
   if (local.x >= slPush.tileWidth || local.y >= slPush.tileHeight)
     return;
   uvec2 pixel = uvec2(slPush.tileX, slPush.tileY) + local;
-  uint slot = local.y * slPush.tileWidth + local.x;
+  uint slot = local.y * slPush.tileWidth + local.x, at0 = SL_ACCUM_VEC4S * slot;
   // sum: filter-weighted radiance and coverage; extra: x the weights' sum, y non-finite samples.
   vec4 sum = vec4(0.0), extra = vec4(0.0);
+#if SL_RAY_AOVS
+  vec4 aov[3] = vec4[3](vec4(0.0), vec4(0.0), vec4(0.0));
+  vec4 nearest = vec4(0.0, 0.0, 3.0e38, 0.0);  // ids (uint bits) and squared distance of the nearest sample
+#endif
   if (slPush.firstSample > 0u) {
-    sum = slAccum[2u * slot];
-    extra = slAccum[2u * slot + 1u];
+    sum = slAccum[at0];
+    extra = slAccum[at0 + 1u];
+#if SL_RAY_AOVS
+    for (uint k = 0u; k < 3u; ++k)
+      aov[k] = slAccum[at0 + 2u + k];
+    nearest = slAccum[at0 + 5u];
+#endif
   }
   uint spp = slRay.image.z;
   for (uint i = slPush.firstSample; i < slPush.firstSample + slPush.sampleCount; ++i) {
@@ -272,16 +308,36 @@ void main()
     vec4 L = slRadiance(vec2(pixel) + 0.5 + offset);
     sum += w * L;
     extra += vec4(w, slNonFiniteReplaced ? 1.0 : 0.0, 0.0, 0.0);
+#if SL_RAY_AOVS
+    for (uint k = 0u; k < 3u; ++k)
+      aov[k] += w * slAov[k];
+    if (dot(offset, offset) < nearest.z)
+      nearest = vec4(uintBitsToFloat(slAovIds), dot(offset, offset), 0.0);
+#endif
   }
   if (slPush.last == 0u) {
-    slAccum[2u * slot] = sum;
-    slAccum[2u * slot + 1u] = extra;
+    slAccum[at0] = sum;
+    slAccum[at0 + 1u] = extra;
+#if SL_RAY_AOVS
+    for (uint k = 0u; k < 3u; ++k)
+      slAccum[at0 + 2u + k] = aov[k];
+    slAccum[at0 + 5u] = nearest;
+#endif
     return;
   }
   // Mitchell's negative lobes can make a pixel's weights sum to about 0 or its value negative.
-  vec4 value = abs(extra.x) > 1e-6 ? sum / extra.x : vec4(0.0);
+  float norm = abs(extra.x) > 1e-6 ? 1.0 / extra.x : 0.0;
+  vec4 value = sum * norm;
   value = vec4(max(value.rgb, vec3(0.0)), clamp(value.a, 0.0, 1.0));
-  slImage[slot] = slIsFinite(value.rgb) ? value : vec4(0.0, 0.0, 0.0, value.a);
+  uint out0 = SL_IMAGE_VEC4S * slot;
+  slImage[out0] = slIsFinite(value.rgb) ? value : vec4(0.0, 0.0, 0.0, value.a);
+#if SL_RAY_AOVS
+  for (uint k = 0u; k < 3u; ++k) {
+    vec4 v = aov[k] * norm;
+    slImage[out0 + 1u + k] = slIsFinite(v.xyz) && !isnan(v.w) && !isinf(v.w) ? v : vec4(0.0);
+  }
+  slImage[out0 + 4u] = vec4(nearest.xy, extra.y > 0.0 ? 1.0 : 0.0, 0.0);
+#endif
   if (extra.y > 0.0)
     atomicAdd(slStats.nonFinitePixels, 1u);
 }

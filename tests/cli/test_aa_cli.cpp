@@ -69,6 +69,31 @@ TEST_F(AntiAliasCli, CompareRendersEachFrequencyWithTheSamples)
       ASSERT_EQ(cp[(size_t(y) * 192 + 128) * 4 + x], pp[size_t(y) * 64 * 4 + x]) << x << "," << y;
 }
 
+// --aov on both renderers: the layers under their names, the ids as UINT, beside the beauty pass.
+TEST_F(AntiAliasCli, AovLayersOfBothRenderers)
+{
+  for (const char* renderer : {"raster", "ray"}) {
+    const std::string out = path(std::string(renderer) + ".exr");
+    const auto r = runShadelab(std::string("render --renderer ") + renderer +
+                               " --spp 4 --aov depth,position,normal,albedo,uv,instance,material,nonfinite -o " + out +
+                               " -W 64 -H 36 --validate");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const ExrImage img = readExr(out);
+    for (const char* name :
+         {"R", "G", "B", "A", "Depth.Z", "Position.X", "Position.Y", "Position.Z", "Normal.X", "Normal.Y", "Normal.Z", "Albedo.R",
+          "Albedo.G", "Albedo.B", "UV.U", "UV.V", "InstanceId.id", "MaterialId.id", "NonFinite.Y"})
+      EXPECT_TRUE(img.channelTypes.contains(name)) << renderer << " " << name;
+    EXPECT_EQ(img.channelTypes.at("InstanceId.id"), ExrImage::ChannelType::Uint);
+    EXPECT_EQ(img.channelTypes.at("Depth.Z"), ExrImage::ChannelType::Half);
+    // The default scene's back plane is the last of its 26 instances, 7 units from the camera.
+    const std::vector<float>& ids = img.channels.at("InstanceId.id");
+    EXPECT_EQ(ids[0], 26.0f) << renderer;
+    EXPECT_NEAR(img.channels.at("Depth.Z")[0], 7.0f, 0.01f) << renderer;
+    EXPECT_EQ(*std::max_element(ids.begin(), ids.end()), 26.0f);
+    EXPECT_EQ(*std::min_element(ids.begin(), ids.end()), 1.0f);
+  }
+}
+
 TEST_F(AntiAliasCli, BadSamplingIsAUsageErrorAndWritesNothing)
 {
   const std::pair<const char*, const char*> cases[] = {
@@ -79,9 +104,13 @@ TEST_F(AntiAliasCli, BadSamplingIsAUsageErrorAndWritesNothing)
     {"--spp 2 --filter mitchell", "--filter mitchell with --spp 2"},
     {"--spp 4 --filter lanczos", "--filter lanczos"},
     {"--tonemap filmic", "--tonemap filmic"},
+    {"--aov depth,zbuffer", "unknown layer 'zbuffer'"},
+    {"--aov normal,normal", "'normal' is named twice"},
+    {"--aov depth --compare", "--aov"},
   };
   for (const auto& [args, message] : cases) {
-    const auto r = runShadelab(std::string("render ") + args + " -o " + path("x.exr") + " --png " + path("x.png") + " -W 16 -H 16");
+    const auto r =
+      runShadelab(std::string("render ") + args + " -o " + path("x.exr") + " --png " + path("x.png") + " -W 16 -H 16");
     EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
     // One line; CLI11's own parse errors (a value that is not a number) add where help is.

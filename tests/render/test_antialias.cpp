@@ -102,8 +102,7 @@ protected:
     RasterRenderer r(ctx());
     r.setScene(scene, model, instanceParams(scene, model));
     const RenderedImage img = r.render(
-      orthoFront(),
-      RenderOptions{.width = kW, .height = kH, .shading = shading, .samplesPerPixel = spp, .filter = filter});
+      orthoFront(), RenderOptions{.width = kW, .height = kH, .shading = shading, .samplesPerPixel = spp, .filter = filter});
     EdgeError e;
     uint32_t count = 0;
     for (uint32_t y = 0; y < kH; ++y) {
@@ -295,8 +294,8 @@ TEST_F(AntiAliasing, NonFinitePixelsAreCountedAsWithOneSample)
   RasterRenderer r(ctx());
   r.setScene(scene, nan, instanceParams(scene, nan));
   const RenderedImage one = r.render(scene.cameras[0], RenderOptions{.width = 96, .height = 54});
-  const RenderedImage many = r.render(
-    scene.cameras[0], RenderOptions{.width = 96, .height = 54, .samplesPerPixel = 4, .filter = PixelFilter::Box});
+  const RenderedImage many =
+    r.render(scene.cameras[0], RenderOptions{.width = 96, .height = 54, .samplesPerPixel = 4, .filter = PixelFilter::Box});
   // A pixel counts where any of its samples was replaced: the region grows by up to half a pixel.
   EXPECT_GT(one.nonFiniteCount, 100u);
   EXPECT_GE(many.nonFiniteCount, one.nonFiniteCount * 9 / 10);

@@ -49,6 +49,14 @@ TEST(Compiler, EveryShippedShaderCompilesAndValidates)
       }
     }
   }
+  // The AOV pass's fragment shader (raster/aov.frag) with every model.
+  for (const BrdfModel& model : builtinModels()) {
+    const RasterPipelineKey key{.variant = Variant{}, .aovPass = true};
+    const CompileResult r = compileRasterStage(model, true, key.defines(), ModelMath::Precise);
+    ASSERT_TRUE(r.ok()) << model.name << " aov:\n" << r.errorText();
+    EXPECT_EQ(validateSpirv(r.spirv), "") << model.name << " aov";
+    ++stages;
+  }
   // Stand-alone shaders (compute, tests) compile on their own.
   for (const EmbeddedFile& f : embeddedFiles()) {
     const fs::path p(f.path);
