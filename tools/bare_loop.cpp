@@ -1,10 +1,12 @@
 // shadelab_bare_loop: the "bare driver" baselines shadelab's overhead is measured against
 // (docs/bench.md). Raw Vulkan-Hpp, no RasterRenderer, no Context (its layout transitions are
 // vk/resources.h's transitionImage, one barrier each):
-//   frames blinn-phong|null|fullscreen [-W W -H H] [--frames N]
+//   frames blinn-phong|null|fullscreen [-W W -H H] [--frames N] [--msaa 1|4]
 //     the default scene's geometry lit per pixel by a hand-written Blinn-Phong (its two lights
 //     baked in), the same geometry with a trivial fragment shader, or one full-screen triangle;
-//     one command buffer recorded once and replayed, median frame times printed.
+//     one command buffer recorded once and replayed, median frame times printed. --msaa 4 draws
+//     into 4-sample colour and depth targets resolved (average) into the single-sample image: the
+//     cost MSAA would have against --spp's passes (docs/sampling.md).
 //   clear-exr OUT.exr [-W W -H H]
 //     creates the device, clears an RGBA16F image, reads it back and writes the half EXR the way
 //     `shadelab render` does (same writer, ZIP level 1): the floor of the whole render process.
@@ -14,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -111,7 +114,8 @@ Commands commands(const Device& d)
   return {std::move(pool), std::move(cmd)};
 }
 
-Target target(const Device& d, uint32_t w, uint32_t h, vk::Format format, vk::ImageUsageFlags usage, vk::ImageAspectFlags aspect)
+Target target(const Device& d, uint32_t w, uint32_t h, vk::Format format, vk::ImageUsageFlags usage, vk::ImageAspectFlags aspect,
+              vk::SampleCountFlagBits samples = vk::SampleCountFlagBits::e1)
 {
   Target t;
   t.image = vk::raii::Image(d.device, vk::ImageCreateInfo{.imageType = vk::ImageType::e2D,
@@ -119,7 +123,7 @@ Target target(const Device& d, uint32_t w, uint32_t h, vk::Format format, vk::Im
                                                           .extent = {w, h, 1},
                                                           .mipLevels = 1,
                                                           .arrayLayers = 1,
-                                                          .samples = vk::SampleCountFlagBits::e1,
+                                                          .samples = samples,
                                                           .tiling = vk::ImageTiling::eOptimal,
                                                           .usage = usage});
   const auto req = t.image.getMemoryRequirements();
@@ -202,8 +206,10 @@ double median(std::vector<double> v)
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-int runFrames(const std::string& mode, uint32_t w, uint32_t h, uint32_t frames)
+int runFrames(const std::string& mode, uint32_t w, uint32_t h, uint32_t frames, uint32_t msaa)
 {
+  if (msaa != 1 && msaa != 4) throw std::runtime_error("--msaa " + std::to_string(msaa) + ": expected 1 or 4");
+  const auto samples = msaa == 4 ? vk::SampleCountFlagBits::e4 : vk::SampleCountFlagBits::e1;
   const bool fullscreen = mode == "fullscreen";
   if (!fullscreen && mode != "blinn-phong" && mode != "null")
     throw std::runtime_error("mode " + mode + ": expected blinn-phong, null or fullscreen");
@@ -225,7 +231,11 @@ int runFrames(const std::string& mode, uint32_t w, uint32_t h, uint32_t frames)
   HostBuffer ib = hostBuffer(d, indices.size() * 4, vk::BufferUsageFlagBits::eIndexBuffer, indices.data());
 
   Target color = target(d, w, h, kColor, vk::ImageUsageFlagBits::eColorAttachment, vk::ImageAspectFlagBits::eColor);
-  Target depth = target(d, w, h, kDepth, vk::ImageUsageFlagBits::eDepthStencilAttachment, vk::ImageAspectFlagBits::eDepth);
+  Target depth =
+    target(d, w, h, kDepth, vk::ImageUsageFlagBits::eDepthStencilAttachment, vk::ImageAspectFlagBits::eDepth, samples);
+  std::optional<Target> multisampled;  // --msaa 4: drawn here, resolved into `color`
+  if (msaa > 1)
+    multisampled = target(d, w, h, kColor, vk::ImageUsageFlagBits::eColorAttachment, vk::ImageAspectFlagBits::eColor, samples);
 
   const vk::PushConstantRange pushRange{
     .stageFlags = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, .offset = 0, .size = sizeof(Push)};
@@ -258,7 +268,7 @@ int runFrames(const std::string& mode, uint32_t w, uint32_t h, uint32_t frames)
     .cullMode = fullscreen ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack,
     .frontFace = vk::FrontFace::eCounterClockwise,
     .lineWidth = 1.0f};
-  const vk::PipelineMultisampleStateCreateInfo multisample{.rasterizationSamples = vk::SampleCountFlagBits::e1};
+  const vk::PipelineMultisampleStateCreateInfo multisample{.rasterizationSamples = samples};
   const vk::PipelineDepthStencilStateCreateInfo depthState{
     .depthTestEnable = VK_TRUE, .depthWriteEnable = VK_TRUE, .depthCompareOp = vk::CompareOp::eLess};
   const vk::PipelineColorBlendAttachmentState blendAttachment{.colorWriteMask =
@@ -292,16 +302,22 @@ int runFrames(const std::string& mode, uint32_t w, uint32_t h, uint32_t frames)
   cmd.begin(vk::CommandBufferBeginInfo{});
   transitionImage(*cmd, *color.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal, P::eNone, A::eNone,
                   P::eColorAttachmentOutput, A::eColorAttachmentWrite);
+  if (multisampled)
+    transitionImage(*cmd, *multisampled->image, vk::ImageLayout::eUndefined, vk::ImageLayout::eColorAttachmentOptimal, P::eNone,
+                    A::eNone, P::eColorAttachmentOutput, A::eColorAttachmentWrite);
   transitionImage(*cmd, *depth.image, vk::ImageLayout::eUndefined, vk::ImageLayout::eDepthAttachmentOptimal, P::eNone, A::eNone,
                   P::eEarlyFragmentTests | P::eLateFragmentTests, A::eDepthStencilAttachmentWrite,
                   vk::ImageAspectFlagBits::eDepth);
   cmd.resetQueryPool(*queries, 0, 2);
   cmd.writeTimestamp2(P::eTopOfPipe, *queries, 0);
   const vk::RenderingAttachmentInfo colorAttachment{
-    .imageView = *color.view,
+    .imageView = multisampled ? *multisampled->view : *color.view,
     .imageLayout = vk::ImageLayout::eColorAttachmentOptimal,
+    .resolveMode = multisampled ? vk::ResolveModeFlagBits::eAverage : vk::ResolveModeFlagBits::eNone,
+    .resolveImageView = multisampled ? *color.view : nullptr,
+    .resolveImageLayout = vk::ImageLayout::eColorAttachmentOptimal,
     .loadOp = vk::AttachmentLoadOp::eClear,
-    .storeOp = vk::AttachmentStoreOp::eStore,
+    .storeOp = multisampled ? vk::AttachmentStoreOp::eDontCare : vk::AttachmentStoreOp::eStore,
     .clearValue = vk::ClearValue{.color = vk::ClearColorValue{std::array<float, 4>{0, 0, 0, 0}}}};
   const vk::RenderingAttachmentInfo depthAttachment{
     .imageView = *depth.view,
@@ -351,8 +367,8 @@ int runFrames(const std::string& mode, uint32_t w, uint32_t h, uint32_t frames)
     cpu.push_back(ms);
     gpu.push_back(double(stamps[1] - stamps[0]) * period * 1e-6);
   }
-  std::printf("bare %s %ux%u: %llu triangles, %u frames, median cpu %.3f ms, median gpu %.3f ms\n", mode.c_str(), w, h,
-              (unsigned long long)triangles, frames, median(cpu), median(gpu));
+  std::printf("bare %s %ux%u msaa %u: %llu triangles, %u frames, median cpu %.3f ms, median gpu %.3f ms\n", mode.c_str(), w, h,
+              msaa, (unsigned long long)triangles, frames, median(cpu), median(gpu));
   return 0;
 }
 
@@ -405,25 +421,25 @@ int main(int argc, char** argv)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   std::vector<std::string> args(argv + 1, argv + argc);
-  uint32_t w = 1920, h = 1080, frames = 30;
+  uint32_t w = 1920, h = 1080, frames = 30, msaa = 1;
   std::vector<std::string> positional;
   for (size_t i = 0; i < args.size(); ++i) {
-    if ((args[i] == "-W" || args[i] == "-H" || args[i] == "--frames") && i + 1 < args.size()) {
+    if ((args[i] == "-W" || args[i] == "-H" || args[i] == "--frames" || args[i] == "--msaa") && i + 1 < args.size()) {
       // Named before the value is read: the right side of `=` is evaluated first (C++17).
-      uint32_t& target = args[i] == "-W" ? w : args[i] == "-H" ? h : frames;
+      uint32_t& target = args[i] == "-W" ? w : args[i] == "-H" ? h : args[i] == "--frames" ? frames : msaa;
       target = uint32_t(std::stoul(args[++i]));
     } else
       positional.push_back(args[i]);
   }
   try {
-    if (positional.size() == 2 && positional[0] == "frames") return runFrames(positional[1], w, h, std::max(frames, 1u));
+    if (positional.size() == 2 && positional[0] == "frames") return runFrames(positional[1], w, h, std::max(frames, 1u), msaa);
     if (positional.size() == 2 && positional[0] == "clear-exr") return runClearExr(positional[1], w, h);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "shadelab_bare_loop: %s\n", e.what());
     return 1;
   }
   std::fprintf(stderr,
-               "usage: shadelab_bare_loop frames blinn-phong|null|fullscreen [-W W -H H] [--frames N]\n"
+               "usage: shadelab_bare_loop frames blinn-phong|null|fullscreen [-W W -H H] [--frames N] [--msaa 1|4]\n"
                "       shadelab_bare_loop clear-exr OUT.exr [-W W -H H]\n");
   return 2;
 }

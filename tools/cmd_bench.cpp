@@ -35,6 +35,7 @@ struct BenchArgs {
   std::string math = "precise";
   std::string renderer = "raster";
   int64_t spp = 1, maxDepth = 4;
+  std::string filter = "gaussian";
   std::string device;
   std::string json;
   std::vector<std::string> compare;
@@ -109,7 +110,10 @@ void runBenchCommand(const BenchArgs& a)
   s.colorFormat = a.format;
   s.math = a.math;
   if (a.renderer != "raster" && a.renderer != "ray") throw UsageError("--renderer " + a.renderer + ": expected raster or ray");
-  checkSampling(a.spp, PixelFilter::Gaussian);
+  const auto filter = parsePixelFilter(a.filter);
+  if (!filter) throw UsageError("--filter " + a.filter + ": expected box, tent, gaussian or mitchell");
+  checkSampling(a.spp, *filter);
+  s.filter = a.filter;
   if (a.maxDepth < 1 || a.maxDepth > kMaxRayDepth)
     throw UsageError("--max-depth " + std::to_string(a.maxDepth) + ": expected 1 to " + std::to_string(kMaxRayDepth));
   if (a.renderer == "raster" && a.maxDepth != 4) throw UsageError("--max-depth applies to --renderer ray");
@@ -172,8 +176,8 @@ void addBenchCommand(CLI::App& app)
     ->capture_default_str();
   cmd->add_option("--renderer", args->renderer, "raster, or ray: time the ray tracer (one case per model)")
     ->capture_default_str();
-  cmd->add_option("--spp", args->spp, "Samples per pixel (anti-aliasing, Gaussian filter), both renderers")
-    ->capture_default_str();
+  cmd->add_option("--filter", args->filter, "Pixel filter of --spp: box, tent, gaussian or mitchell")->capture_default_str();
+  cmd->add_option("--spp", args->spp, "Samples per pixel (anti-aliasing with --filter), both renderers")->capture_default_str();
   cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path")->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
   cmd->add_option("--json", args->json, "Also write the JSON report here (docs/bench.md)");

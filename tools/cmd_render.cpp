@@ -287,7 +287,10 @@ void runRender(const RenderArgs& a)
                         .nativeMath = a.math == "native",
                         .samplesPerPixel = uint32_t(a.spp),
                         .filter = *filter,
-                        .aovs = aovs};
+                        .aovs = aovs,
+                        // One image: on a CPU device the 4x targets' first touch costs more than the
+                        // pass saves (docs/sampling.md, "MSAA").
+                        .allowMsaa = ctx.deviceInfo().type != vk::PhysicalDeviceType::eCpu};
   std::optional<RayTracer> tracer;
   const bool progress = ray && isatty(STDERR_FILENO);
   RayRenderOptions rayOptions{.width = uint32_t(a.width),
@@ -316,7 +319,7 @@ void runRender(const RenderArgs& a)
   }
   timer.mark("scene");
   const auto renderStart = Clock::now();
-  if (raster) raster->preparePipeline(camera, options.variant(), options.colorFormat, options.accumulates());
+  if (raster) raster->preparePipeline(camera, options);
   timer.mark("pipeline");
   std::vector<ExrLayer> layers;
   RenderedImage image;

@@ -40,6 +40,7 @@ ReportComparison compareReports(const BenchReport& a, const BenchReport& b)
   differs(r.settingsDifferences, "math", sa.math, sb.math);
   differs(r.settingsDifferences, "renderer", sa.renderer, sb.renderer);
   differs(r.settingsDifferences, "spp", std::to_string(sa.spp), std::to_string(sb.spp));
+  differs(r.settingsDifferences, "filter", sa.filter, sb.filter);
   differs(r.settingsDifferences, "max depth", std::to_string(sa.maxDepth), std::to_string(sb.maxDepth));
   differs(r.settingsDifferences, "time source", a.timeSource, b.timeSource);
 

@@ -146,6 +146,7 @@ std::string reportToJson(const BenchReport& r)
       {"math", s.math},
       {"renderer", s.renderer},
       {"spp", s.spp},
+      {"filter", s.filter},
       {"maxDepth", s.maxDepth}}},
     {"triangles", r.triangles},
     {"lightCount", r.lightCount},
@@ -198,6 +199,7 @@ BenchReport reportFromJson(const std::string& text, const std::string& name)
     r.settings.math = s.value("math", "precise");         // reports before it was a setting were precise
     r.settings.renderer = s.value("renderer", "raster");  // and raster, before the ray tracer
     r.settings.spp = s.value("spp", 1u);
+    r.settings.filter = s.value("filter", std::string("gaussian"));
     r.settings.maxDepth = s.value("maxDepth", 4u);
     r.triangles = j.at("triangles").get<uint64_t>();
     r.lightCount = j.at("lightCount").get<uint32_t>();

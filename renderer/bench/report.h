@@ -33,6 +33,7 @@ struct BenchSettings {
   // per pixel (the Gaussian filter): a raster frame is then that many passes.
   std::string renderer = "raster";
   uint32_t spp = 1, maxDepth = 4;
+  std::string filter = "gaussian";  // the pixel filter of spp > 1 (4 with box: one 4x MSAA pass where the device has it)
 };
 
 struct BenchCase {

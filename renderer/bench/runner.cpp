@@ -175,6 +175,7 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
       const RayRenderOptions options{.width = c.width,
                                      .height = c.height,
                                      .samplesPerPixel = settings.spp,
+                                     .filter = *parsePixelFilter(settings.filter),
                                      .maxDepth = settings.maxDepth,
                                      .output = c.isNull ? Output::Uv : Output::Radiance,
                                      .nativeMath = nativeMath};
@@ -191,15 +192,17 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
     } else {
       const Variant variant{*parseShading(c.shading), *parseInterpolation(c.interpolation),
                             c.isNull ? Output::Uv : Output::Radiance, nativeMath};
-      result.pipelineSeconds = renderer.preparePipeline(camera, variant, format, settings.spp > 1);
-      renderer.prepareFrameLoop(camera, RenderOptions{.width = c.width,
-                                                      .height = c.height,
-                                                      .shading = variant.shading,
-                                                      .interpolation = variant.interpolation,
-                                                      .output = variant.output,
-                                                      .colorFormat = format,
-                                                      .nativeMath = nativeMath,
-                                                      .samplesPerPixel = settings.spp});
+      const RenderOptions options{.width = c.width,
+                                  .height = c.height,
+                                  .shading = variant.shading,
+                                  .interpolation = variant.interpolation,
+                                  .output = variant.output,
+                                  .colorFormat = format,
+                                  .nativeMath = nativeMath,
+                                  .samplesPerPixel = settings.spp,
+                                  .filter = *parsePixelFilter(settings.filter)};
+      result.pipelineSeconds = renderer.preparePipeline(camera, options);
+      renderer.prepareFrameLoop(camera, options);
       timeFrames([&] { return renderer.submitFrame(); }, settings, result);
     }
     const double ms = result.frameMilliseconds();

@@ -49,7 +49,7 @@ size_t RasterPipelineKeyHash::operator()(const RasterPipelineKey& key) const
   auto mix = [&h](uint64_t v) { h ^= std::hash<uint64_t>{}(v) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2); };
   const Variant& v = key.variant;
   mix(uint64_t(v.shading) | uint64_t(v.interpolation) << 8 | uint64_t(v.output) << 16 | uint64_t(v.nativeMath) << 24);
-  mix(uint64_t(key.colorFormat) | uint64_t(key.accumulate) << 40 | uint64_t(key.aovPass) << 41);
+  mix(uint64_t(key.colorFormat) | uint64_t(key.accumulate) << 40 | uint64_t(key.aovPass) << 41 | uint64_t(key.samples) << 42);
   const SceneFeatures& f = key.features;
   mix(uint64_t(f.materialInputs) | uint64_t(f.alphaMask) << 1 | uint64_t(f.tangentFrame) << 2 | uint64_t(f.doubleSided) << 3 |
       uint64_t(f.bakedLights) << 8);

@@ -53,6 +53,7 @@ struct RasterPipelineKey {
   vk::Format colorFormat = vk::Format::eR32G32B32A32Sfloat;
   bool accumulate = false;  // adds its samples to the target (blending), several passes per image
   bool aovPass = false;     // raster/aov.frag into the AOV targets (RasterRenderer::kAovFormats)
+  uint32_t samples = 1;     // rasterization samples: 4 for a multisampled pass (RenderOptions::msaa)
   SceneFeatures features;
   // What every draw of the scene shares, as constants under either policy: the light count, the
   // parameters' {map} tags and their shared fixed values; with BakePolicy::Baked the first lights.

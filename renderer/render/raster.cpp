@@ -22,7 +22,8 @@ struct RasterRenderer::FrameLoop {
 struct RasterRenderer::Targets {
   Image color;  // made when needed: a CPU device's render() draws into the returned pixels instead
   Image depth;
-  Buffer readback;  // made at the first render on devices that cannot import host memory
+  Image msColor, msDepth;  // 4x multisampled, made when needed (RasterRenderer::multisamples)
+  Buffer readback;         // made at the first render on devices that cannot import host memory
   vk::Format format{};
   uint32_t width = 0, height = 0;
 };
@@ -71,7 +72,8 @@ vk::raii::Pipeline createPipeline(const vk::raii::Device& device, vk::PipelineLa
                                                         .cullMode = vk::CullModeFlagBits::eBack,
                                                         .frontFace = vk::FrontFace::eCounterClockwise,
                                                         .lineWidth = 1.0f};
-  const vk::PipelineMultisampleStateCreateInfo multisample{.rasterizationSamples = vk::SampleCountFlagBits::e1};
+  const vk::PipelineMultisampleStateCreateInfo multisample{
+    .rasterizationSamples = key.samples == 4 ? vk::SampleCountFlagBits::e4 : vk::SampleCountFlagBits::e1};
   const vk::PipelineDepthStencilStateCreateInfo depth{
     .depthTestEnable = VK_TRUE, .depthWriteEnable = VK_TRUE, .depthCompareOp = vk::CompareOp::eLess};
   // Accumulating passes add their weighted samples (mesh.frag's slSampleValue) to the target.
@@ -259,10 +261,10 @@ void RasterRenderer::writeMaterialSets()
   }
 }
 
-double RasterRenderer::preparePipeline(const Camera& camera, const Variant& variant, vk::Format colorFormat, bool accumulate)
+double RasterRenderer::preparePipeline(const Camera& camera, const RenderOptions& options)
 {
   const auto start = std::chrono::steady_clock::now();
-  pipelines(variant, accumulate ? vk::Format::eR32G32B32A32Sfloat : colorFormat, accumulate, camera);
+  imagePipelines(options, camera);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -284,7 +286,7 @@ const RasterRenderer::Modules& RasterRenderer::modules(const RasterPipelineKey& 
 }
 
 std::vector<vk::Pipeline> RasterRenderer::pipelines(const Variant& variant, vk::Format colorFormat, bool accumulate,
-                                                    const Camera& camera, bool aovPass)
+                                                    const Camera& camera, bool aovPass, uint32_t samples)
 {
   if (!model_) throw Error("RasterRenderer: no scene set");
   RasterPipelineKey pass = sceneKey_;
@@ -292,6 +294,7 @@ std::vector<vk::Pipeline> RasterRenderer::pipelines(const Variant& variant, vk::
   pass.colorFormat = colorFormat;
   pass.accumulate = accumulate;
   pass.aovPass = aovPass;
+  pass.samples = samples;
   if (policy_ == BakePolicy::Baked) pass.viewer = viewerOf(camera);
   std::vector<RasterPipelineKey> keys(groups_.size(), pass);
   for (size_t g = 0; g < groups_.size(); ++g)
@@ -319,7 +322,23 @@ std::vector<vk::Pipeline> RasterRenderer::pipelines(const Variant& variant, vk::
   return pipes;
 }
 
-void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat, bool color)
+bool RasterRenderer::multisamples(const RenderOptions& options) const
+{
+  // Measured on lavapipe at 1080p: one 4x pass costs 2.7x one sample, four passes 3.9x
+  // (docs/sampling.md). Other filters and counts need the passes.
+  const vk::PhysicalDeviceLimits& l = ctx_.limits();
+  return options.allowMsaa && options.samplesPerPixel == 4 && options.filter == PixelFilter::Box &&
+         (l.framebufferColorSampleCounts & l.framebufferDepthSampleCounts & vk::SampleCountFlagBits::e4);
+}
+
+std::vector<vk::Pipeline> RasterRenderer::imagePipelines(const RenderOptions& options, const Camera& camera)
+{
+  const bool msaa = multisamples(options);
+  return pipelines(options.variant(), msaa ? options.colorFormat : options.targetFormat(), options.accumulates() && !msaa, camera,
+                   false, msaa ? 4 : 1);
+}
+
+void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat, bool color, bool multisampled)
 {
   using U = vk::ImageUsageFlagBits;
   if (!targets_ || targets_->width != width || targets_->height != height || targets_->format != colorFormat) {
@@ -334,6 +353,12 @@ void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format c
   }
   if (color && !*targets_->color.image)
     targets_->color = createImage(ctx_, {width, height}, colorFormat, U::eColorAttachment | U::eTransferSrc);
+  if (multisampled && !*targets_->msColor.image) {
+    targets_->msColor = createImage(ctx_, {width, height}, colorFormat, U::eColorAttachment, vk::ImageAspectFlagBits::eColor, 1,
+                                    vk::SampleCountFlagBits::e4);
+    targets_->msDepth = createImage(ctx_, {width, height}, kDepthFormat, U::eDepthStencilAttachment,
+                                    vk::ImageAspectFlagBits::eDepth, 1, vk::SampleCountFlagBits::e4);
+  }
 }
 
 void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptions& options)
@@ -388,9 +413,10 @@ void RasterRenderer::recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pi
 
 void RasterRenderer::recordPasses(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, const RenderOptions& options,
                                   std::span<const Image* const> colors, std::span<const PassSample> passes, bool first,
-                                  PassEnd end, std::span<const vk::Buffer> readbackTo)
+                                  PassEnd end, std::span<const vk::Buffer> readbackTo, bool multisampled)
 {
   Targets& t = *targets_;
+  const Image& depth = multisampled ? t.msDepth : t.depth;
   using P = vk::PipelineStageFlagBits2;
   using A = vk::AccessFlagBits2;
   using L = vk::ImageLayout;
@@ -400,6 +426,9 @@ void RasterRenderer::recordPasses(vk::CommandBuffer cmd, const std::vector<vk::P
   if (first) {
     for (const Image* color : colors)
       transitionImage(cmd, *color->image, L::eUndefined, L::eColorAttachmentOptimal, P::eNone, A::eNone,
+                      P::eColorAttachmentOutput, A::eColorAttachmentWrite);
+    if (multisampled)
+      transitionImage(cmd, *t.msColor.image, L::eUndefined, L::eColorAttachmentOptimal, P::eNone, A::eNone,
                       P::eColorAttachmentOutput, A::eColorAttachmentWrite);
     if (timed) {
       cmd.resetQueryPool(*queryPool_, 0, 2);
@@ -418,19 +447,23 @@ void RasterRenderer::recordPasses(vk::CommandBuffer cmd, const std::vector<vk::P
       cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &blend});
     }
     // Each pass clears the depth: its contents from the last pass are not needed.
-    transitionImage(cmd, *t.depth.image, L::eUndefined, L::eDepthAttachmentOptimal, clears ? P::eNone : P::eLateFragmentTests,
+    transitionImage(cmd, *depth.image, L::eUndefined, L::eDepthAttachmentOptimal, clears ? P::eNone : P::eLateFragmentTests,
                     clears ? A::eNone : A::eDepthStencilAttachmentWrite, kDepthStages,
                     A::eDepthStencilAttachmentRead | A::eDepthStencilAttachmentWrite, vk::ImageAspectFlagBits::eDepth);
     std::vector<vk::RenderingAttachmentInfo> attachments;
     for (const Image* color : colors)
       attachments.push_back(vk::RenderingAttachmentInfo{
-        .imageView = *color->view,
+        .imageView = multisampled ? *t.msColor.view : *color->view,
         .imageLayout = L::eColorAttachmentOptimal,
+        // A 4x pass resolves its samples' mean into the image.
+        .resolveMode = multisampled ? vk::ResolveModeFlagBits::eAverage : vk::ResolveModeFlagBits::eNone,
+        .resolveImageView = multisampled ? *color->view : nullptr,
+        .resolveImageLayout = L::eColorAttachmentOptimal,
         .loadOp = clears ? vk::AttachmentLoadOp::eClear : vk::AttachmentLoadOp::eLoad,
-        .storeOp = vk::AttachmentStoreOp::eStore,
+        .storeOp = multisampled ? vk::AttachmentStoreOp::eDontCare : vk::AttachmentStoreOp::eStore,
         .clearValue = vk::ClearValue{.color = vk::ClearColorValue{.uint32 = std::array<uint32_t, 4>{0u, 0u, 0u, 0u}}}});
     const vk::RenderingAttachmentInfo depthAttachment{
-      .imageView = *t.depth.view,
+      .imageView = *depth.view,
       .imageLayout = L::eDepthAttachmentOptimal,
       .loadOp = vk::AttachmentLoadOp::eClear,
       .storeOp = vk::AttachmentStoreOp::eDontCare,
@@ -534,22 +567,26 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
 {
   if (!scene_) throw Error("RasterRenderer: no scene set");
   checkSampling(options.samplesPerPixel, options.filter);
-  const std::vector<vk::Pipeline> pipes = pipelines(options.variant(), options.targetFormat(), options.accumulates(), camera);
-  ensureTargets(options.width, options.height, options.targetFormat(), false);
+  const bool msaa = multisamples(options);
+  const vk::Format format = msaa ? options.colorFormat : options.targetFormat();
+  const std::vector<vk::Pipeline> pipes = imagePipelines(options, camera);
+  ensureTargets(options.width, options.height, format, false, msaa);
   Targets& t = *targets_;
   writeFrameConstants(camera, options);
   ctx_.setActivity("rendering with model " + model_->file);
   const std::vector<PassSample> samples = passSamples(options.samplesPerPixel, options.filter, options.seed);
-  // The passes in submissions of a few, each within the device timeout, the last one ending with `end`.
+  // The passes in submissions of a few, each within the device timeout, the last one ending with
+  // `end`; multisampled, one pass at the pixels' centres.
+  const std::vector<PassSample> centre = passSamples(1, options.filter, options.seed);
   auto submitPasses = [&](const Image& color, PassEnd end, vk::Buffer readbackTo) {
-    const std::span<const PassSample> all(samples);
+    const std::span<const PassSample> all(msaa ? centre : samples);
     for (size_t first = 0; first < all.size(); first += kPassesPerSubmit) {
       const size_t count = std::min(kPassesPerSubmit, all.size() - first);
       const bool last = first + count == all.size();
       ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
         const Image* colors[] = {&color};
         recordPasses(cmd, pipes, options, colors, all.subspan(first, count), first == 0, last ? end : PassEnd::More,
-                     std::span(&readbackTo, 1));
+                     std::span(&readbackTo, 1), msaa);
       });
     }
   };
@@ -568,10 +605,10 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   const vk::Extent2D extent{t.width, t.height};
   using F = vk::FormatFeatureFlagBits;
   if (const auto drawn = importHostImage(ctx_, pixels, extent, t.format, vk::ImageUsageFlagBits::eColorAttachment,
-                                         options.accumulates() ? F::eColorAttachmentBlend : F::eColorAttachment)) {
+                                         options.accumulates() && !msaa ? F::eColorAttachmentBlend : F::eColorAttachment)) {
     submitPasses(*drawn, PassEnd::HostRead, nullptr);
   } else {
-    ensureTargets(options.width, options.height, options.targetFormat(), true);
+    ensureTargets(options.width, options.height, format, true, msaa);
     const std::optional<Buffer> imported = importHostMemory(ctx_, pixels, bytes, vk::BufferUsageFlagBits::eTransferDst);
     if (!imported && !*t.readback.buffer)
       t.readback = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback);
@@ -590,12 +627,17 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   // count them and keep their coverage. Anti-aliased pixels' sums may be slightly negative
   // (Mitchell's lobes), or beyond float's range: clamped to [0, max], coverage to [0, 1], as the ray
   // tracer does.
+  // One pass (one sample, or a 4x pass whose resolve averaged its samples' 1 + flag): alpha above 1
+  // is flagged, and coverage the share of 1 + SL_ALPHA_NONFINITE.
+  constexpr float kFlagged = 1.0f + float(SL_ALPHA_NONFINITE);
   if (!half) {
-    const bool accumulated = options.accumulates();
+    const bool accumulated = options.accumulates() && !msaa;
     for (size_t i = 0; i < count; i += 4) {
       float* px = &out.rgba[i];
-      if (px[3] >= float(SL_ALPHA_NONFINITE) - 4.0f) {
-        px[3] -= float(SL_ALPHA_NONFINITE) * std::floor((px[3] + 4.0f) / float(SL_ALPHA_NONFINITE));
+      const bool flagged = accumulated ? px[3] >= float(SL_ALPHA_NONFINITE) - 4.0f : px[3] > 1.0f;
+      if (flagged) {
+        px[3] = accumulated ? px[3] - float(SL_ALPHA_NONFINITE) * std::floor((px[3] + 4.0f) / float(SL_ALPHA_NONFINITE))
+                            : std::min(1.0f, px[3] / kFlagged);
         ++out.nonFiniteCount;
         if (nonFiniteLayer) (*nonFiniteLayer)[i / 4] = 1.0f;
       }
@@ -608,19 +650,19 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
     // Radiance above half's range became Inf in the target: clamp it to the largest finite half.
     // A pixel is four halves in a uint64; most have no all-ones exponent and no flag, which one
     // test per pixel finds (a 16-bit lane of (p & E) ^ E is zero where the exponent is all ones).
-    // One sample per pixel (half targets never accumulate): alpha 1 + the flag.
-    const uint16_t flagged = glm::packHalf1x16(1.0f + float(SL_ALPHA_NONFINITE)), one = glm::packHalf1x16(1.0f);
+    // Half targets never accumulate. Positive halves order as their bits.
+    const uint16_t one = glm::packHalf1x16(1.0f);
     constexpr uint64_t E = 0x7c007c007c007c00ull, kLow = 0x0001000100010001ull, kHigh = 0x8000800080008000ull;
     uint16_t* h = out.rgbaHalf.data();
     for (size_t p = 0; p < count; p += 4) {
       uint64_t v;
       std::memcpy(&v, h + p, sizeof(v));
       const uint64_t x = (v & E) ^ E;
-      if (!((x - kLow) & ~x & kHigh) && h[p + 3] != flagged) continue;
+      if (!((x - kLow) & ~x & kHigh) && h[p + 3] <= one) continue;
       for (size_t c = p; c < p + 4; ++c)
         if ((h[c] & 0x7c00u) == 0x7c00u) h[c] = (h[c] & 0x03ffu) ? 0 : uint16_t((h[c] & 0x8000u) | 0x7bffu);
-      if (h[p + 3] == flagged) {
-        h[p + 3] = one;
+      if (h[p + 3] > one && h[p + 3] < 0x7c00u) {
+        h[p + 3] = glm::packHalf1x16(std::min(1.0f, glm::unpackHalf1x16(h[p + 3]) / kFlagged));
         ++out.nonFiniteCount;
         if (nonFiniteLayer) (*nonFiniteLayer)[p / 4] = 1.0f;
       }
@@ -633,8 +675,9 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
 void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions& options)
 {
   if (!scene_) throw Error("RasterRenderer: no scene set");
-  const std::vector<vk::Pipeline> pipes = pipelines(options.variant(), options.targetFormat(), options.accumulates(), camera);
-  ensureTargets(options.width, options.height, options.targetFormat(), true);
+  const bool msaa = multisamples(options);
+  const std::vector<vk::Pipeline> pipes = imagePipelines(options, camera);
+  ensureTargets(options.width, options.height, msaa ? options.colorFormat : options.targetFormat(), true, msaa);
   writeFrameConstants(camera, options);
   loop_.reset();
   auto loop = std::make_unique<FrameLoop>();
@@ -644,9 +687,9 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
                      .commandPool = *loop->pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
   loop->fence = vk::raii::Fence(ctx_.device(), vk::FenceCreateInfo{});
   loop->commands.begin(vk::CommandBufferBeginInfo{});
-  const std::vector<PassSample> samples = passSamples(options.samplesPerPixel, options.filter, options.seed);
+  const std::vector<PassSample> samples = passSamples(msaa ? 1 : options.samplesPerPixel, options.filter, options.seed);
   const Image* colors[] = {&targets_->color};
-  recordPasses(*loop->commands, pipes, options, colors, samples, true, PassEnd::None, {});
+  recordPasses(*loop->commands, pipes, options, colors, samples, true, PassEnd::None, {}, msaa);
   loop->commands.end();
   loop_ = std::move(loop);
 }

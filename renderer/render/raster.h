@@ -33,6 +33,10 @@ struct RenderOptions {
   PixelFilter filter = PixelFilter::Gaussian;
   uint32_t seed = 0;  // of the sample pattern
   AovSet aovs = 0;    // the auxiliary layers to render (RenderedImage::aovs)
+  // 4 samples with the box filter are one 4x multisampled pass where the device has 4 samples
+  // (RasterRenderer::multisamples; docs/sampling.md, "MSAA"); false: always the passes. `render`
+  // allows it on GPUs only, the benchmark's frame loop everywhere.
+  bool allowMsaa = true;
   Variant variant() const { return {shading, interpolation, output, nativeMath}; }
   bool accumulates() const { return samplesPerPixel > 1; }
   // The target's format: colorFormat, RGBA32F where the passes accumulate.
@@ -77,9 +81,9 @@ public:
   void prepareFrameLoop(const Camera& camera, const RenderOptions& options);
   FrameTiming submitFrame();
 
-  // Builds (or finds) the pipelines of a variant for a viewpoint without drawing; returns the
-  // seconds it took. `accumulate`: those of an anti-aliased render (RenderOptions::accumulates).
-  double preparePipeline(const Camera& camera, const Variant& variant, vk::Format colorFormat, bool accumulate = false);
+  // Builds (or finds) the pipelines render(camera, options) draws with, without drawing; returns
+  // the seconds it took.
+  double preparePipeline(const Camera& camera, const RenderOptions& options);
 
   // Under BakePolicy::Baked instances are drawn in groups of equal metallic and roughness factors,
   // each with its own pipeline in which the two are constants. A scene with more distinct pairs
@@ -90,6 +94,9 @@ public:
   // pipelines (the next setScene). Default: bakePolicyFor(ctx).
   void setBakePolicy(BakePolicy policy) { policy_ = policy; }
   BakePolicy bakePolicy() const { return policy_; }
+
+  // Whether `options` render as one 4x multisampled pass instead of 4 supersampling passes.
+  bool multisamples(const RenderOptions& options) const;
 
   const GpuScene& gpuScene() const { return *scene_; }
   uint32_t pipelinesBuilt() const { return pipelinesBuilt_; }
@@ -110,9 +117,10 @@ private:
   enum class PassEnd { More, None, Copy, HostRead };
   // Records `passes` (one per sample; `first`: they begin the image) into `colors` (the image, or
   // the AOV pass's targets), ending with `end` (a copy of colors[k] into readbackTo[k]).
+  // `multisampled`: drawn into the 4x targets and resolved into colors[0].
   void recordPasses(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, const RenderOptions& options,
                     std::span<const Image* const> colors, std::span<const PassSample> passes, bool first, PassEnd end,
-                    std::span<const vk::Buffer> readbackTo);
+                    std::span<const vk::Buffer> readbackTo, bool multisampled = false);
   // One pass's draws, every pixel's sample at `sample`.
   void recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, bool pulled, const PassSample& sample);
   // The AOV layers (raster/aov.frag) at the same samples, after the image's passes.
@@ -120,11 +128,13 @@ private:
   std::optional<double> readTimestamps() const;
   // The pipelines of a pass, one per draw group (built where missing).
   std::vector<vk::Pipeline> pipelines(const Variant& variant, vk::Format colorFormat, bool accumulate, const Camera& camera,
-                                      bool aovPass = false);
+                                      bool aovPass = false, uint32_t samples = 1);
+  // The pipelines of the image's passes under `options`.
+  std::vector<vk::Pipeline> imagePipelines(const RenderOptions& options, const Camera& camera);
   // The shader modules of a key's defines (compiled where missing). Throws Error with the log.
   const Modules& modules(const RasterPipelineKey& key);
-  // The depth target, and the colour target too when `color`.
-  void ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat, bool color);
+  // The depth target, the colour target too when `color`, and the 4x ones when `multisampled`.
+  void ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat, bool color, bool multisampled = false);
 
   const Context& ctx_;
   BakePolicy policy_;

@@ -86,6 +86,27 @@ TEST_F(BenchRun, RayTracerCasesAreOnePerModelAfterTheirFloor)
   EXPECT_EQ(back.settings.spp, 2u);
 }
 
+// --spp on the raster path: a frame is that many passes (or one 4x MSAA pass for 4 with the box
+// filter), and the report keeps the filter.
+TEST_F(BenchRun, RasterCasesTakeSamplesPerPixel)
+{
+  for (const char* filter : {"gaussian", "box"}) {
+    BenchSettings s = tinySettings();
+    s.spp = 4;
+    s.filter = filter;
+    const BenchReport r = runBench(ctx(), s);
+    ASSERT_FALSE(r.cases.empty());
+    for (const BenchCaseResult& c : r.cases)
+      EXPECT_GT(c.frameMilliseconds(), 0.0) << c.benchCase.key();
+    EXPECT_EQ(r.validationMessages, 0u);
+    const auto errors = testing::checkSchema(benchSchema(), json::parse(reportToJson(r)));
+    EXPECT_TRUE(errors.empty()) << errors.front();
+    const BenchReport back = reportFromJson(reportToJson(r), "aa.json");
+    EXPECT_EQ(back.settings.spp, 4u);
+    EXPECT_EQ(back.settings.filter, filter);
+  }
+}
+
 TEST_F(BenchRun, LightRingSetsTheLightCount)
 {
   BenchSettings s = tinySettings();

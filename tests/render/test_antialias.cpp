@@ -95,14 +95,16 @@ class AntiAliasing : public shadelab::testing::GpuTest {
 protected:
   // The error of radiance / (kAlbedo / pi) and of alpha against the filtered coverage, over the
   // pixels within three of the edge.
-  EdgeError edgeError(HalfPlane h, Shading shading, uint32_t spp, PixelFilter filter)
+  EdgeError edgeError(HalfPlane h, Shading shading, uint32_t spp, PixelFilter filter, bool allowMsaa = false)
   {
     const Scene scene = halfPlaneScene(h);
     const BrdfModel model = resolveModel("lambert");
     RasterRenderer r(ctx());
     r.setScene(scene, model, instanceParams(scene, model));
-    const RenderedImage img = r.render(
-      orthoFront(), RenderOptions{.width = kW, .height = kH, .shading = shading, .samplesPerPixel = spp, .filter = filter});
+    const RenderOptions options{
+      .width = kW, .height = kH, .shading = shading, .samplesPerPixel = spp, .filter = filter, .allowMsaa = allowMsaa};
+    EXPECT_EQ(r.multisamples(options), allowMsaa) << "this device has 4x MSAA";
+    const RenderedImage img = r.render(orthoFront(), options);
     EdgeError e;
     uint32_t count = 0;
     for (uint32_t y = 0; y < kH; ++y) {
@@ -266,6 +268,60 @@ TEST_F(AntiAliasing, ShadingAwayFromEdgesIsUnchanged)
   }
 }
 
+// 4 samples with the box filter are one 4x multisampled pass (docs/sampling.md, "MSAA"): its edges
+// are about as good as the four supersampling passes', and inside the silhouettes it stays close to
+// the one-sample image (at 320x180, where shading changes fast from pixel to pixel).
+TEST_F(AntiAliasing, MultisamplingMatchesSupersamplingAtEdgesAndKeepsInteriors)
+{
+  const HalfPlane h{glm::normalize(glm::vec2(1.0f, 0.35f)), 0.03f};
+  for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+    const EdgeError one = edgeError(h, s, 1, PixelFilter::Box), passes = edgeError(h, s, 4, PixelFilter::Box),
+                    msaa = edgeError(h, s, 4, PixelFilter::Box, true);
+    std::printf("%s: mean edge error 1 spp %.4f, 4 passes %.4f, 4x MSAA %.4f (max %.3f / %.3f / %.3f)\n",
+                std::string(toString(s)).c_str(), one.mean, passes.mean, msaa.mean, one.max, passes.max, msaa.max);
+    EXPECT_LT(msaa.mean, 0.6f * one.mean) << toString(s);
+    EXPECT_LT(msaa.mean, 1.5f * passes.mean) << toString(s);
+    EXPECT_LT(msaa.max, 0.3f) << toString(s);
+  }
+  Scene scene = makeDefaultScene();
+  scene.instances.pop_back();  // the backdrop
+  const BrdfModel model = resolveModel("blinn-phong");
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  for (Shading s : {Shading::Gouraud, Shading::Phong}) {
+    const RenderedImage one = r.render(scene.cameras[0], RenderOptions{.width = 320, .height = 180, .shading = s});
+    const RenderedImage msaa =
+      r.render(scene.cameras[0],
+               RenderOptions{.width = 320, .height = 180, .shading = s, .samplesPerPixel = 4, .filter = PixelFilter::Box});
+    uint32_t partial = 0;
+    std::vector<float> diffs;
+    for (uint32_t y = 3; y + 3 < 180; ++y)
+      for (uint32_t x = 3; x + 3 < 320; ++x) {
+        const glm::vec4 m = msaa.at(x, y);
+        partial += m.a > 0.0f && m.a < 1.0f;
+        bool inside = true;
+        for (int dy = -3; dy <= 3; ++dy)
+          for (int dx = -3; dx <= 3; ++dx)
+            inside = inside && one.at(x + dx, y + dy).a == 1.0f;
+        if (!inside) continue;
+        float d = 0.0f;
+        for (int k = 0; k < 3; ++k)
+          d = std::max(d, std::abs(m[k] - one.at(x, y)[k]) / std::max(one.at(x, y)[k], 1e-2f));
+        diffs.push_back(d);
+      }
+    std::sort(diffs.begin(), diffs.end());
+    ASSERT_GT(diffs.size(), 5000u) << toString(s);
+    const float p50 = diffs[diffs.size() / 2], p90 = diffs[diffs.size() * 9 / 10];
+    std::printf(
+      "%s: 4x MSAA against 1 spp inside the silhouettes: relative difference median %.2e, 90th percentile %.2e, "
+      "largest %.2e\n",
+      std::string(toString(s)).c_str(), p50, p90, diffs.back());
+    EXPECT_LT(p50, 1e-3f) << toString(s);
+    EXPECT_LT(p90, 2e-2f) << toString(s);
+    EXPECT_GT(partial, 500u) << toString(s) << ": the silhouettes are anti-aliased";
+  }
+}
+
 TEST_F(AntiAliasing, TwoRendersAreIdentical)
 {
   const Scene scene = makeDefaultScene();
@@ -294,12 +350,16 @@ TEST_F(AntiAliasing, NonFinitePixelsAreCountedAsWithOneSample)
   RasterRenderer r(ctx());
   r.setScene(scene, nan, instanceParams(scene, nan));
   const RenderedImage one = r.render(scene.cameras[0], RenderOptions{.width = 96, .height = 54});
-  const RenderedImage many =
-    r.render(scene.cameras[0], RenderOptions{.width = 96, .height = 54, .samplesPerPixel = 4, .filter = PixelFilter::Box});
-  // A pixel counts where any of its samples was replaced: the region grows by up to half a pixel.
   EXPECT_GT(one.nonFiniteCount, 100u);
-  EXPECT_GE(many.nonFiniteCount, one.nonFiniteCount * 9 / 10);
-  EXPECT_LE(many.nonFiniteCount, one.nonFiniteCount * 2);
-  for (size_t i = 3; i < many.rgba.size(); i += 4)
-    ASSERT_TRUE(many.rgba[i] >= 0.0f && many.rgba[i] <= 1.0f) << "alpha " << many.rgba[i];
+  // Four passes, and one 4x multisampled pass.
+  for (bool msaa : {false, true}) {
+    const RenderedImage many =
+      r.render(scene.cameras[0],
+               RenderOptions{.width = 96, .height = 54, .samplesPerPixel = 4, .filter = PixelFilter::Box, .allowMsaa = msaa});
+    // A pixel counts where any of its samples was replaced: the region grows by up to half a pixel.
+    EXPECT_GE(many.nonFiniteCount, one.nonFiniteCount * 9 / 10) << msaa;
+    EXPECT_LE(many.nonFiniteCount, one.nonFiniteCount * 2) << msaa;
+    for (size_t i = 3; i < many.rgba.size(); i += 4)
+      ASSERT_TRUE(many.rgba[i] >= 0.0f && many.rgba[i] <= 1.0f) << "alpha " << many.rgba[i] << " " << msaa;
+  }
 }
