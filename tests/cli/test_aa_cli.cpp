@@ -3,6 +3,8 @@
 // error with nothing written.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -91,6 +93,22 @@ TEST_F(AntiAliasCli, AovLayersOfBothRenderers)
     EXPECT_NEAR(img.channels.at("Depth.Z")[0], 7.0f, 0.01f) << renderer;
     EXPECT_EQ(*std::max_element(ids.begin(), ids.end()), 26.0f);
     EXPECT_EQ(*std::min_element(ids.begin(), ids.end()), 1.0f);
+    // OpenEXR's own exrheader (tools/setup installs it) lists the layers with their types.
+    if (std::system("command -v exrheader >/dev/null 2>&1") != 0) {
+      std::printf("exrheader not found; skipping its check\n");
+      continue;
+    }
+    std::string listing;
+    if (FILE* p = ::popen(("exrheader " + out).c_str(), "r")) {
+      char buf[4096];
+      for (size_t n; (n = std::fread(buf, 1, sizeof(buf), p)) > 0;)
+        listing.append(buf, n);
+      EXPECT_EQ(::pclose(p), 0);
+    }
+    for (const char* line : {"Depth.Z, 16-bit floating-point", "InstanceId.id, 32-bit unsigned integer",
+                             "MaterialId.id, 32-bit unsigned integer", "Normal.X, 16-bit floating-point",
+                             "UV.V, 16-bit floating-point", "NonFinite.Y, 16-bit floating-point"})
+      EXPECT_NE(listing.find(line), std::string::npos) << renderer << ": " << line << " in\n" << listing;
   }
 }
 
