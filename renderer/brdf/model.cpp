@@ -43,6 +43,18 @@ std::optional<float> parseFloat(const std::string& s)
   return v;
 }
 
+// Why parseFloat refused `s`: a number beyond float's range, one that is not finite, or no number.
+std::string notAFloat(const std::string& s)
+{
+  double d = 0.0;
+  const char* end = s.data() + s.size();
+  const auto [ptr, ec] = std::from_chars(s.data(), end, d);
+  if (ptr == end && (ec == std::errc::result_out_of_range || (ec == std::errc() && std::isfinite(d))))
+    return "'" + s + "' is beyond a float's range (magnitudes up to 3.4e38)";
+  if (ptr == end && ec == std::errc()) return "'" + s + "' is not finite";
+  return "'" + s + "' is not a number";
+}
+
 bool isIdentifier(std::string_view s)
 {
   return !s.empty() && isGlslIdentifierStart(s[0]) && std::all_of(s.begin(), s.end(), isGlslIdentifierChar) &&
@@ -87,10 +99,16 @@ BrdfParam parseParamLine(const std::string& file, int lineNo, const std::string&
   }
   const auto w = splitWords(body);
   const std::string usage = "expected 'float NAME MIN MAX DEFAULT', 'bool NAME 0|1' or 'color NAME R G B'";
+  for (const std::string& word : w)
+    if (word.starts_with('{'))
+      fail(file, lineNo,
+           "'" + word +
+             "': a material tag goes at the end of the line's comment, after '#' (float NAME MIN MAX DEFAULT "
+             "# description {tag})");
   if (w.empty()) fail(file, lineNo, usage);
   auto number = [&](size_t i, const char* what) {
     const auto v = parseFloat(w[i]);
-    if (!v) fail(file, lineNo, std::string(what) + " of parameter '" + w[1] + "' is not a number: '" + w[i] + "'");
+    if (!v) fail(file, lineNo, std::string(what) + " of parameter '" + w[1] + "': " + notAFloat(w[i]));
     return *v;
   };
   if (w.size() >= 2 && w[1].size() > kMaxNameLength)
@@ -359,7 +377,7 @@ void setParam(const BrdfModel& model, ParamValues& values, const std::string& na
   const BrdfParam& p = model.params[size_t(i)];
   auto number = [&](const std::string& s) {
     const auto v = parseFloat(trim(s));
-    if (!v) throw UsageError("--param " + name + "=" + text + ": '" + s + "' is not a number");
+    if (!v) throw UsageError("--param " + name + "=" + text + ": " + notAFloat(trim(s)));
     return *v;
   };
   glm::vec3 v(0.0f);

@@ -56,4 +56,13 @@ TEST(BrdfCli, EvalUsageErrorsNameTheOption)
   r = shadelab::testing::runShadelab("brdf eval no-such-model --theta-in 0 --theta-out 0 --phi-out 0");
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("ggx"), std::string::npos) << r.err;
+  // A value says why it is refused: beyond a float, not finite, or not a number at all.
+  const std::pair<const char*, const char*> values[] = {
+    {"-1e300", "'-1e300' is beyond a float's range"}, {"nan", "'nan' is not finite"}, {"half", "'half' is not a number"}};
+  for (const auto& [value, message] : values) {
+    r =
+      shadelab::testing::runShadelab(std::string("brdf eval lambert --theta-in 0 --theta-out 0 --phi-out 0 --param kd=") + value);
+    EXPECT_EQ(r.exitCode, 2) << value;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
 }
