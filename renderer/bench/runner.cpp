@@ -138,6 +138,8 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
     models.emplace(name, resolveModel(name));
   const bool ray = settings.renderer == "ray";
   if (!ray && settings.renderer != "raster") throw UsageError("--renderer " + settings.renderer + ": expected raster or ray");
+  const std::optional<PixelFilter> filter = parsePixelFilter(settings.filter);
+  if (!filter) throw UsageError("--filter " + settings.filter + ": expected box, tent, gaussian or mitchell");
   for (const std::string& s : settings.shadings)
     if (!parseShading(s)) throw UsageError("--shading " + s + ": expected flat, gouraud or phong");
   for (const std::string& i : settings.interpolations)
@@ -175,7 +177,7 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
       const RayRenderOptions options{.width = c.width,
                                      .height = c.height,
                                      .samplesPerPixel = settings.spp,
-                                     .filter = *parsePixelFilter(settings.filter),
+                                     .filter = *filter,
                                      .maxDepth = settings.maxDepth,
                                      .output = c.isNull ? Output::Uv : Output::Radiance,
                                      .nativeMath = nativeMath};
@@ -200,7 +202,7 @@ BenchReport runBench(Context& ctx, const BenchSettings& settings, const BenchPro
                                   .colorFormat = format,
                                   .nativeMath = nativeMath,
                                   .samplesPerPixel = settings.spp,
-                                  .filter = *parsePixelFilter(settings.filter)};
+                                  .filter = *filter};
       result.pipelineSeconds = renderer.preparePipeline(camera, options);
       renderer.prepareFrameLoop(camera, options);
       timeFrames([&] { return renderer.submitFrame(); }, settings, result);

@@ -34,11 +34,12 @@ AovSet parseAovList(std::string_view list)
     const Aov* found = nullptr;
     for (const Aov& a : kAll)
       if (aovName(a) == name) found = &a;
-    std::string names;
-    for (Aov a : kAll)
-      names += (names.empty() ? "" : ", ") + std::string(aovName(a));
-    if (!found)
+    if (!found) {
+      std::string names;
+      for (Aov a : kAll)
+        names += (names.empty() ? "" : ", ") + std::string(aovName(a));
       throw UsageError("--aov " + std::string(list) + ": unknown layer '" + std::string(name) + "'; the layers are " + names);
+    }
     if (has(set, *found)) throw UsageError("--aov " + std::string(list) + ": '" + std::string(name) + "' is named twice");
     set |= uint32_t(*found);
     start = comma + 1;

@@ -264,7 +264,7 @@ void RasterRenderer::writeMaterialSets()
 double RasterRenderer::preparePipeline(const Camera& camera, const RenderOptions& options)
 {
   const auto start = std::chrono::steady_clock::now();
-  imagePipelines(options, camera);
+  imagePipelines(options, imagePasses(options), camera);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -324,18 +324,41 @@ std::vector<vk::Pipeline> RasterRenderer::pipelines(const Variant& variant, vk::
 
 bool RasterRenderer::multisamples(const RenderOptions& options) const
 {
-  // Measured on lavapipe at 1080p: one 4x pass costs 2.7x one sample, four passes 3.9x
+  // Measured on lavapipe at 1080p: one 4x pass costs 2.7x one sample, four passes 3.6x
   // (docs/sampling.md). Other filters and counts need the passes.
   const vk::PhysicalDeviceLimits& l = ctx_.limits();
   return options.allowMsaa && options.samplesPerPixel == 4 && options.filter == PixelFilter::Box &&
          (l.framebufferColorSampleCounts & l.framebufferDepthSampleCounts & vk::SampleCountFlagBits::e4);
 }
 
-std::vector<vk::Pipeline> RasterRenderer::imagePipelines(const RenderOptions& options, const Camera& camera)
+RasterRenderer::ImagePasses RasterRenderer::imagePasses(const RenderOptions& options) const
 {
-  const bool msaa = multisamples(options);
-  return pipelines(options.variant(), msaa ? options.colorFormat : options.targetFormat(), options.accumulates() && !msaa, camera,
-                   false, msaa ? 4 : 1);
+  ImagePasses p;
+  p.multisampled = multisamples(options);
+  p.accumulate = options.samplesPerPixel > 1 && !p.multisampled;
+  p.format = p.accumulate ? vk::Format::eR32G32B32A32Sfloat : options.colorFormat;
+  p.samples = passSamples(p.multisampled ? 1 : options.samplesPerPixel, options.filter, options.seed);
+  return p;
+}
+
+std::vector<vk::Pipeline> RasterRenderer::imagePipelines(const RenderOptions& options, const ImagePasses& passes,
+                                                         const Camera& camera)
+{
+  return pipelines(options.variant(), passes.format, passes.accumulate, camera, false, passes.multisampled ? 4 : 1);
+}
+
+void RasterRenderer::submitPasses(const std::vector<vk::Pipeline>& pipes, const RenderOptions& options,
+                                  std::span<const Image* const> colors, std::span<const PassSample> samples, PassEnd end,
+                                  std::span<const vk::Buffer> readbackTo, bool multisampled)
+{
+  for (size_t first = 0; first < samples.size(); first += kPassesPerSubmit) {
+    const size_t count = std::min(kPassesPerSubmit, samples.size() - first);
+    const bool last = first + count == samples.size();
+    ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
+      recordPasses(cmd, pipes, options, colors, samples.subspan(first, count), first == 0, last ? end : PassEnd::More, readbackTo,
+                   multisampled);
+    });
+  }
 }
 
 void RasterRenderer::ensureTargets(uint32_t width, uint32_t height, vk::Format colorFormat, bool color, bool multisampled)
@@ -530,15 +553,7 @@ AovImage RasterRenderer::renderAovs(const Camera& camera, const RenderOptions& o
     colors.push_back(&images[k]);
     readback.push_back(*buffers[k].buffer);
   }
-  const std::span<const PassSample> all(samples);
-  for (size_t first = 0; first < all.size(); first += kPassesPerSubmit) {
-    const size_t count = std::min(kPassesPerSubmit, all.size() - first);
-    const bool last = first + count == all.size();
-    ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
-      recordPasses(cmd, pipes, options, colors, all.subspan(first, count), first == 0, last ? PassEnd::Copy : PassEnd::More,
-                   readback);
-    });
-  }
+  submitPasses(pipes, options, colors, samples, PassEnd::Copy, readback, false);
   AovImage out;
   out.width = w;
   out.height = h;
@@ -567,28 +582,15 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
 {
   if (!scene_) throw Error("RasterRenderer: no scene set");
   checkSampling(options.samplesPerPixel, options.filter);
-  const bool msaa = multisamples(options);
-  const vk::Format format = msaa ? options.colorFormat : options.targetFormat();
-  const std::vector<vk::Pipeline> pipes = imagePipelines(options, camera);
-  ensureTargets(options.width, options.height, format, false, msaa);
+  const ImagePasses passes = imagePasses(options);
+  const std::vector<vk::Pipeline> pipes = imagePipelines(options, passes, camera);
+  ensureTargets(options.width, options.height, passes.format, false, passes.multisampled);
   Targets& t = *targets_;
   writeFrameConstants(camera, options);
   ctx_.setActivity("rendering with model " + model_->file);
-  const std::vector<PassSample> samples = passSamples(options.samplesPerPixel, options.filter, options.seed);
-  // The passes in submissions of a few, each within the device timeout, the last one ending with
-  // `end`; multisampled, one pass at the pixels' centres.
-  const std::vector<PassSample> centre = passSamples(1, options.filter, options.seed);
-  auto submitPasses = [&](const Image& color, PassEnd end, vk::Buffer readbackTo) {
-    const std::span<const PassSample> all(msaa ? centre : samples);
-    for (size_t first = 0; first < all.size(); first += kPassesPerSubmit) {
-      const size_t count = std::min(kPassesPerSubmit, all.size() - first);
-      const bool last = first + count == all.size();
-      ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
-        const Image* colors[] = {&color};
-        recordPasses(cmd, pipes, options, colors, all.subspan(first, count), first == 0, last ? end : PassEnd::More,
-                     std::span(&readbackTo, 1), msaa);
-      });
-    }
+  auto submit = [&](const Image& color, PassEnd end, vk::Buffer readbackTo) {
+    const Image* colors[] = {&color};
+    submitPasses(pipes, options, colors, passes.samples, end, std::span(&readbackTo, 1), passes.multisampled);
   };
 
   RenderedImage out;
@@ -605,21 +607,22 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   const vk::Extent2D extent{t.width, t.height};
   using F = vk::FormatFeatureFlagBits;
   if (const auto drawn = importHostImage(ctx_, pixels, extent, t.format, vk::ImageUsageFlagBits::eColorAttachment,
-                                         options.accumulates() && !msaa ? F::eColorAttachmentBlend : F::eColorAttachment)) {
-    submitPasses(*drawn, PassEnd::HostRead, nullptr);
+                                         passes.accumulate ? F::eColorAttachmentBlend : F::eColorAttachment)) {
+    submit(*drawn, PassEnd::HostRead, nullptr);
   } else {
-    ensureTargets(options.width, options.height, format, true, msaa);
+    ensureTargets(options.width, options.height, passes.format, true, passes.multisampled);
     const std::optional<Buffer> imported = importHostMemory(ctx_, pixels, bytes, vk::BufferUsageFlagBits::eTransferDst);
     if (!imported && !*t.readback.buffer)
       t.readback = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Readback);
-    submitPasses(t.color, PassEnd::Copy, imported ? *imported->buffer : *t.readback.buffer);
+    submit(t.color, PassEnd::Copy, imported ? *imported->buffer : *t.readback.buffer);
     if (!imported) {
       invalidateForHost(ctx_, t.readback);
       std::memcpy(pixels, t.readback.mapped, bytes);
     }
   }
 
-  if (options.aovs) out.aovs = renderAovs(camera, options, samples);
+  // The AOVs take the supersampling passes' samples (a multisampled image too).
+  if (options.aovs) out.aovs = renderAovs(camera, options, passSamples(options.samplesPerPixel, options.filter, options.seed));
   std::vector<float>* nonFiniteLayer = has(options.aovs, Aov::NonFinite) ? &out.aovs.nonFinite : nullptr;
   if (nonFiniteLayer) nonFiniteLayer->assign(size_t(t.width) * t.height, 0.0f);
 
@@ -631,7 +634,7 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   // is flagged, and coverage the share of 1 + SL_ALPHA_NONFINITE.
   constexpr float kFlagged = 1.0f + float(SL_ALPHA_NONFINITE);
   if (!half) {
-    const bool accumulated = options.accumulates() && !msaa;
+    const bool accumulated = passes.accumulate;
     for (size_t i = 0; i < count; i += 4) {
       float* px = &out.rgba[i];
       const bool flagged = accumulated ? px[3] >= float(SL_ALPHA_NONFINITE) - 4.0f : px[3] > 1.0f;
@@ -675,9 +678,9 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
 void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions& options)
 {
   if (!scene_) throw Error("RasterRenderer: no scene set");
-  const bool msaa = multisamples(options);
-  const std::vector<vk::Pipeline> pipes = imagePipelines(options, camera);
-  ensureTargets(options.width, options.height, msaa ? options.colorFormat : options.targetFormat(), true, msaa);
+  const ImagePasses passes = imagePasses(options);
+  const std::vector<vk::Pipeline> pipes = imagePipelines(options, passes, camera);
+  ensureTargets(options.width, options.height, passes.format, true, passes.multisampled);
   writeFrameConstants(camera, options);
   loop_.reset();
   auto loop = std::make_unique<FrameLoop>();
@@ -687,9 +690,8 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
                      .commandPool = *loop->pool, .level = vk::CommandBufferLevel::ePrimary, .commandBufferCount = 1})[0]);
   loop->fence = vk::raii::Fence(ctx_.device(), vk::FenceCreateInfo{});
   loop->commands.begin(vk::CommandBufferBeginInfo{});
-  const std::vector<PassSample> samples = passSamples(msaa ? 1 : options.samplesPerPixel, options.filter, options.seed);
   const Image* colors[] = {&targets_->color};
-  recordPasses(*loop->commands, pipes, options, colors, samples, true, PassEnd::None, {}, msaa);
+  recordPasses(*loop->commands, pipes, options, colors, passes.samples, true, PassEnd::None, {}, passes.multisampled);
   loop->commands.end();
   loop_ = std::move(loop);
 }

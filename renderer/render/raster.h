@@ -38,9 +38,6 @@ struct RenderOptions {
   // allows it on GPUs only, the benchmark's frame loop everywhere.
   bool allowMsaa = true;
   Variant variant() const { return {shading, interpolation, output, nativeMath}; }
-  bool accumulates() const { return samplesPerPixel > 1; }
-  // The target's format: colorFormat, RGBA32F where the passes accumulate.
-  vk::Format targetFormat() const { return accumulates() ? vk::Format::eR32G32B32A32Sfloat : colorFormat; }
 };
 
 struct RenderedImage {
@@ -105,6 +102,15 @@ public:
 private:
   struct Targets;
   struct FrameLoop;
+  // How render(options) draws the image: its passes' samples (one at the centre when multisampled),
+  // whether they blend onto the target, and the target's format (RGBA32F where they blend).
+  struct ImagePasses {
+    bool multisampled = false;
+    bool accumulate = false;
+    vk::Format format{};
+    std::vector<PassSample> samples;
+  };
+  ImagePasses imagePasses(const RenderOptions& options) const;
   struct Modules {
     vk::raii::ShaderModule vertex{nullptr}, fragment{nullptr};
   };
@@ -121,6 +127,10 @@ private:
   void recordPasses(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, const RenderOptions& options,
                     std::span<const Image* const> colors, std::span<const PassSample> passes, bool first, PassEnd end,
                     std::span<const vk::Buffer> readbackTo, bool multisampled = false);
+  // Records and submits `samples` a few passes per submission, each waited on within the device
+  // timeout, the last ending with `end`.
+  void submitPasses(const std::vector<vk::Pipeline>& pipes, const RenderOptions& options, std::span<const Image* const> colors,
+                    std::span<const PassSample> samples, PassEnd end, std::span<const vk::Buffer> readbackTo, bool multisampled);
   // One pass's draws, every pixel's sample at `sample`.
   void recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, bool pulled, const PassSample& sample);
   // The AOV layers (raster/aov.frag) at the same samples, after the image's passes.
@@ -129,8 +139,8 @@ private:
   // The pipelines of a pass, one per draw group (built where missing).
   std::vector<vk::Pipeline> pipelines(const Variant& variant, vk::Format colorFormat, bool accumulate, const Camera& camera,
                                       bool aovPass = false, uint32_t samples = 1);
-  // The pipelines of the image's passes under `options`.
-  std::vector<vk::Pipeline> imagePipelines(const RenderOptions& options, const Camera& camera);
+  // The pipelines of the image's passes.
+  std::vector<vk::Pipeline> imagePipelines(const RenderOptions& options, const ImagePasses& passes, const Camera& camera);
   // The shader modules of a key's defines (compiled where missing). Throws Error with the log.
   const Modules& modules(const RasterPipelineKey& key);
   // The depth target, the colour target too when `color`, and the 4x ones when `multisampled`.

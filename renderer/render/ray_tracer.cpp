@@ -314,11 +314,15 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
       invalidateForHost(ctx_, tile);
       const auto* src = static_cast<const glm::vec4*>(tile.mapped);
       for (uint32_t y = 0; y < h; ++y) {
+        if (!aovs) {
+          std::memcpy(image.rgba.data() + (size_t(y0 + y) * o.width + x0) * 4, src + size_t(y) * w,
+                      size_t(w) * sizeof(glm::vec4));
+          continue;
+        }
         for (uint32_t x = 0; x < w; ++x) {
           const glm::vec4* p = src + (size_t(y) * w + x) * imageVec4s;
           const size_t i = size_t(y0 + y) * o.width + x0 + x;
           std::memcpy(image.rgba.data() + i * 4, p, sizeof(glm::vec4));
-          if (!aovs) continue;
           aov.positionDepth[i] = p[1];
           aov.normalU[i] = p[2];
           aov.albedoV[i] = p[3];
