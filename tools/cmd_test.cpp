@@ -35,6 +35,7 @@ struct TestArgs {
   std::vector<std::string> includeDirs;
   std::vector<std::string> defines;
   double timeout = 10.0;
+  double compileTimeout = 300.0;
   uint32_t maxFailures = 16;
   uint32_t maxIterations = 65000;
 };
@@ -150,6 +151,7 @@ void runTests(const TestArgs& a)
   RunOptions options;
   options.recordsPerCase = a.maxFailures;
   options.watchdogSeconds = a.timeout;
+  options.compileTimeoutSeconds = a.compileTimeout;
   options.maxIterations = a.maxIterations;
   for (const std::string& d : a.includeDirs)
     options.includeDirs.emplace_back(d);
@@ -173,7 +175,7 @@ void runTests(const TestArgs& a)
       continue;
     }
     if (chosen.empty()) continue;
-    s.compiled[f] = compileShtest(file, options);
+    s.compiled[f] = compileShtest(file, chosen, options);
     s.compileMs += s.compiled[f].compileMs;
     printErrors(s.compiled[f].warnings);
     if (!s.compiled[f].ok()) {
@@ -245,11 +247,11 @@ void runTests(const TestArgs& a)
       }
       std::fflush(stdout);
     };
-    cb.watchdogFired = [&] {
+    cb.watchdogFired = [&](const std::string& what) {
       std::fprintf(stderr,
-                   "shadelab: %s: %s ran past the %.3g s watchdog (--timeout). A running shader cannot be "
-                   "stopped (lavapipe cannot preempt it), so shadelab exits now; the remaining cases do not run.\n",
-                   file.path.c_str(), report.run.cases.back().testCase->fullName().c_str(), a.timeout);
+                   "shadelab: %s: %s. A running shader cannot be stopped (lavapipe cannot preempt it), so shadelab "
+                   "exits now; the remaining cases do not run.\n",
+                   file.path.c_str(), what.c_str());
       for (size_t c = report.run.cases.size(); c < s.selected[f].size(); ++c) {
         CaseResult r;
         r.testCase = &file.cases[s.selected[f][c]];
@@ -258,7 +260,7 @@ void runTests(const TestArgs& a)
       }
       s.summary(true);
     };
-    const FileRun run = runShtest(*ctx, file, s.compiled[f], s.selected[f], options, cb);
+    const FileRun run = runShtest(*ctx, file, s.compiled[f], options, cb);
     report.run.pipelineMs = run.pipelineMs;
     report.run.runMs = run.runMs;
     s.pipelineMs += report.run.pipelineMs;
@@ -289,6 +291,11 @@ void addTestCommand(CLI::App& app)
   cmd->add_option("-I,--include-dir", a->includeDirs, "Folder #include searches after the file's own");
   cmd->add_option("-D,--define", a->defines, "NAME[=VALUE] defined before the file (VALUE defaults to 1)");
   cmd->add_option("--timeout", a->timeout, "Watchdog: seconds one case may run before shadelab reports it and exits")
+    ->check(finiteNumber(0.001, 3600.0))
+    ->capture_default_str();
+  cmd
+    ->add_option("--compile-timeout", a->compileTimeout,
+                 "Watchdog for the driver's compile: seconds one program (up to 256 cases) may take to compile")
     ->check(finiteNumber(0.001, 3600.0))
     ->capture_default_str();
   cmd->add_option("--max-failures", a->maxFailures, "Failures recorded per case; more are counted as dropped")

@@ -439,6 +439,53 @@ std::string join(const std::vector<Token>& tokens, size_t from, size_t to, const
   return s;
 }
 
+// Puts slBrdfLoopGuard(K) first in the condition of every loop (the guard's ids count up from 0;
+// `lines` gets each loop's line in the shader text, 0-based). The text's lines stay where they were.
+std::string guardLoops(const std::string& shader, std::vector<int>& lines)
+{
+  using Kind = GlslToken::Kind;
+  std::vector<GlslToken> tokens;
+  GlslLexer lexer(shader);
+  for (GlslToken t; (t = lexer.nextSignificant()).kind != Kind::End;)
+    if (t.kind != Kind::Directive) tokens.push_back(t);
+  std::string out;
+  size_t copied = 0;
+  for (size_t k = 0; k + 1 < tokens.size(); ++k) {
+    const GlslToken& t = tokens[k];
+    if (t.kind != Kind::Identifier || (t.text != "for" && t.text != "while") || tokens[k + 1].text != "(") continue;
+    // The condition's tokens: all of while's parentheses; a for's between its two top-level ';'.
+    size_t close = k + 1;
+    std::vector<size_t> semicolons;
+    for (int depth = 0; close < tokens.size(); ++close) {
+      const std::string_view x = tokens[close].text;
+      depth += (x == "(" || x == "[" || x == "{") - (x == ")" || x == "]" || x == "}");
+      if (depth == 0) break;
+      if (depth == 1 && x == ";") semicolons.push_back(close);
+    }
+    if (close >= tokens.size()) break;  // unbalanced: glslang reports it
+    size_t begin = k + 1, end = close;  // the condition lies strictly between them
+    if (t.text == "for") {
+      if (semicolons.size() != 2) continue;
+      begin = semicolons[0];
+      end = semicolons[1];
+    }
+    const std::string guard = "slBrdfLoopGuard(" + std::to_string(lines.size()) + "u)";
+    lines.push_back(t.line);
+    const size_t condBegin = tokens[begin].offset + 1, condEnd = tokens[end].offset;
+    out.append(shader, copied, condBegin - copied);
+    if (end == begin + 1) {
+      out += " " + guard + " ";
+    } else {
+      out += " " + guard + " && (";
+      out.append(shader, condBegin, condEnd - condBegin);
+      out += ")";
+    }
+    copied = condEnd;
+  }
+  out.append(shader, copied);
+  return out;
+}
+
 }  // namespace
 
 bool isGlsl410Keyword(std::string_view word) { return glsl410Keywords().count(word) > 0 || isTypeWord(word); }
@@ -555,6 +602,9 @@ BrdfCompat brdfCompat(const BrdfModel& model)
       c.shader += l + "\n";
     c.shader += rest;
   }
+  c.shader = guardLoops(c.shader, c.loopLines);
+  for (int& line : c.loopLines)
+    line += model.shaderLine;
   return c;
 }
 

@@ -23,6 +23,10 @@
 //    by up to 1.6e-4 and 3.9e-4 rad, its log2 by thousands of ulp near 1 (docs/brdf-files.md,
 //    "Precision"). A name the model declares itself is the model's (renamed as above, or its own
 //    macro).
+//  - Loops: lavapipe silently ends an invocation's loops after 65535 iterations, all together. Every
+//    for, while and do-while of the model's code gets slBrdfLoopGuard(K) first in its condition
+//    (shaders/common/loop_guard.glsl), which ends them at a bound and reports it; loopLines[K] is
+//    loop K's line. Loops inside a #define are not rewritten.
 // Parameters are plain globals declared under their compiled names (brdfModelGlsl). No rewrite
 // adds or removes a line.
 #pragma once
@@ -39,6 +43,7 @@ struct BrdfCompat {
   std::vector<std::string> renamed;  // identifiers compiled as sl_user_NAME, sorted
   std::vector<std::string> precise;  // built-in functions the code calls, compiled as shadelab's precise ones, sorted
   std::vector<std::string> notes;    // one line per rewrite, "file:line: ..." where it has a line
+  std::vector<int> loopLines;        // line in the .brdf file of each guarded loop, by guard id
   std::string shader;                // the model's code as it is compiled (same number of lines)
 
   // `name` as the compiled GLSL spells it: sl_user_NAME where renamed, else itself.

@@ -42,6 +42,7 @@ std::string brdfModelGlsl(const BrdfModel& model, ModelMath math)
   const BrdfCompat compat = brdfCompat(model);
   std::string s = "// Generated from " + model.file + ": parameters as plain globals, then the model's code.\n";
   s += "#include \"common/material_map.glsl\"\n";
+  if (!compat.loopLines.empty()) s += "#include \"common/loop_guard.glsl\"\n";
   // Raster pipelines bind the draw's set as a uniform buffer (llvmpipe reads those once per draw);
   // the evaluation pipelines index a storage buffer of sets per invocation.
   s += "#ifdef SL_BRDF_PARAMS_UNIFORM\n";

@@ -18,6 +18,8 @@ static_assert(SL_BINDING_EVAL_INPUT != SL_BINDING_BRDF_PARAMS && SL_BINDING_EVAL
 
 namespace {
 
+constexpr uint32_t kAlbedoLoopLimit = 32000;  // SL_BRDF_LOOP_LIMIT in compute/brdf_albedo.comp
+
 gpu::GpuEvalSample toGpu(glm::vec3 L, glm::vec3 V, glm::vec3 N, glm::vec3 X, glm::vec3 Y, uint32_t set)
 {
   return {glm::vec4(L, 0.0f), glm::vec4(V, 0.0f), glm::vec4(N, 0.0f),
@@ -30,11 +32,12 @@ ComputeProgram buildProgram(const Context& ctx, const BrdfModel& model, const ch
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model));
   const CompileResult r = compileEmbedded(path, ShaderStage::Compute, options);
   if (!r.ok()) throw Error("model '" + model.name + "' does not compile (" + path + "):\n" + r.errorText());
-  return ComputeProgram(ctx, {.spirv = r.spirv,
-                              .bindings = {{SL_BINDING_BRDF_PARAMS}, {SL_BINDING_EVAL_INPUT}, {SL_BINDING_EVAL_OUTPUT}},
-                              .pushConstantSize = sizeof(gpu::GpuEvalPush),
-                              .basePushOffset = offsetof(gpu::GpuEvalPush, first),
-                              .localSize = {SL_EVAL_LOCAL_SIZE, 1, 1}});
+  return ComputeProgram(
+    ctx, {.spirv = r.spirv,
+          .bindings = {{SL_BINDING_BRDF_PARAMS}, {SL_BINDING_BRDF_LOOPS}, {SL_BINDING_EVAL_INPUT}, {SL_BINDING_EVAL_OUTPUT}},
+          .pushConstantSize = sizeof(gpu::GpuEvalPush),
+          .basePushOffset = offsetof(gpu::GpuEvalPush, first),
+          .localSize = {SL_EVAL_LOCAL_SIZE, 1, 1}});
 }
 
 }  // namespace
@@ -43,7 +46,8 @@ BrdfEvaluator::BrdfEvaluator(const Context& ctx, const BrdfModel& model)
     : ctx_(ctx),
       model_(model),
       eval_(buildProgram(ctx, model, "compute/brdf_eval.comp")),
-      albedo_(buildProgram(ctx, model, "compute/brdf_albedo.comp"))
+      albedo_(buildProgram(ctx, model, "compute/brdf_albedo.comp")),
+      loops_(ctx)
 {
 }
 
@@ -75,11 +79,19 @@ std::vector<glm::vec4> BrdfEvaluator::run(ComputeProgram& program, std::span<con
   program.bind(SL_BINDING_BRDF_PARAMS, paramBuffer);
   program.bind(SL_BINDING_EVAL_INPUT, inputBuffer);
   program.bind(SL_BINDING_EVAL_OUTPUT, outputBuffer);
+  program.bind(SL_BINDING_BRDF_LOOPS, loops_.buffer());
+  loops_.clear();
   program.run(invocations, gpu::GpuEvalPush{.first = 0,
                                             .count = invocations,
                                             .paramsPerSet = uint32_t(perSet),
                                             .resolution = resolution,
                                             .cosineOnly = cosineOnly ? 1u : 0u});
+  // An albedo invocation sums a lattice row, and its own loops take part of lavapipe's count
+  // (compute/brdf_albedo.comp).
+  if (&program == &albedo_)
+    loops_.check(model_, {"row of the albedo quadrature", "rows of the albedo quadrature"}, kAlbedoLoopLimit);
+  else
+    loops_.check(model_, {"sample", "samples"});
   invalidateForHost(ctx_, outputBuffer);
   std::vector<glm::vec4> out(invocations);
   std::memcpy(out.data(), outputBuffer.mapped, outBytes);

@@ -10,6 +10,7 @@
 
 #include "brdf/model.h"
 #include "common/eval_layout.h"
+#include "render/loop_report.h"
 #include "vk/compute.h"
 
 namespace shadelab {
@@ -54,7 +55,8 @@ public:
   BrdfEvaluator& operator=(const BrdfEvaluator&) = delete;
 
   // f_r at every sample, as the device computes it (NaN and Inf are passed through). Throws Error
-  // when a sample names a set that does not exist or a set has the wrong number of values.
+  // when a sample names a set that does not exist or a set has the wrong number of values, or when
+  // the model's loops ran past their bound (LoopReport).
   std::vector<glm::vec3> evaluate(std::span<const BrdfSample> samples, const std::vector<ParamValues>& sets);
 
   // The directional albedo of every query (throws like evaluate).
@@ -71,6 +73,7 @@ private:
   const Context& ctx_;
   BrdfModel model_;
   ComputeProgram eval_, albedo_;
+  LoopReport loops_;
 };
 
 }  // namespace shadelab

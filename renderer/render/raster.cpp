@@ -42,9 +42,10 @@ struct SetBinding {
   vk::DescriptorType type;
 };
 constexpr SetBinding kBindings[] = {
-  {SL_BINDING_FRAME, vk::DescriptorType::eUniformBuffer},   {SL_BINDING_INSTANCES, vk::DescriptorType::eUniformBufferDynamic},
-  {SL_BINDING_LIGHTS, vk::DescriptorType::eUniformBuffer},  {SL_BINDING_BRDF_PARAMS, vk::DescriptorType::eUniformBufferDynamic},
-  {SL_BINDING_INDICES, vk::DescriptorType::eStorageBuffer}, {SL_BINDING_VERTICES, vk::DescriptorType::eStorageBuffer}};
+  {SL_BINDING_FRAME, vk::DescriptorType::eUniformBuffer},     {SL_BINDING_INSTANCES, vk::DescriptorType::eUniformBufferDynamic},
+  {SL_BINDING_LIGHTS, vk::DescriptorType::eUniformBuffer},    {SL_BINDING_BRDF_PARAMS, vk::DescriptorType::eUniformBufferDynamic},
+  {SL_BINDING_INDICES, vk::DescriptorType::eStorageBuffer},   {SL_BINDING_VERTICES, vk::DescriptorType::eStorageBuffer},
+  {SL_BINDING_BRDF_LOOPS, vk::DescriptorType::eStorageBuffer}};
 constexpr auto kStages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
 
 // The pipeline of `key` from its shader modules: the state every raster pipeline shares (viewport,
@@ -141,7 +142,7 @@ CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Va
                             variant.nativeMath ? ModelMath::Native : ModelMath::Precise);
 }
 
-RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx), policy_(bakePolicyFor(ctx))
+RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx), policy_(bakePolicyFor(ctx)), loops_(ctx)
 {
   std::vector<vk::DescriptorSetLayoutBinding> bindings;
   std::map<vk::DescriptorType, uint32_t> typeCounts;
@@ -210,7 +211,8 @@ void RasterRenderer::writeSceneSet()
   // In kBindings' order; a dynamic buffer's range is one record.
   const vk::DescriptorBufferInfo infos[] = {info(frame_),          info(scene_->instances, sizeof(gpu::GpuInstance)),
                                             info(scene_->lights),  info(scene_->brdfParams, scene_->paramBytes),
-                                            info(scene_->indices), info(scene_->vertices)};
+                                            info(scene_->indices), info(scene_->vertices),
+                                            info(loops_.buffer())};
   static_assert(std::size(infos) == std::size(kBindings));
   std::vector<vk::WriteDescriptorSet> writes;
   for (size_t i = 0; i < std::size(infos); ++i)
@@ -272,6 +274,7 @@ const RasterRenderer::Modules& RasterRenderer::modules(const RasterPipelineKey& 
 {
   const ModelMath math = key.variant.nativeMath ? ModelMath::Native : ModelMath::Precise;
   std::pair<CompileDefines, ModelMath> id{key.defines(), math};
+  if (!ctx_.graphicsStores()) id.first.emplace_back("SL_BRDF_LOOP_REPORT", "0");
   if (const auto it = modules_.find(id); it != modules_.end()) return it->second;
   Modules m;
   for (vk::raii::ShaderModule* stage : {&m.vertex, &m.fragment}) {
@@ -588,9 +591,12 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   Targets& t = *targets_;
   writeFrameConstants(camera, options);
   ctx_.setActivity("rendering with model " + model_->file);
+  loops_.clear();
   auto submit = [&](const Image& color, PassEnd end, vk::Buffer readbackTo) {
     const Image* colors[] = {&color};
     submitPasses(pipes, options, colors, passes.samples, end, std::span(&readbackTo, 1), passes.multisampled);
+    loops_.check(*model_, options.shading == Shading::Phong ? LoopReport::Invocation{"fragment", "fragments"}
+                                                            : LoopReport::Invocation{"vertex", "vertices"});
   };
 
   RenderedImage out;
@@ -682,6 +688,7 @@ void RasterRenderer::prepareFrameLoop(const Camera& camera, const RenderOptions&
   const std::vector<vk::Pipeline> pipes = imagePipelines(options, passes, camera);
   ensureTargets(options.width, options.height, passes.format, true, passes.multisampled);
   writeFrameConstants(camera, options);
+  loops_.clear();
   loop_.reset();
   auto loop = std::make_unique<FrameLoop>();
   loop->pool = vk::raii::CommandPool(ctx_.device(), vk::CommandPoolCreateInfo{.queueFamilyIndex = ctx_.queueFamily()});
@@ -707,6 +714,7 @@ FrameTiming RasterRenderer::submitFrame()
   FrameTiming timing;
   timing.cpuMilliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   timing.gpuMilliseconds = readTimestamps();
+  loops_.check(*model_, {"fragment or vertex", "fragments or vertices"});
   return timing;
 }
 

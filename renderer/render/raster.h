@@ -12,6 +12,7 @@
 #include "render/camera.h"
 #include "render/draw_groups.h"
 #include "render/gpu_scene.h"
+#include "render/loop_report.h"
 #include "render/pipeline_key.h"
 #include "render/pixel_filter.h"
 #include "render/variant.h"
@@ -155,6 +156,7 @@ private:
   vk::raii::DescriptorSet descriptorSet_{nullptr};
   vk::raii::QueryPool queryPool_{nullptr};
   Buffer frame_;
+  LoopReport loops_;  // what the loop guard of the model's code reports (SL_BINDING_BRDF_LOOPS)
   std::optional<GpuScene> scene_;
   vk::raii::DescriptorPool materialPool_{nullptr};
   vk::raii::DescriptorSets materialSets_{nullptr};

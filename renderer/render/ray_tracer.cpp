@@ -5,6 +5,7 @@
 #include <cstring>
 #include <map>
 
+#include "brdf/compat.h"
 #include "brdf/model_glsl.h"
 #include "common/material_map.h"
 #include "error.h"
@@ -23,8 +24,14 @@ constexpr uint32_t kTileSize = 256;
 // all its loops, and a sample nests the path's segments, a trace per segment and light, and each
 // trace's node and leaf loops. Those are estimated at 8 per BVH level, and the samples kept to
 // half the limit; more samples per dispatch spare the tile's sums a load and a store per sample.
-uint32_t samplesPerDispatch(uint32_t maxDepth, uint32_t lights, uint32_t bvhDepth)
+// SL_BRDF_LOOP_LIMIT in ray/raytrace.comp: the other half of lavapipe's limit, for the model's
+// loops (shaders/common/loop_guard.glsl), whose count is per invocation over all its samples. So a
+// model with loops takes one sample per dispatch.
+constexpr uint32_t kRayLoopLimit = 32000;
+
+uint32_t samplesPerDispatch(uint32_t maxDepth, uint32_t lights, uint32_t bvhDepth, bool modelLoops)
 {
+  if (modelLoops) return 1;
   const uint64_t perSample = uint64_t(maxDepth) * (1 + lights) * 8 * std::max(bvhDepth, 1u);
   return uint32_t(std::clamp<uint64_t>(32768 / perSample, 1, 16));
 }
@@ -81,7 +88,8 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, Mo
                                            {SL_BINDING_RAY_INSTANCE_TEXTURES},
                                            {SL_BINDING_RAY_ACCUM},
                                            {SL_BINDING_RAY_IMAGE},
-                                           {SL_BINDING_RAY_STATS}},
+                                           {SL_BINDING_RAY_STATS},
+                                           {SL_BINDING_BRDF_LOOPS}},
                               .pushConstantSize = sizeof(gpu::GpuRayPush),
                               .basePushOffset = offsetof(gpu::GpuRayPush, baseX),
                               .localSize = {SL_RAY_LOCAL_SIZE_X, SL_RAY_LOCAL_SIZE_Y, 1},
@@ -144,7 +152,7 @@ struct RayTracer::Programs {
   std::optional<ComputeProgram> query;
 };
 
-RayTracer::RayTracer(const Context& ctx) : ctx_(ctx), programs_(std::make_unique<Programs>()) {}
+RayTracer::RayTracer(const Context& ctx) : ctx_(ctx), loops_(ctx), programs_(std::make_unique<Programs>()) {}
 
 RayTracer::~RayTracer() = default;
 
@@ -155,6 +163,7 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
                 std::to_string(scene.instances.size()) + " instances");
   std::vector<gpu::GpuLight> lights = gpuLights(scene);
   lightCount_ = uint32_t(lights.size());
+  modelLoops_ = !brdfCompat(model).loopLines.empty();
   lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
   paramsPerSet_ = uint32_t(model.params.size());
   refraction_ = false;
@@ -273,6 +282,8 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_RAY_ACCUM, accum);
   program.bind(SL_BINDING_RAY_IMAGE, tile);
   program.bind(SL_BINDING_RAY_STATS, stats);
+  program.bind(SL_BINDING_BRDF_LOOPS, loops_.buffer());
+  loops_.clear();
 
   RenderedImage image;
   image.width = o.width;
@@ -290,7 +301,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
     if (has(o.aovs, Aov::NonFinite)) aov.nonFinite.resize(pixels);
   }
   const uint32_t tilesX = (o.width + tileW - 1) / tileW, tilesY = (o.height + tileH - 1) / tileH;
-  const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, scene_.depth);
+  const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, scene_.depth, modelLoops_);
   ctx_.setActivity("ray tracing with model " + model_->name);
   for (uint32_t ty = 0; ty < tilesY; ++ty) {
     for (uint32_t tx = 0; tx < tilesX; ++tx) {
@@ -311,6 +322,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
         }
         shaderWritesToHost(cmd);
       });
+      loops_.check(*model_, {"pixel", "pixels"}, kRayLoopLimit);
       invalidateForHost(ctx_, tile);
       const auto* src = static_cast<const glm::vec4*>(tile.mapped);
       for (uint32_t y = 0; y < h; ++y) {

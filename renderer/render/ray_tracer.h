@@ -8,6 +8,7 @@
 #include <optional>
 #include <span>
 
+#include "render/loop_report.h"
 #include "render/pixel_filter.h"
 #include "render/raster.h"
 #include "render/ray_scene.h"
@@ -69,12 +70,14 @@ private:
   struct Programs;
   void uploadTextures(const Scene& scene);
   const Context& ctx_;
+  LoopReport loops_;
   RayScene scene_;
   std::optional<BrdfModel> model_;
   uint32_t paramsPerSet_ = 0;
   uint32_t lightCount_ = 0;
   bool refraction_ = false;  // a material transmits
   bool textured_ = false;    // a material has a texture
+  bool modelLoops_ = false;  // the model's code has loops (guarded: LoopReport)
   Buffer nodes_, primitives_, vertices_, instances_, lights_, params_;
   vk::raii::BufferView nodeView_{nullptr}, nodeLinkView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
   Buffer texels_, textures_, instanceTextures_;

@@ -84,6 +84,10 @@ public:
           }
           emit(t.text);
           pos_ = end;
+          if (t.text == "}" && openBraces_.empty() && openCase_) {
+            if (!caseHasDirective_) f_.cases.back().end = out_.size();
+            openCase_ = false;
+          }
           break;
       }
     }
@@ -107,6 +111,7 @@ private:
     const GlslToken first = words.nextSignificant();
     const std::string_view name = first.kind == GlslToken::Kind::Identifier ? first.text : std::string_view();
     const int startLine = line_;
+    caseHasDirective_ = caseHasDirective_ || openCase_;
     if (name == "version") {
       out_.append(size_t(newlines(text)), '\n');  // generateShader writes #version first
       line_ += newlines(text);
@@ -264,6 +269,9 @@ private:
     }
     if (!ok) return copyName(keyword, end);
     // `i` (int) and `ui` (uint) are the grid index; a plain TEST sees 0.
+    tc.begin = out_.size();
+    openCase_ = true;
+    caseHasDirective_ = false;
     out_ += "void slCase" + std::to_string(f_.cases.size()) + "(const int i, const uint ui)";
     const int skipped = newlines(src_.substr(pos_, brace - pos_));
     out_.append(size_t(skipped), '\n');
@@ -370,7 +378,9 @@ private:
   int line_ = 1;
   bool atLineStart_ = true;
   int conditionalDepth_ = 0;
-  std::vector<int> openBraces_;  // line of each '{' not yet closed
+  std::vector<int> openBraces_;    // line of each '{' not yet closed
+  bool openCase_ = false;          // the last case's body has not been closed yet
+  bool caseHasDirective_ = false;  // ... and holds a preprocessor directive
   std::map<std::string, int> names_;
 };
 
@@ -409,7 +419,7 @@ ShtestFile loadShtest(const std::string& path)
   return parseShtest(path, s.str());
 }
 
-std::string generateShader(const ShtestFile& file)
+std::string generateShader(const ShtestFile& file, const std::vector<size_t>& cases)
 {
   std::string quoted = file.path;
   for (char& c : quoted)
@@ -419,16 +429,36 @@ std::string generateShader(const ShtestFile& file)
     s += e + "\n";
   s += "#include \"shtest/runtime.glsl\"\n";
   s += "#line 1 \"" + quoted + "\"\n";
-  s += file.body;
+  std::vector<bool> chosen(file.cases.size(), false);
+  for (size_t k : cases)
+    chosen.at(k) = true;
+  const std::string_view body = file.body;
+  size_t pos = 0;
+  for (size_t k = 0; k < file.cases.size(); ++k) {
+    const TestCase& tc = file.cases[k];
+    if (chosen[k] || tc.end <= tc.begin) continue;
+    s += body.substr(pos, tc.begin - pos);
+    s.append(size_t(newlines(body.substr(tc.begin, tc.end - tc.begin))), '\n');
+    pos = tc.end;
+  }
+  s += body.substr(pos);
   if (!s.ends_with('\n')) s += '\n';
   s += "#line 1 \"shadelab-test-main\"\n";
   s +=
     "void main()\n{\n  uint index = slPush.gridBase + gl_GlobalInvocationID.x;\n  if (index >= slPush.gridCount)\n"
     "    return;\n  slGridIndex = index;\n  switch (slPush.caseIndex) {\n";
-  for (size_t k = 0; k < file.cases.size(); ++k)
-    s += "  case " + std::to_string(k) + "u: slCase" + std::to_string(k) + "(int(index), index); break;\n";
+  for (size_t k = 0; k < cases.size(); ++k)
+    s += "  case " + std::to_string(k) + "u: slCase" + std::to_string(cases[k]) + "(int(index), index); break;\n";
   s += "  default: break;\n  }\n}\n";
   return s;
+}
+
+std::string generateShader(const ShtestFile& file)
+{
+  std::vector<size_t> all(file.cases.size());
+  for (size_t k = 0; k < all.size(); ++k)
+    all[k] = k;
+  return generateShader(file, all);
 }
 
 }  // namespace shadelab::shtest

@@ -26,6 +26,9 @@ struct TestCase {
   uint32_t grid = 1;  // TEST_GRID's N; 1 for TEST
   bool isGrid = false;
   int line = 0;  // of the TEST / TEST_GRID keyword
+  // Where the case's function lies in ShtestFile::body, so that a program of other cases can leave
+  // it out; end == 0 for a case that must stay in every program (its body holds a directive).
+  size_t begin = 0, end = 0;
   std::string fullName() const { return suite + "." + name; }
 };
 
@@ -57,7 +60,11 @@ ShtestFile parseShtest(std::string path, std::string_view text);
 ShtestFile loadShtest(const std::string& path);
 
 // The compute shader of a parsed file: #version, hoisted extensions, the runtime, then the body
-// under `#line 1 "path"`, then main(), which calls the case named by the push constant.
+// under `#line 1 "path"`, then main(), which calls the case named by the push constant: the k-th
+// of `cases` (indices into file.cases) for push value k. The other cases' functions are left out
+// (blank lines in their place, so every line keeps its number).
+std::string generateShader(const ShtestFile& file, const std::vector<size_t>& cases);
+// Every case, push value k for case k (what `shadelab test --print-glsl` prints).
 std::string generateShader(const ShtestFile& file);
 
 }  // namespace shadelab::shtest

@@ -235,6 +235,10 @@ Context::Context(const ContextOptions& options)
   enable.features.samplerAnisotropy = f10.samplerAnisotropy;
   enable.features.independentBlend = f10.independentBlend;
   independentBlend_ = f10.independentBlend;
+  // The loop guard of a user model's code reports from the raster stages (shaders/common/loop_guard.glsl).
+  enable.features.vertexPipelineStoresAndAtomics = f10.vertexPipelineStoresAndAtomics;
+  enable.features.fragmentStoresAndAtomics = f10.fragmentStoresAndAtomics;
+  graphicsStores_ = f10.vertexPipelineStoresAndAtomics && f10.fragmentStoresAndAtomics;
   // VK_EXT_external_memory_host lets the device copy a rendered image straight into the host
   // memory the CPU reads (RasterRenderer::render): no staging buffer, no second copy.
   std::vector<const char*> deviceExtensions;

@@ -70,6 +70,8 @@ public:
   std::optional<double> timestampPeriod() const { return timestampPeriod_; }
   // Whether attachments of one pipeline may blend differently (enabled where the device has it).
   bool independentBlend() const { return independentBlend_; }
+  // Whether vertex and fragment shaders may write storage buffers (both features enabled).
+  bool graphicsStores() const { return graphicsStores_; }
   // minImportedHostPointerAlignment with VK_EXT_external_memory_host enabled, else 0.
   vk::DeviceSize hostImportAlignment() const { return hostImportAlignment_; }
 
@@ -110,6 +112,7 @@ private:
   vk::PhysicalDeviceMemoryProperties memoryProperties_{};
   std::optional<double> timestampPeriod_;
   bool independentBlend_ = false;
+  bool graphicsStores_ = false;
   uint32_t queueFamily_ = 0;
   vk::DeviceSize hostImportAlignment_ = 0;
   vk::raii::Device device_{nullptr};

@@ -1,6 +1,6 @@
 // GPU data layouts shared by C++ and GLSL: written once, included by both (std430 / std140 rules;
-// every member of a buffer struct is a vec4 or mat4 so no language pads differently, which the
-// static_asserts at the end check on the C++ side).
+// every member of a buffer struct is a vec4 or mat4, or one of a run of four 4-byte scalars, so no
+// language pads differently, which the static_asserts at the end check on the C++ side).
 #ifndef SHADELAB_SHARED_LAYOUT_H
 #define SHADELAB_SHARED_LAYOUT_H
 
@@ -57,6 +57,9 @@ using uvec4 = glm::uvec4;
 #define SL_BINDING_INSTANCES 1
 #define SL_BINDING_LIGHTS 2
 #define SL_BINDING_BRDF_PARAMS 3
+// Where the loop guard of a user model's code reports (GpuLoopReport), in every pipeline that
+// evaluates a model.
+#define SL_BINDING_BRDF_LOOPS 4
 #define SL_BINDING_INDICES 8
 #define SL_BINDING_VERTICES 9
 // Set 1 of the raster pipelines: the drawn material's textures, bound per draw (lavapipe cannot
@@ -114,6 +117,15 @@ struct GpuInstance {
   vec4 optics;          // x transmission, y index of refraction (0: infinite) (the ray tracer's)
 };
 
+// What shaders/common/loop_guard.glsl writes when it stops a loop: how many invocations it stopped,
+// and the lowest id (brdfCompat's loopLines index) of a loop it stopped. Cleared to {0, ~0u}.
+struct GpuLoopReport {
+  uint stops;
+  uint firstLoop;
+  uint unused0;
+  uint unused1;
+};
+
 #ifdef __cplusplus
 // std140 and std430 agree with C++ where every member is 16 bytes or a multiple; push constants
 // (std430) where every member is 4.
@@ -121,6 +133,7 @@ static_assert(sizeof(GpuLight) == 4 * sizeof(vec4) && alignof(GpuLight) <= 16);
 static_assert(sizeof(GpuFrame) == 2 * sizeof(mat4) + sizeof(vec4));
 static_assert(sizeof(GpuInstance) == 2 * sizeof(mat4) + 8 * sizeof(vec4));
 static_assert(sizeof(GpuRasterPush) == 5 * sizeof(uint));
+static_assert(sizeof(GpuLoopReport) == 4 * sizeof(uint));
 }  // namespace shadelab::gpu
 #endif
 #endif

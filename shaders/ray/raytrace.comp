@@ -10,6 +10,9 @@
 #include "common/ray_layout.h"
 layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) in;
 #define SL_SHADOW_RAYS 1
+// The traversal's loops take up to half of lavapipe's 65535 (samplesPerDispatch in ray_tracer.cpp):
+// a model's loops get the other half (kRayLoopLimit there).
+#define SL_BRDF_LOOP_LIMIT 32000u
 #include "common/math.glsl"
 #include "sl_brdf_model.glsl"
 #include "common/lighting.glsl"

@@ -209,8 +209,8 @@ TEST_F(BadBrdf, RadianceBeyondHalfIsClampedToTheLargestHalf)
 
 // lavapipe cannot preempt a shader: the fence wait gives up after --timeout seconds, the binary
 // prints the reason and leaves at once (_Exit(1)) with the device still spinning; no output file.
-// lavapipe itself ends any loop nest after 65535 iterations, so "endless" here means 65535
-// iterations in each of a million pixels: minutes of work, far past the timeout.
+// The loop guard ends any loop of the model after 65000 iterations, so "endless" here means 65000
+// iterations of sin in each of a million pixels: minutes of work, far past the timeout.
 TEST_F(BadBrdf, EndlessLoopStopsAtTheTimeout)
 {
   const std::string file = write(
@@ -225,4 +225,59 @@ TEST_F(BadBrdf, EndlessLoopStopsAtTheTimeout)
   EXPECT_NE(r.err.find("did not finish within 2 s"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out()));
   EXPECT_LT(seconds, 30.0);
+}
+
+// lavapipe ends an invocation's loops after 65535 iterations without a word; the loop guard stops
+// the model's loops before that and every path reports it at the loop's line: exit 1, no output.
+TEST_F(BadBrdf, EndlessLoopIsReportedAtItsLineByEveryPath)
+{
+  const std::string file = write(
+    "analytic\n::begin parameters\nfloat step_ 0 1 0.5\n::end parameters\n::begin shader\n"
+    "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
+    "    float s = 0.0;\n    float a = 1.0;\n    while (a > -1.0) s += step_;\n    return vec3(s * 1e-6);\n}\n::end shader\n");
+  const std::string where = file + ":10: the loop at line 10 of model 'bad' ran past ";
+  for (const char* options : {"--shading phong", "--shading gouraud", "--shading flat", "--renderer ray"}) {
+    const auto r = runShadelab("render --brdf " + file + " -o " + out() + " -W 32 -H 24 --validate " + options);
+    EXPECT_EQ(r.exitCode, 1) << options << ": " << r.err;
+    EXPECT_NE(r.err.find(where), std::string::npos) << options << ": " << r.err;
+    EXPECT_NE(r.err.find("it was stopped there and nothing is written"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out())) << options;
+  }
+  const auto e = runShadelab("brdf eval " + file + " --theta-in 30 --phi-in 0 --theta-out 0:60:30 --phi-out 180 --validate");
+  EXPECT_EQ(e.exitCode, 1) << e.err;
+  EXPECT_NE(e.err.find(where + "65000 iterations in one shader invocation (the model's loops together), in 3 samples"),
+            std::string::npos)
+    << e.err;
+  EXPECT_EQ(e.out.find("theta_in"), std::string::npos) << e.out;
+}
+
+// A model whose loops end renders as the same model without loops, on both renderers.
+TEST_F(BadBrdf, LoopsThatEndRenderAsWithoutThem)
+{
+  const std::string head =
+    "analytic\n::begin parameters\ncolor c 0.3 0.5 0.7\n::end parameters\n::begin shader\n"
+    "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n";
+  const fs::path looped = dir_ / "looped.brdf", plain = dir_ / "plain.brdf";
+  std::ofstream(looped)
+    << head
+    << "    vec3 s = vec3(0.0);\n    for (int k = 0; k < 4; ++k) s += 0.25 * c;\n"
+       "    int j = 0;\n    while (j < 2) j++;\n    return s * float(j) * 0.5 / 3.14159265;\n}\n::end shader\n";
+  std::ofstream(plain) << head << "    return c / 3.14159265;\n}\n::end shader\n";
+  for (const char* options : {"--shading phong", "--shading gouraud", "--renderer ray --spp 2"}) {
+    const std::string a = (dir_ / "a.exr").string(), b = (dir_ / "b.exr").string();
+    const std::string common = std::string(" -W 48 -H 32 --exr-type float --validate ") + options;
+    ASSERT_EQ(runShadelab("render --brdf " + looped.string() + " -o " + a + common).exitCode, 0) << options;
+    ASSERT_EQ(runShadelab("render --brdf " + plain.string() + " -o " + b + common).exitCode, 0) << options;
+    const auto ia = shadelab::readExr(a), ib = shadelab::readExr(b);
+    const std::vector<float>&pa = ia.layers.at(""), &pb = ib.layers.at("");
+    ASSERT_EQ(pa.size(), pb.size());
+    // Float sums in another order: a few ulp of the brightest pixel.
+    double brightest = 0.0, worst = 0.0;
+    for (size_t i = 0; i < pa.size(); ++i) {
+      brightest = std::max(brightest, double(pb[i]));
+      worst = std::max(worst, double(std::abs(pa[i] - pb[i])));
+    }
+    EXPECT_GT(brightest, 0.01) << options;
+    EXPECT_LT(worst, 1e-5 * brightest) << options;
+  }
 }

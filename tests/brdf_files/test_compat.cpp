@@ -234,3 +234,44 @@ TEST_F(BrdfCompatTest, UserDefinitionOfAPreciseNameWins)
   EXPECT_NEAR(f.y, 1.5707963f, 2e-7f);
   EXPECT_FLOAT_EQ(f.z, 3.0f);
 }
+
+// Every loop of the model's code gets the guard first in its condition, on its own line; loops in
+// a #define are left alone. A loop that ends gives what it gave without the guard; one that does
+// not is stopped at the bound and reported as an error at its line (shaders/common/loop_guard.glsl).
+TEST_F(BrdfCompatTest, LoopsAreGuardedAndAnEndlessOneIsReportedAtItsLine)
+{
+  const BrdfModel m = model("float n 1 64 16\n",
+                            "#define TWICE(x) for (int t = 0; t < 2; ++t) x\n"
+                            "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
+                            "    float s = 0.0;\n"
+                            "    for (int k = 0; k < int(n); ++k) s += 0.5;\n"
+                            "    int j = 0;\n    do { j++; } while (j < 3);\n"
+                            "    for (;;) { if (j++ > 6) break; }\n"
+                            "    TWICE(s += 1.0);\n"
+                            "    while (L.z > 2.0) s = -1.0;\n"
+                            "    return vec3(s, float(j), 0.0);\n}\n");
+  const BrdfCompat c = brdfCompat(m);
+  EXPECT_EQ(c.loopLines, (std::vector<int>{10, 12, 13, 15}));  // the .brdf lines (the shader starts at line 6)
+  EXPECT_NE(c.shader.find("for (int k = 0; slBrdfLoopGuard(0u) && ( k < int(n)); ++k)"), std::string::npos) << c.shader;
+  EXPECT_NE(c.shader.find("while ( slBrdfLoopGuard(1u) && (j < 3));"), std::string::npos) << c.shader;
+  EXPECT_NE(c.shader.find("for (; slBrdfLoopGuard(2u) ;)"), std::string::npos) << c.shader;
+  EXPECT_NE(c.shader.find("#define TWICE(x) for (int t = 0; t < 2; ++t) x"), std::string::npos) << c.shader;
+  EXPECT_EQ(std::count(c.shader.begin(), c.shader.end(), '\n'), std::count(m.shader.begin(), m.shader.end(), '\n'));
+  expectCompilesEverywhere(m);
+  const glm::vec3 f = evalAt(ctx(), m, {0, 0, 1}, {0, 0, 1}, {glm::vec4(10.0f, 0, 0, 0)});
+  EXPECT_FLOAT_EQ(f.x, 7.0f);  // 10 halves, then TWICE's 2
+  EXPECT_FLOAT_EQ(f.y, 8.0f);
+
+  const BrdfModel endless = model("",
+                                  "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
+                                  "    float s = 0.0;\n    for (int k = 0; k < 3; ++k) s += 1.0;\n"
+                                  "    while (s > -1.0) s += 1.0;\n    return vec3(s);\n}\n");
+  try {
+    evalAt(ctx(), endless, {0, 0, 1}, {0, 0, 1}, {});
+    ADD_FAILURE() << "the endless loop was not reported";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("compat.brdf:9: the loop at line 9 of model 'compat' ran past 65000 iterations"),
+              std::string::npos)
+      << e.what();
+  }
+}

@@ -107,6 +107,35 @@ TEST(ShtestParse, GeneratedShaderPointsBackAtTheFile)
   EXPECT_NE(s.find("case 0u: slCase0(int(index), index); break;"), std::string::npos);
 }
 
+// A program of some cases leaves the others' functions out, keeping every line where it was; a
+// case whose body holds a directive stays (its #define may be used further down).
+TEST(ShtestParse, ProgramOfSomeCasesLeavesTheOthersOut)
+{
+  const ShtestFile f = parseShtest("t.shtest",
+                                   "float helper() { return 1.0; }\n"
+                                   "TEST(a, zero) {\n  EXPECT_TRUE(true);\n}\n"
+                                   "TEST(a, one) {\n#define ONE 1\n  EXPECT_EQ(ONE, 1);\n}\n"
+                                   "TEST(a, two) { for (int k = 0; k < 2; ++k) { EXPECT_GE(helper(), 0.0); } }\n");
+  ASSERT_TRUE(f.errors.empty());
+  ASSERT_EQ(f.cases.size(), 3u);
+  EXPECT_GT(f.cases[0].end, f.cases[0].begin);
+  EXPECT_EQ(f.cases[1].end, 0u);  // holds #define
+  const std::string s = generateShader(f, {2});
+  EXPECT_EQ(s.find("void slCase0"), std::string::npos) << s;
+  EXPECT_NE(s.find("void slCase1"), std::string::npos) << s;
+  EXPECT_NE(s.find("void slCase2"), std::string::npos) << s;
+  EXPECT_NE(s.find("float helper()"), std::string::npos) << s;
+  EXPECT_NE(s.find("case 0u: slCase2(int(index), index); break;"), std::string::npos) << s;
+  EXPECT_EQ(s.find("case 1u:"), std::string::npos) << s;
+  // Same line numbers: case two's header is on line 9 of the file either way.
+  auto lineOf = [](const std::string& text, const std::string& what) {
+    const size_t at = text.find(what), first = text.find("#line 1 \"t.shtest\"\n");
+    return std::count(text.begin() + long(first), text.begin() + long(at), '\n');
+  };
+  EXPECT_EQ(lineOf(s, "void slCase2"), lineOf(generateShader(f), "void slCase2"));
+  EXPECT_EQ(lineOf(s, "void slCase2"), 9);
+}
+
 TEST(ShtestFilter, GoogleTestSyntax)
 {
   EXPECT_TRUE(filterMatches("", "a.b"));

@@ -204,7 +204,7 @@ TEST_F(ShtestCli, WatchdogEndsARunawayCase)
   EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
   EXPECT_LT(seconds, 20.0);
   EXPECT_TRUE(has(r.out, "[       OK ] s.first")) << r.out;
-  EXPECT_TRUE(has(r.out, "s.slow did not finish within the 1.000 s watchdog")) << r.out;
+  EXPECT_TRUE(has(r.out, "s.slow did not finish within the 1 s watchdog")) << r.out;
   EXPECT_TRUE(has(r.out, "[  ABORTED ] the watchdog stopped the run; 1 test not run.")) << r.out;
   EXPECT_TRUE(has(r.err, "ran past the 1 s watchdog")) << r.err;
   const auto doc = nlohmann::json::parse(std::ifstream(json));
@@ -231,4 +231,55 @@ TEST_F(ShtestCli, HundredCasesRunWellUnderASecond)
   std::printf("100 cases, once compiled: median %.1f ms over 3 runs\n", caseMs[1]);
   RecordProperty("hundred_cases_median_ms", std::to_string(caseMs[1]));
   EXPECT_LT(caseMs[1], 1000.0);
+}
+
+// A file of many cases is compiled in programs of kCasesPerProgram (256) cases: 600 cases make
+// three programs, and a failure in the second and third is reported at its own case and line.
+TEST_F(ShtestCli, LargeFileRunsInSeveralPrograms)
+{
+  std::string text = "float twice(float x) { return 2.0 * x; }\n";
+  for (int k = 0; k < 600; ++k) {
+    const bool fails = k == 300 || k == 599;
+    text += "TEST(big, case" + std::to_string(k) + ") { EXPECT_EQ(twice(" + std::to_string(k) + ".0), " +
+            std::to_string(fails ? 2 * k + 1 : 2 * k) + ".0); }\n";
+  }
+  const std::string f = write("big.shtest", text);
+  const std::string json = (dir / "big.json").string();
+  const auto r = runShadelab("test --validate --json " + json + " " + f);
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_TRUE(has(r.out, "[  PASSED  ] 598 tests.")) << r.out.substr(r.out.size() - 2000);
+  EXPECT_TRUE(failedWith(r.out, f, 302, {"twice(300.0)"}));
+  EXPECT_TRUE(failedWith(r.out, f, 601, {"twice(599.0)"}));
+  EXPECT_TRUE(has(r.out, "[  FAILED  ] big.case300\n")) << r.err;
+  EXPECT_TRUE(has(r.out, "[  FAILED  ] big.case599\n")) << r.err;
+  const auto doc = nlohmann::json::parse(std::ifstream(json));
+  EXPECT_EQ(doc["files"][0]["cases"].size(), 600u);
+  // A filter compiles only the chosen cases.
+  const auto one = runShadelab("test --validate --filter big.case599 " + f);
+  EXPECT_EQ(one.exitCode, 1);
+  EXPECT_TRUE(has(one.out, "[==========] 1 test from 1 file ran.")) << one.out;
+}
+
+// The driver's compile has its own watchdog: past it, the run stops with a message naming the
+// cases being compiled, and the JSON lists every case as not run.
+TEST_F(ShtestCli, SlowCompileStopsAtTheCompileTimeout)
+{
+  std::string text;
+  for (int k = 0; k < 40; ++k)
+    text += "TEST(slow, case" + std::to_string(k) + ") { EXPECT_NEAR(sin(float(" + std::to_string(k) + ")), sin(float(" +
+            std::to_string(k) + ")), 1e-6); }\n";
+  const std::string f = write("slow.shtest", text);
+  const std::string json = (dir / "slow.json").string();
+  const auto r =
+    runShadelab("test --validate --compile-timeout 0.001 --json " + json + " " + f, "MESA_SHADER_CACHE_DISABLE=true");
+  EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
+  EXPECT_TRUE(has(r.err,
+                  "slow.shtest: the driver's compile of 40 cases from line 1 did not finish within 0.001 s "
+                  "(--compile-timeout)"))
+    << r.err;
+  EXPECT_TRUE(has(r.out, "[  ABORTED ] the watchdog stopped the run; 40 tests not run.")) << r.out;
+  const auto doc = nlohmann::json::parse(std::ifstream(json));
+  ASSERT_EQ(doc["files"][0]["cases"].size(), 40u);
+  EXPECT_EQ(doc["files"][0]["cases"][0]["status"], "not_run");
+  EXPECT_EQ(runShadelab("test --compile-timeout nan " + f).exitCode, 2);
 }
