@@ -100,10 +100,16 @@ std::string brdfModelGlsl(const BrdfModel& model, ModelMath math)
   // The model's code under #line, so glslang's messages name the .brdf file and line.
   const bool precise = math == ModelMath::Precise;
   s += compat.prologue(precise);
+  if (!compat.loopLines.empty()) s += "#define BRDF slUserBrdf\n";
   s += "#line " + std::to_string(model.shaderLine) + " \"" + model.file + "\"\n";
   s += compat.shader;
   if (!compat.shader.empty() && compat.shader.back() != '\n') s += "\n";
   s += compat.epilogue(precise);
+  // The loop guard reports after each call (common/loop_guard.glsl).
+  if (!compat.loopLines.empty())
+    s +=
+      "#undef BRDF\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n  vec3 f = slUserBrdf(L, V, N, X, Y);\n"
+      "  slBrdfLoopReport();\n  return f;\n}\n";
   return s;
 }
 

@@ -3,8 +3,9 @@
 // have run 65535 iterations together and carries on with whatever the variables hold, so an endless
 // or very long loop would give wrong pixels without a word. The guard counts the iterations of the
 // model's loops in the invocation, all together; at SL_BRDF_LOOP_LIMIT it ends the loop, and every
-// later one at once, and reports it (GpuLoopReport), which the host turns into an error naming the
-// model and the loop. A shader whose own loops take part of lavapipe's count defines a lower limit.
+// later one at once, and the BRDF's wrapper reports it (GpuLoopReport), which the host turns into
+// an error naming the model and the loop. A shader whose own loops take part of lavapipe's count
+// defines a lower limit.
 #ifndef SL_LOOP_GUARD_GLSL
 #define SL_LOOP_GUARD_GLSL
 
@@ -23,19 +24,29 @@ layout(std430, set = 0, binding = SL_BINDING_BRDF_LOOPS) buffer SlBrdfLoopBlock 
 #endif
 
 uint slBrdfLoopIterations = 0u;
+uint slBrdfLoopStopped = ~0u;  // the lowest id of a loop the guard ended
+bool slBrdfLoopReported = false;
 
+// In every loop condition: a count and a select, no branch (lavapipe executes both sides of one,
+// and an atomic here would run at every iteration).
 bool slBrdfLoopGuard(uint loop)
 {
-  if (slBrdfLoopIterations >= SL_BRDF_LOOP_LIMIT)
-    return false;
   slBrdfLoopIterations += 1u;
-  if (slBrdfLoopIterations < SL_BRDF_LOOP_LIMIT)
-    return true;
+  bool go = slBrdfLoopIterations < SL_BRDF_LOOP_LIMIT;
+  slBrdfLoopStopped = go ? slBrdfLoopStopped : min(slBrdfLoopStopped, loop);
+  return go;
+}
+
+// After each call of the model's BRDF (brdfModelGlsl wraps it): the report, once an invocation.
+void slBrdfLoopReport()
+{
 #if SL_BRDF_LOOP_REPORT
-  atomicAdd(slBrdfLoops.stops, 1u);
-  atomicMin(slBrdfLoops.firstLoop, loop);
+  if (slBrdfLoopStopped != ~0u && !slBrdfLoopReported) {
+    atomicAdd(slBrdfLoops.stops, 1u);
+    atomicMin(slBrdfLoops.firstLoop, slBrdfLoopStopped);
+    slBrdfLoopReported = true;
+  }
 #endif
-  return false;
 }
 
 #endif

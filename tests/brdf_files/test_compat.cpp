@@ -115,11 +115,12 @@ TEST_F(BrdfCompatTest, ErrorsKeepTheirBrdfLine)
   const BrdfModel m = model("float n 1 2 1\n",
                             "#version 410\nvec3 reflect(vec3 I, vec3 N) { return I; }\n"
                             "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n"
-                            "  return reflect(L, N) * undefinedThing;\n}\n");
-  // Lines: 1 analytic, 2 ::begin parameters, 3 float n, 4 ::end, 5 ::begin shader, 6 #version, 7 reflect, 10 return.
+                            "  for (int k = 0; k < 2; ++k) L *= 0.5;\n  return reflect(L, N) * undefinedThing;\n}\n");
+  // Lines: 1 analytic, 2 ::begin parameters, 3 float n, 4 ::end, 5 ::begin shader, 6 #version, 7 reflect,
+  // 10 the (guarded) loop, 11 return.
   const CompileResult r = compileRasterStage(m, true, Variant{});
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.errorText().find("compat.brdf:10:"), std::string::npos) << r.errorText();
+  EXPECT_NE(r.errorText().find("compat.brdf:11:"), std::string::npos) << r.errorText();
   EXPECT_NE(r.errorText().find("undefinedThing"), std::string::npos) << r.errorText();
   const BrdfCompat c = brdfCompat(m);
   ASSERT_EQ(c.notes.size(), 2u);
