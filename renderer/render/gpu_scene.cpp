@@ -6,6 +6,8 @@
 
 #include "common/shared_layout.h"
 
+#include <tbb/parallel_for.h>
+
 #include "error.h"
 
 namespace shadelab {
@@ -13,6 +15,36 @@ namespace shadelab {
 static_assert(sizeof(Vertex) == SL_VERTEX_FLOATS * sizeof(float), "the shaders pull vertices as 16 floats");
 
 namespace {
+
+// The meshes' vertices (or indices) one after the other in one buffer, each written straight into
+// it: mapped device memory on CPU and integrated devices, else one staging buffer copied once. No
+// concatenated host copy (for 4M triangles that copy was 179 MB and, in first-touched pages, 0.4 s);
+// meshes in parallel, since first touching the pages is most of the cost.
+template <class T>
+Buffer meshBuffer(const Context& ctx, const std::vector<Mesh>& meshes, const std::vector<T> Mesh::*part,
+                  vk::BufferUsageFlags usage)
+{
+  std::vector<size_t> first(meshes.size() + 1, 0);
+  for (size_t m = 0; m < meshes.size(); ++m)
+    first[m + 1] = first[m] + (meshes[m].*part).size();
+  const vk::DeviceSize bytes = std::max<vk::DeviceSize>(first.back() * sizeof(T), 16);
+  Buffer b = createBuffer(ctx, bytes, usage | vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Device);
+  Buffer staging;
+  T* out = static_cast<T*>(b.mapped);
+  if (!out) {
+    staging = createBuffer(ctx, bytes, vk::BufferUsageFlagBits::eTransferSrc, MemoryUse::Upload);
+    out = static_cast<T*>(staging.mapped);
+  }
+  tbb::parallel_for(size_t(0), meshes.size(), [&](size_t m) {
+    const std::vector<T>& v = meshes[m].*part;
+    if (!v.empty()) std::memcpy(out + first[m], v.data(), v.size() * sizeof(T));
+  });
+  if (*staging.buffer)
+    ctx.submitAndWait([&](vk::CommandBuffer cmd) {
+      cmd.copyBuffer(*staging.buffer, *b.buffer, vk::BufferCopy{.srcOffset = 0, .dstOffset = 0, .size = bytes});
+    });
+  return b;
+}
 
 vk::SamplerAddressMode addressMode(Texture::Wrap w)
 {
@@ -181,15 +213,14 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
   g.paramBytes = paramCount * sizeof(glm::vec4);
   g.paramStride = roundUp(g.paramBytes);
   g.instanceStride = roundUp(sizeof(gpu::GpuInstance));
-  std::vector<Vertex> vertices;
-  std::vector<uint32_t> indices;
+  size_t vertexCount = 0, indexCount = 0;
   for (const Mesh& mesh : scene.meshes) {
     GpuMeshRange r;
-    r.firstIndex = uint32_t(indices.size());
+    r.firstIndex = uint32_t(indexCount);
     r.indexCount = uint32_t(mesh.indices.size());
-    r.vertexOffset = int32_t(vertices.size());
-    vertices.insert(vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
-    indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
+    r.vertexOffset = int32_t(vertexCount);
+    vertexCount += mesh.vertices.size();
+    indexCount += mesh.indices.size();
     g.meshes.push_back(r);
   }
 
@@ -229,8 +260,8 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
   });
 
   using U = vk::BufferUsageFlagBits;
-  g.vertices = createBufferWith<Vertex>(ctx, vertices, U::eVertexBuffer | U::eStorageBuffer);
-  g.indices = createBufferWith<uint32_t>(ctx, indices, U::eIndexBuffer | U::eStorageBuffer);
+  g.vertices = meshBuffer(ctx, scene.meshes, &Mesh::vertices, U::eVertexBuffer | U::eStorageBuffer);
+  g.indices = meshBuffer(ctx, scene.meshes, &Mesh::indices, U::eIndexBuffer | U::eStorageBuffer);
   g.instances = createBufferWith<std::byte>(ctx, instances, U::eUniformBuffer);
   g.lights = createBufferWith<gpu::GpuLight>(ctx, lights, U::eUniformBuffer);
   g.brdfParams = createBufferWith<std::byte>(ctx, params, U::eUniformBuffer);

@@ -110,6 +110,28 @@ std::vector<uint8_t> readFile(const Context& ctx, const fs::path& file)
   return bytes;
 }
 
+// JSON has one kind of number: 1.0 where the schema asks for an integer is the integer 1 (glTF-
+// Validator accepts it; nlohmann and tinygltf keep it a float). Every float with an integral value
+// that an int64 holds becomes an integer; where the schema asks for a number it stays the same
+// number. Returns whether anything changed. The parse bounds the depth (64), so recursion is fine.
+bool integralFloatsToIntegers(Json& v)
+{
+  if (v.is_number_float()) {
+    const double d = v.get<double>();
+    if (d != std::floor(d) || std::abs(d) > 9007199254740992.0) return false;
+    if (d >= 0.0)
+      v = uint64_t(d);
+    else
+      v = int64_t(d);
+    return true;
+  }
+  bool changed = false;
+  if (v.is_object() || v.is_array())
+    for (Json& child : v)
+      changed = integralFloatsToIntegers(child) || changed;
+  return changed;
+}
+
 // ---- conversion ----
 
 class Converter {
@@ -573,7 +595,9 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
   }
   if (!doc.is_object()) ctx.fail("JSON", "the top level is not an object");
 
+  const bool integralFloats = integralFloatsToIntegers(doc);
   Prepass pre = validateJson(ctx, doc, glb);
+  pre.patched = pre.patched || integralFloats;
 
   FsState fsState;
   fsState.baseDir = ctx.baseDir.empty() ? std::string() : fs::canonical(ctx.baseDir).string();
@@ -584,10 +608,31 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
   loader.SetFsCallbacks(tinygltf::FsCallbacks{&FsHooks::exists, &FsHooks::expand, &FsHooks::read, &FsHooks::write, &fsState});
   loader.SetImageLoader(&loadImage, &imageState);
 
+  // The GLB's buffer stays where it is, in the file's bytes: tinygltf gets the JSON alone, with
+  // that buffer as a one-byte placeholder, so it does not copy the geometry (for a 97 MB scene,
+  // 97 MB less memory and 0.3 s). Where an image lies in it, tinygltf, which decodes images, keeps
+  // its copy.
+  auto imageInBuffer0 = [&] {
+    const Json* images = doc.contains("images") ? &doc["images"] : nullptr;
+    if (!images) return false;
+    for (const Json& image : *images)
+      if (image.contains("bufferView") && doc["bufferViews"][image["bufferView"].get<size_t>()].value("buffer", 0) == 0)
+        return true;
+    return false;
+  };
+  const bool binInPlace = glb && glb->bin && !pre.bufferBytes.empty() && !pre.placeholderBuffer[0] &&
+                          !doc["buffers"][0].contains("uri") && !imageInBuffer0();
+
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
-  if (glb) {
+  if (binInPlace) {
+    Json json = doc;
+    json["buffers"][0]["uri"] = "data:application/octet-stream;base64,AA==";
+    json["buffers"][0]["byteLength"] = 1;
+    const std::string text = json.dump();
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), fsState.baseDir);
+  } else if (glb) {
     if (pre.patched || !glb->canonical) {
       const std::vector<uint8_t> rebuilt =
         buildGlb(pre.patched ? doc.dump() : std::string(jsonBytes.begin(), jsonBytes.end()), glb->bin);
@@ -607,9 +652,15 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
       err.pop_back();
     ctx.fail("tinygltf", err.empty() ? "failed to load" : err);
   }
-  for (size_t b = 0; b < model.buffers.size() && b < pre.bufferBytes.size(); ++b)
+  for (size_t b = 0; b < model.buffers.size() && b < pre.bufferBytes.size(); ++b) {
+    if (b == 0 && binInPlace) {
+      ctx.bufferData.push_back(glb->bin->first(size_t(pre.bufferBytes[0])));  // checkBuffers: it fits
+      continue;
+    }
     if (!pre.placeholderBuffer[b] && model.buffers[b].data.size() < pre.bufferBytes[b])
       ctx.fail(at("buffers", b), cat("holds ", model.buffers[b].data.size(), " bytes, not the declared ", pre.bufferBytes[b]));
+    ctx.bufferData.emplace_back(model.buffers[b].data);
+  }
   if (model.buffers.size() != pre.bufferBytes.size() || model.accessors.size() != pre.unknownAccessorType.size())
     ctx.fail("tinygltf", "the parsed model does not match the validated JSON");
 

@@ -62,11 +62,11 @@ const uint8_t* viewBytes(const Context& ctx, const tinygltf::Model& model, int v
                          const std::string& path)
 {
   const tinygltf::BufferView& v = model.bufferViews.at(size_t(view));
-  const tinygltf::Buffer& b = model.buffers.at(size_t(v.buffer));
-  if (v.byteOffset > b.data.size() || v.byteLength > b.data.size() - v.byteOffset || offset > v.byteLength ||
+  const std::span<const uint8_t> b = ctx.bufferData.at(size_t(v.buffer));
+  if (v.byteOffset > b.size() || v.byteLength > b.size() - v.byteOffset || offset > v.byteLength ||
       length > v.byteLength - offset)
     ctx.fail(path, cat("bufferViews[", view, "] does not hold the accessor's data"));
-  return b.data.data() + v.byteOffset + offset;
+  return b.data() + v.byteOffset + offset;
 }
 
 // Calls put(element, component, pointer) for the accessor's dense data, then for its sparse values.
@@ -79,7 +79,8 @@ void forEachComponent(const Context& ctx, const tinygltf::Model& model, const ti
   if (a.bufferView >= 0) {
     const tinygltf::BufferView& v = model.bufferViews.at(size_t(a.bufferView));
     const uint64_t stride = v.byteStride ? v.byteStride : element;
-    const uint8_t* base = viewBytes(ctx, model, a.bufferView, a.byteOffset, stride * (a.count - 1) + element, path);
+    const uint8_t* base =
+      viewBytes(ctx, model, a.bufferView, a.byteOffset, stride * (a.count - 1) + lastElementSize(a.componentType, a.type), path);
     for (size_t i = 0; i < a.count; ++i)
       for (uint32_t c = 0; c < comps; ++c)
         put(i, c, base + i * stride + c * csize);
@@ -139,6 +140,16 @@ uint64_t elementSize(int componentType, int type)
   if (type == TINYGLTF_TYPE_MAT3 && c == 1) return 12;
   if (type == TINYGLTF_TYPE_MAT3 && c == 2) return 24;
   return c * componentCount(type);
+}
+
+uint64_t lastElementSize(int componentType, int type)
+{
+  // The padding after a matrix's last column is not data: a MAT2 of bytes is 2 + 2 (pad) + 2.
+  const uint64_t c = componentSize(componentType);
+  if (type == TINYGLTF_TYPE_MAT2 && c == 1) return 6;
+  if (type == TINYGLTF_TYPE_MAT3 && c == 1) return 11;
+  if (type == TINYGLTF_TYPE_MAT3 && c == 2) return 22;
+  return elementSize(componentType, type);
 }
 
 std::vector<float> readAccessorFloats(const Context& ctx, const tinygltf::Model& model, int accessor, const std::string& path)

@@ -41,6 +41,9 @@ struct Context {
   std::filesystem::path baseDir;  // empty: no external files at all
   GltfOptions options;
   std::vector<std::string> warnings;
+  // Each buffer's bytes, as the accessors read them: tinygltf's copy, or the GLB BIN chunk in the
+  // file's own bytes (gltf.cpp, load).
+  std::vector<std::span<const uint8_t>> bufferData;
   [[noreturn]] void fail(const std::string& path, const std::string& what) const;
   void warn(const std::string& path, const std::string& what);
 };
@@ -119,8 +122,9 @@ bool loadImage(tinygltf::Image* image, int index, std::string* err, std::string*
 std::vector<float> readAccessorFloats(const Context& ctx, const tinygltf::Model& model, int accessor, const std::string& path);
 std::vector<uint32_t> readAccessorIndices(const Context& ctx, const tinygltf::Model& model, int accessor,
                                           const std::string& path);
-uint32_t componentSize(int componentType);          // 0 when unknown
-uint32_t componentCount(int type);                  // tinygltf type code; 0 when unknown
-uint64_t elementSize(int componentType, int type);  // with the spec's matrix column padding
+uint32_t componentSize(int componentType);              // 0 when unknown
+uint32_t componentCount(int type);                      // tinygltf type code; 0 when unknown
+uint64_t elementSize(int componentType, int type);      // with the spec's matrix column padding
+uint64_t lastElementSize(int componentType, int type);  // the same without the last column's padding
 
 }  // namespace shadelab::gltf

@@ -462,9 +462,11 @@ std::vector<AccessorInfo> checkAccessors(const Reader& r, Json& doc, const std::
       const uint64_t stride = v.byteStride.value_or(element);
       if (stride < element)
         ctx.fail(path, cat("elements of ", element, " bytes do not fit bufferViews[", *view, "].byteStride ", stride));
-      // byteOffset + stride * (count - 1) + element <= byteLength, without overflow.
-      const bool fits = byteOffset <= v.byteLength && element <= v.byteLength - byteOffset &&
-                        info.count - 1 <= (v.byteLength - byteOffset - element) / stride;
+      // byteOffset + stride * (count - 1) + last <= byteLength, without overflow; the last element
+      // ends with its last column, without that column's padding.
+      const uint64_t last = lastElementSize(info.componentType, info.type);
+      const bool fits = byteOffset <= v.byteLength && last <= v.byteLength - byteOffset &&
+                        info.count - 1 <= (v.byteLength - byteOffset - last) / stride;
       if (!fits)
         ctx.fail(at(path, "count"),
                  cat(info.count, " elements of ", element, " bytes", stride != element ? cat(" at a stride of ", stride) : "",

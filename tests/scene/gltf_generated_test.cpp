@@ -489,3 +489,55 @@ TEST(GltfDefaults, LightRig)
 
 }  // namespace
 }  // namespace shadelab
+
+namespace shadelab {
+namespace {
+
+// JSON has one kind of number: 3.0 where the schema asks for an integer is 3 (glTF-Validator
+// accepts it). The file with integral floats everywhere loads as the one with integers.
+TEST_P(GltfStorageTest, IntegralFloatsAreIntegers)
+{
+  GltfWriter w;
+  const int pos = w.addPositions(kRow);
+  w.setScene(
+    {w.addNode({{"mesh", w.addMesh({{"attributes", {{"POSITION", pos}}}, {"indices", w.addIndices({0, 1, 2, 2, 1, 3})}})}})});
+  const Scene plain = load(w);
+  for (json& a : w.doc["accessors"])
+    for (const char* key : {"count", "componentType", "bufferView"})
+      a[key] = double(a[key].get<int64_t>());
+  w.doc["meshes"][0]["primitives"][0]["indices"] = 1.0;
+  w.doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 0.0;
+  w.doc["nodes"][0]["mesh"] = 0.0;
+  w.doc["scene"] = 0.0;
+  ASSERT_NE(w.doc.dump().find("\"count\":5.0"), std::string::npos) << w.doc.dump();
+  const Scene floats = load(w);
+  ASSERT_EQ(floats.meshes.size(), 1u);
+  EXPECT_EQ(floats.meshes[0].indices, plain.meshes[0].indices);
+  ASSERT_EQ(floats.meshes[0].vertices.size(), plain.meshes[0].vertices.size());
+  for (size_t i = 0; i < plain.meshes[0].vertices.size(); ++i)
+    EXPECT_EQ(floats.meshes[0].vertices[i].position, plain.meshes[0].vertices[i].position);
+  w.doc["accessors"][0]["count"] = 5.5;
+  testing::expectLoadError(w.write(dir, "half", GetParam()), {"accessors[0].count", "must be an integer, not"});
+}
+
+// A matrix accessor's last element ends with its last column, without that column's padding:
+// a MAT2 of bytes, count 2, needs 8 + 6 = 14 bytes (glTF 2.0, 3.6.2.4); MAT3 of shorts 24 + 22.
+TEST_P(GltfStorageTest, LastMatrixColumnNeedsNoPadding)
+{
+  for (const auto& [type, component, count, bytes] :
+       {std::tuple{"MAT2", kByte, 2, 14}, std::tuple{"MAT3", kUByte, 2, 23}, std::tuple{"MAT3", kShort, 2, 46}}) {
+    SCOPED_TRACE(std::string(type) + " " + std::to_string(component));
+    GltfWriter w;
+    const int pos = w.addPositions(kRow);
+    w.setScene({w.addNode({{"mesh", w.addMesh({{"attributes", {{"POSITION", pos}}}})}})});
+    const std::vector<uint8_t> data(size_t(bytes), 1);
+    w.addAccessor(w.addView(data.data(), data.size()), component, size_t(count), type);
+    w.doc["bufferViews"].back()["byteLength"] = bytes;
+    EXPECT_EQ(load(w).meshes.size(), 1u);
+    w.doc["bufferViews"].back()["byteLength"] = bytes - 1;
+    testing::expectLoadError(w.write(dir, "short", GetParam()), {"accessors[1].count", "exceed bufferView"});
+  }
+}
+
+}  // namespace
+}  // namespace shadelab
