@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "testing/gltf_writer.h"
@@ -37,6 +38,17 @@ TEST(GltfLarge, MillionTriangleGridLoads)
   ASSERT_EQ(s.meshes.size(), 1u);
   EXPECT_EQ(s.meshes[0].indices.size() / 3, size_t(n) * n * 2);
   EXPECT_EQ(s.meshes[0].vertices.size(), size_t(v) * v);
+  // Sampled vertices equal the grid as built in memory (GltfWriter::addRippleGrid).
+  for (const uint32_t i : {0u, 1u, v + 3, v * 357 + 100, v * v - 1}) {
+    const float fx = float(i % v) / float(n), fy = float(i / v) / float(n);
+    const Vertex& vx = s.meshes[0].vertices[i];
+    EXPECT_EQ(vx.position, glm::vec3(fx * 10.0f - 5.0f, fy * 10.0f - 5.0f, 0.1f * std::sin(fx * 20.0f) * std::cos(fy * 20.0f)))
+      << i;
+    EXPECT_EQ(vx.normal, glm::vec3(0.0f, 0.0f, 1.0f)) << i;
+    EXPECT_EQ(vx.uv, glm::vec2(fx, fy)) << i;
+  }
+  EXPECT_EQ(std::vector<uint32_t>(s.meshes[0].indices.end() - 6, s.meshes[0].indices.end()),
+            (std::vector<uint32_t>{v * v - v - 2, v * v - v - 1, v * v - 2, v * v - v - 1, v * v - 1, v * v - 2}));
   const Bounds b = s.worldBounds();
   EXPECT_NEAR(b.min.x, -5.0f, 1e-5f);
   EXPECT_NEAR(b.max.y, 5.0f, 1e-5f);
