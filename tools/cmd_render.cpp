@@ -1,9 +1,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <future>
 #include <optional>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "brdf/model.h"
@@ -176,9 +178,29 @@ public:
                std::to_string(std::chrono::duration<double>(now - last_).count()).substr(0, 5) + " s";
     last_ = now;
   }
+  // With what the process read (every file: the scene, caches, shaders; /proc/self/io's rchar)
+  // and its peak resident memory.
   void print() const
   {
-    if (enabled_) std::fprintf(stderr, "shadelab: timings: %s\n", text_.c_str());
+    if (!enabled_) return;
+    std::string extra;
+    std::ifstream io("/proc/self/io");
+    for (std::string key; io >> key;)
+      if (key == "rchar:") {
+        double bytes = 0;
+        io >> bytes;
+        extra += ", read " + formatMebibytes(bytes);
+        break;
+      }
+    rusage usage{};
+    if (getrusage(RUSAGE_SELF, &usage) == 0) extra += ", peak memory " + formatMebibytes(double(usage.ru_maxrss) * 1024.0);
+    std::fprintf(stderr, "shadelab: timings: %s%s\n", text_.c_str(), extra.c_str());
+  }
+  static std::string formatMebibytes(double bytes)
+  {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.1f MiB", bytes / 1048576.0);
+    return buf;
   }
 
 private:

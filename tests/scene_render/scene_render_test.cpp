@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <regex>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -639,6 +640,12 @@ TEST_F(SceneRenderCli, MillionTrianglesAt1080p)
     "  1M-triangle GLB (%u triangles, %u vertices, %.1f MiB) at 1920x1080 through the CLI: wall %.3f s, "
     "peak RSS %.1f MiB\n    %s\n    %s",
     n * n * 2, v * v, mib, wall, double(children.ru_maxrss) / 1024.0, timings.c_str(), r.out.c_str());
+  // -v ends with what the process read (at least the file) and its peak memory (at least the
+  // file's geometry once).
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(timings, m, std::regex(R"(read ([0-9.]+) MiB, peak memory ([0-9.]+) MiB$)"))) << timings;
+  EXPECT_GE(std::stod(m[1]), mib * 0.99);
+  EXPECT_GE(std::stod(m[2]), mib);
   const ExrImage img = readExr(out);
   ASSERT_EQ(img.width, 1920u);
   ASSERT_EQ(img.height, 1080u);
