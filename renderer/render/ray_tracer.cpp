@@ -55,11 +55,13 @@ CompileOptions rayCompileOptions(const Context& ctx)
 }
 
 // refraction: the scene has a transmissive material, so paths branch (SL_RAY_REFRACTION); textured:
-// a material has a texture (SL_RAY_TEXTURED; without, the lookups are compiled out).
+// a material has a texture (SL_RAY_TEXTURED; without, the lookups are compiled out); alphaMask: a
+// material's alphaMode is MASK, so triangle hits are tested against it (SL_RAY_ALPHA_MASK).
 ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, ModelMath math, uint32_t lightCount,
-                                  bool refraction, bool textured, bool aovs)
+                                  bool refraction, bool textured, bool alphaMask, bool aovs)
 {
   CompileOptions options = rayCompileOptions(ctx);
+  options.defines.emplace_back("SL_RAY_ALPHA_MASK", alphaMask ? "1" : "0");
   options.defines.emplace_back("SL_RAY_AOVS", aovs ? "1" : "0");
   options.defines.emplace_back("SL_RAY_REFRACTION", refraction ? "1" : "0");
   options.defines.emplace_back("SL_RAY_TEXTURED", textured ? "1" : "0");
@@ -168,12 +170,14 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   paramsPerSet_ = uint32_t(model.params.size());
   refraction_ = false;
   textured_ = false;
+  alphaMask_ = false;
   std::vector<gpu::GpuInstance> instances;
   std::vector<glm::vec4> params;
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     instances.push_back(gpuInstance(scene, uint32_t(i)));
     refraction_ = refraction_ || instances.back().optics.x > 0.0f;
     textured_ = textured_ || glm::any(glm::notEqual(instances.back().textures, glm::uvec4(0u)));
+    alphaMask_ = alphaMask_ || instances.back().indices.z == SL_ALPHA_MODE_MASK;
     if (perInstance[i].size() != paramsPerSet_)
       throw Error("RayTracer::setScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
                   " parameters; model '" + model.name + "' has " + std::to_string(paramsPerSet_));
@@ -241,7 +245,8 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   auto found = programs_->render.find({math, aovs});
   if (found == programs_->render.end())
     found = programs_->render
-              .emplace(std::pair(math, aovs), buildRenderProgram(ctx_, *model_, math, lightCount_, refraction_, textured_, aovs))
+              .emplace(std::pair(math, aovs),
+                       buildRenderProgram(ctx_, *model_, math, lightCount_, refraction_, textured_, alphaMask_, aovs))
               .first;
   ComputeProgram& program = found->second;
 

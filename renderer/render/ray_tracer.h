@@ -77,6 +77,7 @@ private:
   uint32_t lightCount_ = 0;
   bool refraction_ = false;  // a material transmits
   bool textured_ = false;    // a material has a texture
+  bool alphaMask_ = false;   // a material's alphaMode is MASK
   bool modelLoops_ = false;  // the model's code has loops (guarded: LoopReport)
   Buffer nodes_, primitives_, vertices_, instances_, lights_, params_;
   vk::raii::BufferView nodeView_{nullptr}, nodeLinkView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};

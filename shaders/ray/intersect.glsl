@@ -1,9 +1,13 @@
 // Closest-hit and any-hit ray queries against the scene's BVH of triangles and analytic spheres
 // (render/bvh.h builds it; docs/raytrace.md). Every test is written so that a NaN rejects.
 // SL_RAY_PACKETS 1 (the including shader enables GL_KHR_shader_subgroup_vote and _arithmetic):
-// the subgroup traverses as one packet.
+// the subgroup traverses as one packet. SL_RAY_ALPHA_MASK 1 (the including shader defines
+// slRayAlphaPasses): a triangle hit where the material's alpha mask cuts the surface out is no hit.
 #ifndef SL_RAY_INTERSECT_GLSL
 #define SL_RAY_INTERSECT_GLSL
+#ifndef SL_RAY_ALPHA_MASK
+#define SL_RAY_ALPHA_MASK 0
+#endif
 
 // GpuBvhNode and GpuRayPrimitive arrays, one texel per vec4: 3 texels a node, 4 a primitive.
 layout(set = 0, binding = SL_BINDING_RAY_NODES) uniform samplerBuffer slNodeTexels;
@@ -29,6 +33,11 @@ struct SlHit {
   vec2 barycentrics;  // triangles: of the second and third vertex
   uint primitive;     // in leaf order
 };
+
+#if SL_RAY_ALPHA_MASK
+// Whether the surface is there at a triangle hit (barycentrics `uv`): false where an alpha mask cuts it out.
+bool slRayAlphaPasses(GpuRayPrimitive p, vec2 uv);
+#endif
 
 // The slab test with the exit scaled up by 1 + 2 gamma(3) (Ize 2013), so a ray along a box's face is
 // not lost to rounding.
@@ -115,6 +124,10 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
         vec2 uv = vec2(0.0);
         float t = p.ids.y == SL_RAY_SPHERE ? slIntersectSphere(o, d, p.a, tMin, hit.t)
                                            : slIntersectTriangle(o, d, p, tMin, hit.t, uv);
+#if SL_RAY_ALPHA_MASK
+        if (t < hit.t && p.ids.y != SL_RAY_SPHERE && !slRayAlphaPasses(p, uv))
+          t = hit.t;
+#endif
         if (t < hit.t) {
           hit.t = t;
           hit.barycentrics = uv;

@@ -31,6 +31,32 @@ layout(std430, set = 0, binding = SL_BINDING_RAY_IMAGE) writeonly buffer SlImage
 layout(std430, set = 0, binding = SL_BINDING_RAY_STATS) buffer SlStatsBlock { GpuRayStats slStats; };
 layout(push_constant) uniform SlRayPushBlock { GpuRayPush slPush; };
 
+#if SL_RAY_ALPHA_MASK
+// As the raster path's discard (raster/mesh.frag): on a material whose alphaMode is MASK, the base
+// colour's alpha (factor times texture times COLOR_0) below the cutoff cuts the surface out, for
+// camera, secondary and shadow rays alike.
+bool slRayAlphaPasses(GpuRayPrimitive p, vec2 uv)
+{
+  GpuInstance inst = slInstances[p.ids.x];
+  if (inst.indices.z != SL_ALPHA_MODE_MASK)
+    return true;
+  GpuRayVertex a = slVertices[p.ids.y], b = slVertices[p.ids.z], c = slVertices[p.ids.w];
+  vec3 w = vec3(1.0 - uv.x - uv.y, uv);
+  float alpha = inst.baseColor.a * (w.x * a.color.a + w.y * b.color.a + w.z * c.color.a);
+#if SL_RAY_TEXTURED
+  if (inst.textures.x != 0u) {
+    uvec4 shaded = slSlotTextures;
+    slSlotTextures = slInstanceTextures[p.ids.x];
+    alpha *= slRaySample(0u, w.x * vec2(a.position.w, a.normal.w) + w.y * vec2(b.position.w, b.normal.w) +
+                               w.z * vec2(c.position.w, c.normal.w))
+               .a;
+    slSlotTextures = shaded;
+  }
+#endif
+  return alpha >= inst.material.z;
+}
+#endif
+
 // The geometric normal of the point being shaded, on the side the ray came from: shadow rays leave
 // the surface on its side towards the light.
 vec3 slShadedNg = vec3(0.0, 0.0, 1.0);

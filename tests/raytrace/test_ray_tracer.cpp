@@ -491,3 +491,65 @@ TEST_F(RayTracerTest, TexturesMatchTheRasterPath)
     }
   EXPECT_GT(compared, 2000u);
 }
+
+// An alpha-masked quad (a 4 x 4 checker of alpha 0 and 1 in its base-colour texture, cutoff 0.5)
+// in front of a green wall, lit along the view: the ray tracer cuts out the same cells as the
+// raster path's discard, and its shadow rays pass through them, so the wall behind a hole is lit
+// as the raster path (which has no shadows) lights it.
+TEST_F(RayTracerTest, AlphaMasksCutOutWhatTheRasterPathCutsOutForEveryRay)
+{
+  Scene s;
+  Texture checker;
+  checker.width = checker.height = 4;
+  for (uint32_t i = 0; i < 16; ++i)
+    checker.rgba8.insert(checker.rgba8.end(), {255, 0, 0, uint8_t(((i % 4) + (i / 4)) % 2 ? 255 : 0)});
+  checker.magFilter = checker.minFilter = Texture::Filter::Nearest;
+  checker.mipmaps = false;
+  s.textures = {checker};
+  Material masked = plainMaterial(glm::vec3(1.0f));
+  masked.baseColorTexture.texture = 0;
+  masked.alphaMode = Material::AlphaMode::Mask;
+  masked.alphaCutoff = 0.5f;
+  s.materials = {masked, plainMaterial(glm::vec3(0.1f, 0.9f, 0.1f))};
+  s.meshes = {makePlane(2.0f, 2.0f, 1, 0), makePlane(6.0f, 6.0f, 1, 1)};
+  s.instances = {Instance{.mesh = 0}, Instance{.mesh = 1, .transform = glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, -1))}};
+  Light sun;
+  sun.type = Light::Type::Directional;
+  sun.direction = glm::vec3(0.0f, 0.0f, -1.0f);
+  sun.intensity = 2.0f;
+  s.lights = {sun};
+  Camera camera;
+  camera.type = Camera::Type::Orthographic;
+  camera.cameraToWorld = glm::inverse(glm::lookAt(glm::vec3(0.0f, 0.0f, 3.0f), glm::vec3(0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+  camera.xmag = camera.ymag = 1.5f;
+  camera.znear = 0.1f;
+  camera.zfar = 10.0f;
+  const BrdfModel model = resolveModel("lambert");
+  const auto params = instanceParams(s, model);
+  const uint32_t w = 96, h = 96;
+  RasterRenderer raster(ctx());
+  raster.setScene(s, model, params);
+  const RenderedImage a = raster.render(camera, RenderOptions{.width = w, .height = h});
+  RayTracer tracer(ctx());
+  tracer.setScene(s, model, params);
+  const RenderedImage b = tracer.render(camera, {.width = w, .height = h, .maxDepth = 1, .shadows = true});
+  // 1: the red quad, 0: the green wall.
+  auto surface = [](glm::vec4 c) { return c.r > c.g ? 1 : 0; };
+  size_t holes = 0, cells = 0;
+  for (uint32_t y = 1; y + 1 < h; ++y)
+    for (uint32_t x = 1; x + 1 < w; ++x) {
+      bool edge = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          edge = edge || surface(a.at(x + dx, y + dy)) != surface(a.at(x, y));
+      if (edge) continue;
+      const int expected = surface(a.at(x, y));
+      ASSERT_EQ(surface(b.at(x, y)), expected) << "(" << x << ", " << y << ")";
+      (expected ? cells : holes) += 1;
+      if (!expected)  // the wall, lit through the holes and around the quad
+        ASSERT_NEAR(b.at(x, y).g, a.at(x, y).g, 0.01 + 0.02 * a.at(x, y).g) << "(" << x << ", " << y << ")";
+    }
+  // The quad covers 2/3 of the view, half of it cut out.
+  EXPECT_GT(cells, 1500u);
+  EXPECT_GT(holes, 1500u + 3000u);
+}
