@@ -16,7 +16,7 @@ add_library(shadelab_scene STATIC)
 add_library(shadelab::scene ALIAS shadelab_scene)
 target_link_libraries(shadelab_scene
   PUBLIC shadelab::core glm::glm
-  PRIVATE shadelab::warnings TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+  PRIVATE shadelab::warnings TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json TBB::tbb)
 target_include_directories(shadelab_scene SYSTEM PRIVATE /usr/include/stb)
 if(SHADELAB_FUZZ)
   # Coverage for libFuzzer in the loader itself; the sanitizer runtime (SHADELAB_SANITIZE, required

@@ -6,13 +6,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <fstream>
+#include <memory>
 #include <numeric>
 #include <optional>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <tbb/parallel_for.h>
 
 #include "error.h"
 #include "scene/gltf_internal.h"
@@ -94,7 +97,8 @@ struct FsHooks {
 
 namespace {
 
-std::vector<uint8_t> readFile(const Context& ctx, const fs::path& file)
+// Not zero-filled first: the read is the only touch of the file's copy.
+std::unique_ptr<uint8_t[]> readFile(const Context& ctx, const fs::path& file, size_t& bytesRead)
 {
   std::error_code ec;
   const fs::file_status status = fs::status(file, ec);
@@ -104,9 +108,10 @@ std::vector<uint8_t> readFile(const Context& ctx, const fs::path& file)
   if (ec) ctx.fail("", cat("cannot read: ", ec.message()));
   if (size > ctx.options.limits.maxFileBytes)
     ctx.fail("", cat(size, " bytes exceed the limit of ", ctx.options.limits.maxFileBytes));
-  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  std::unique_ptr<uint8_t[]> bytes(new uint8_t[std::max<uint64_t>(size, 1)]);
   std::ifstream in(file, std::ios::binary);
-  if (!in || !in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size))) ctx.fail("", "cannot read the file");
+  if (!in || !in.read(reinterpret_cast<char*>(bytes.get()), std::streamsize(size))) ctx.fail("", "cannot read the file");
+  bytesRead = size_t(size);
   return bytes;
 }
 
@@ -147,16 +152,7 @@ public:
     scene.name = fs::path(ctx_.file).filename().string();
     convertTextures(scene);
     convertMaterials(scene);
-    for (size_t m = 0; m < model_.meshes.size(); ++m) {
-      meshPrimitives_.emplace_back();
-      for (size_t p = 0; p < model_.meshes[m].primitives.size(); ++p) {
-        if (pre_.skippedPrimitives.contains({m, p})) continue;
-        std::optional<Mesh> mesh = convertPrimitive(m, p, scene);
-        if (!mesh) continue;
-        meshPrimitives_.back().push_back(uint32_t(scene.meshes.size()));
-        scene.meshes.push_back(std::move(*mesh));
-      }
-    }
+    convertMeshes(scene);
     convertNodes(scene);
     return scene;
   }
@@ -273,45 +269,112 @@ private:
     return *defaultMaterial_;
   }
 
+  // What a primitive becomes, from its accessors' counts alone (no data read): its triangles (0: it
+  // is skipped) and the vertices it is converted to.
+  struct Plan {
+    size_t triangles = 0;
+    uint64_t vertices = 0;
+  };
+  Plan plan(size_t m, size_t p) const
+  {
+    const tinygltf::Primitive& prim = model_.meshes[m].primitives[p];
+    const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    const auto position = prim.attributes.find("POSITION");
+    if (mode < TINYGLTF_MODE_TRIANGLES || position == prim.attributes.end()) return {};
+    const size_t vertexCount = model_.accessors[size_t(position->second)].count;
+    const size_t c = prim.indices >= 0 ? model_.accessors[size_t(prim.indices)].count : vertexCount;
+    Plan out;
+    out.triangles = mode == TINYGLTF_MODE_TRIANGLES ? c / 3 : c >= 3 ? c - 2 : 0;
+    out.vertices = prim.attributes.contains("NORMAL") ? vertexCount : uint64_t(out.triangles) * 3;
+    return out;
+  }
+
+  // Every primitive into a mesh. The sizes are checked against the limit in file order before any
+  // is converted, so no conversion allocates past it; then the primitives are converted in parallel
+  // (oneTBB), each with its own warnings, which are kept in file order, as is the first error.
+  void convertMeshes(Scene& scene)
+  {
+    struct Task {
+      size_t mesh, primitive;
+      Context ctx;
+      std::optional<Mesh> result;
+      std::exception_ptr error;
+    };
+    std::vector<Task> tasks;
+    uint64_t sceneBytes = 0;
+    for (size_t m = 0; m < model_.meshes.size(); ++m)
+      for (size_t p = 0; p < model_.meshes[m].primitives.size(); ++p) {
+        if (pre_.skippedPrimitives.contains({m, p})) continue;
+        const Plan planned = plan(m, p);
+        sceneBytes += planned.vertices * sizeof(Vertex) + uint64_t(planned.triangles) * 3 * sizeof(uint32_t);
+        if (sceneBytes > ctx_.options.limits.maxSceneBytes)
+          ctx_.fail(at(at(at("meshes", m), "primitives"), p),
+                    cat("the meshes need ", sceneBytes >> 20, " MiB of vertices and indices, over the limit of ",
+                        ctx_.options.limits.maxSceneBytes >> 20, " MiB"));
+        if (planned.triangles > 0 && model_.meshes[m].primitives[p].material < 0) defaultMaterial(scene);
+        Task t{m, p, ctx_, std::nullopt, nullptr};
+        t.ctx.warnings.clear();
+        tasks.push_back(std::move(t));
+      }
+    tbb::parallel_for(size_t(0), tasks.size(), [&](size_t k) {
+      Task& t = tasks[k];
+      try {
+        t.result = convertPrimitive(t.ctx, t.mesh, t.primitive);
+      } catch (...) {
+        t.error = std::current_exception();
+      }
+    });
+    meshPrimitives_.assign(model_.meshes.size(), {});
+    for (Task& t : tasks) {
+      ctx_.warnings.insert(ctx_.warnings.end(), t.ctx.warnings.begin(), t.ctx.warnings.end());
+      if (t.error) std::rethrow_exception(t.error);
+      if (!t.result) continue;
+      meshPrimitives_[t.mesh].push_back(uint32_t(scene.meshes.size()));
+      scene.meshes.push_back(std::move(*t.result));
+    }
+  }
+
   // Reads an attribute as floats, every value finite.
-  std::vector<float> attribute(const tinygltf::Primitive& prim, const char* semantic, const std::string& path)
+  std::vector<float> attribute(const Context& ctx, const tinygltf::Primitive& prim, const char* semantic,
+                               const std::string& path) const
   {
     auto it = prim.attributes.find(semantic);
     if (it == prim.attributes.end()) return {};
     const std::string ap = at(at(path, "attributes"), semantic);
-    std::vector<float> values = readAccessorFloats(ctx_, model_, it->second, ap);
+    std::vector<float> values = readAccessorFloats(ctx, model_, it->second, ap);
     const uint32_t comps = componentCount(model_.accessors[size_t(it->second)].type);
     for (size_t i = 0; i < values.size(); ++i)
       if (!std::isfinite(values[i]))
-        ctx_.fail(ap,
-                  cat("element ", i / comps, " of accessors[", it->second, "] is ", std::isnan(values[i]) ? "NaN" : "infinite"));
+        ctx.fail(ap,
+                 cat("element ", i / comps, " of accessors[", it->second, "] is ", std::isnan(values[i]) ? "NaN" : "infinite"));
     return values;
   }
 
-  std::optional<Mesh> convertPrimitive(size_t m, size_t p, Scene& scene)
+  // One primitive (a task of convertMeshes: reads only the model, writes only its own Context).
+  std::optional<Mesh> convertPrimitive(Context& ctx, size_t m, size_t p) const
   {
     const tinygltf::Primitive& prim = model_.meshes[m].primitives[p];
     const std::string path = at(at(at("meshes", m), "primitives"), p);
     const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
     if (mode < TINYGLTF_MODE_TRIANGLES) {
       static const char* names[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
-      ctx_.warn(at(path, "mode"), cat(names[mode], " primitives are not rendered; skipped"));
+      ctx.warn(at(path, "mode"), cat(names[mode], " primitives are not rendered; skipped"));
       return std::nullopt;
     }
     if (!prim.attributes.contains("POSITION")) {
-      ctx_.warn(path, "no POSITION attribute; skipped");
+      ctx.warn(path, "no POSITION attribute; skipped");
       return std::nullopt;
     }
-    const std::vector<float> positions = attribute(prim, "POSITION", path);
+    const std::vector<float> positions = attribute(ctx, prim, "POSITION", path);
     const size_t vertexCount = positions.size() / 3;
 
     std::vector<uint32_t> corners;
     if (prim.indices >= 0) {
-      corners = readAccessorIndices(ctx_, model_, prim.indices, at(path, "indices"));
+      corners = readAccessorIndices(ctx, model_, prim.indices, at(path, "indices"));
       for (size_t k = 0; k < corners.size(); ++k)
         if (corners[k] >= vertexCount)
-          ctx_.fail(at(path, "indices"), cat("element ", k, " of accessors[", prim.indices, "] is ", corners[k],
-                                             ", not below the vertex count ", vertexCount));
+          ctx.fail(at(path, "indices"), cat("element ", k, " of accessors[", prim.indices, "] is ", corners[k],
+                                            ", not below the vertex count ", vertexCount));
     } else {
       corners.resize(vertexCount);
       std::iota(corners.begin(), corners.end(), 0u);
@@ -320,32 +383,32 @@ private:
     size_t triangles = 0;
     if (mode == TINYGLTF_MODE_TRIANGLES) {
       triangles = c / 3;
-      if (c % 3) ctx_.warn(path, cat(c, " vertices are not a multiple of 3 for TRIANGLES; the last ", c % 3, " are ignored"));
+      if (c % 3) ctx.warn(path, cat(c, " vertices are not a multiple of 3 for TRIANGLES; the last ", c % 3, " are ignored"));
     } else {
       triangles = c >= 3 ? c - 2 : 0;
     }
     if (triangles == 0) {
-      ctx_.warn(path, "no triangles; skipped");
+      ctx.warn(path, "no triangles; skipped");
       return std::nullopt;
     }
 
-    const std::vector<float> normals = attribute(prim, "NORMAL", path);
-    const std::vector<float> uvs = attribute(prim, "TEXCOORD_0", path);
-    const std::vector<float> colors = attribute(prim, "COLOR_0", path);
-    const std::vector<float> tangents = attribute(prim, "TANGENT", path);
+    const std::vector<float> normals = attribute(ctx, prim, "NORMAL", path);
+    const std::vector<float> uvs = attribute(ctx, prim, "TEXCOORD_0", path);
+    const std::vector<float> colors = attribute(ctx, prim, "COLOR_0", path);
+    const std::vector<float> tangents = attribute(ctx, prim, "TANGENT", path);
     const uint32_t colorComps = colors.empty() ? 0 : uint32_t(colors.size() / vertexCount);
     const bool flat = normals.empty();
 
-    const uint64_t outVertices = flat ? uint64_t(triangles) * 3 : vertexCount;
-    const uint64_t bytes = outVertices * sizeof(Vertex) + uint64_t(triangles) * 3 * sizeof(uint32_t);
-    sceneBytes_ += bytes;
-    if (sceneBytes_ > ctx_.options.limits.maxSceneBytes)
-      ctx_.fail(path, cat("the meshes need ", sceneBytes_ >> 20, " MiB of vertices and indices, over the limit of ",
-                          ctx_.options.limits.maxSceneBytes >> 20, " MiB"));
-
-    // Triangle corners as vertex indices, strips and fans unrolled (spec 3.7.2.1).
-    std::vector<uint32_t> tri(triangles * 3);
-    for (size_t t = 0; t < triangles; ++t) {
+    // Triangle corners as vertex indices, strips and fans unrolled (spec 3.7.2.1); a list is its
+    // corners (without a copy).
+    std::vector<uint32_t> tri;
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+      corners.resize(triangles * 3);
+      tri = std::move(corners);
+    } else {
+      tri.resize(triangles * 3);
+    }
+    for (size_t t = 0; mode != TINYGLTF_MODE_TRIANGLES && t < triangles; ++t) {
       size_t a = 3 * t, b = 3 * t + 1, d = 3 * t + 2;
       if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
         a = t;
@@ -363,7 +426,7 @@ private:
 
     Mesh mesh;
     mesh.name = model_.meshes[m].name.empty() ? path : cat(model_.meshes[m].name, "/", p);
-    mesh.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial(scene);
+    mesh.material = prim.material >= 0 ? uint32_t(prim.material) : *defaultMaterial_;
     auto vertexFrom = [&](uint32_t i) {
       Vertex v;
       v.position = glm::vec3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
@@ -407,7 +470,7 @@ private:
     }
     if (!tangents.empty()) {
       mesh.hasTangents = true;
-    } else if (ctx_.options.generateTangents) {
+    } else if (ctx.options.generateTangents) {
       generateTangents(mesh);
     }
     return mesh;
@@ -557,7 +620,6 @@ private:
   std::vector<int32_t> textureMap_;                    // glTF texture -> Scene::textures or -1
   std::vector<std::vector<uint32_t>> meshPrimitives_;  // glTF mesh -> Scene::meshes
   std::optional<uint32_t> defaultMaterial_;
-  uint64_t sceneBytes_ = 0;
 };
 
 struct DepthExceeded {};
@@ -679,8 +741,9 @@ Scene loadGltf(const std::filesystem::path& file, const GltfOptions& options)
   ctx.options = options;
   const std::filesystem::path parent = file.parent_path();
   ctx.baseDir = parent.empty() ? std::filesystem::path(".") : parent;
-  const std::vector<uint8_t> bytes = gltf::readFile(ctx, file);
-  return gltf::load(bytes, ctx);
+  size_t size = 0;
+  const std::unique_ptr<uint8_t[]> bytes = gltf::readFile(ctx, file, size);
+  return gltf::load(std::span<const uint8_t>(bytes.get(), size), ctx);
 }
 
 Scene loadGltfFromMemory(std::span<const uint8_t> bytes, const std::filesystem::path& name, const std::filesystem::path& baseDir,
