@@ -222,6 +222,43 @@ TEST_F(GltfHostile, NonFinitePositions)
   }
 }
 
+// Primitives are converted in parallel, yet the error is always the first in file order (40 meshes,
+// every fourth with a NaN position from the 13th on), and the warnings come in file order.
+TEST_F(GltfHostile, ParallelConversionReportsInFileOrder)
+{
+  GltfWriter w;
+  std::vector<int> nodes;
+  for (int k = 0; k < 40; ++k) {
+    const bool bad = k >= 13 && k % 4 == 1;
+    const int pos = w.addPositions({{0, 0, 0}, {1, bad ? std::numeric_limits<float>::quiet_NaN() : 0.0f, 0}, {0, 1, 0}});
+    w.doc["accessors"][size_t(pos)]["min"] = {0, 0, 0};
+    w.doc["accessors"][size_t(pos)]["max"] = {1, 1, 0};
+    json primitive = {{"attributes", {{"POSITION", pos}}}};
+    if (k < 3) primitive["mode"] = 0;  // POINTS: a warning each
+    nodes.push_back(w.addNode({{"mesh", w.addMesh(primitive)}}));
+  }
+  w.setScene(nodes);
+  for (int run = 0; run < 5; ++run)
+    expectLoadError(write(w, GltfStorage::Glb), {"meshes[13].primitives[0].attributes.POSITION", "element 1", "NaN"});
+  GltfWriter good;
+  std::vector<int> goodNodes;
+  for (int k = 0; k < 40; ++k) {
+    json primitive = {{"attributes", {{"POSITION", good.addPositions({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}})}}}};
+    if (k == 2 || k == 7 || k == 30) primitive["mode"] = 0;
+    goodNodes.push_back(good.addNode({{"mesh", good.addMesh(primitive)}}));
+  }
+  good.setScene(goodNodes);
+  const Scene s = loadGltf(write(good, GltfStorage::Glb, "good"));
+  EXPECT_EQ(s.meshes.size(), 37u);
+  std::vector<std::string> points;
+  for (const std::string& warning : s.warnings)
+    if (warning.find("POINTS primitives are not rendered") != std::string::npos) points.push_back(warning);
+  ASSERT_EQ(points.size(), 3u);
+  EXPECT_NE(points[0].find("meshes[2]."), std::string::npos) << points[0];
+  EXPECT_NE(points[1].find("meshes[7]."), std::string::npos) << points[1];
+  EXPECT_NE(points[2].find("meshes[30]."), std::string::npos) << points[2];
+}
+
 TEST_F(GltfHostile, NodeCycles)
 {
   {
