@@ -18,8 +18,6 @@ static_assert(SL_BINDING_EVAL_INPUT != SL_BINDING_BRDF_PARAMS && SL_BINDING_EVAL
 
 namespace {
 
-constexpr uint32_t kAlbedoLoopLimit = 32000;  // SL_BRDF_LOOP_LIMIT in compute/brdf_albedo.comp
-
 gpu::GpuEvalSample toGpu(glm::vec3 L, glm::vec3 V, glm::vec3 N, glm::vec3 X, glm::vec3 Y, uint32_t set)
 {
   return {glm::vec4(L, 0.0f), glm::vec4(V, 0.0f), glm::vec4(N, 0.0f),
@@ -86,12 +84,10 @@ std::vector<glm::vec4> BrdfEvaluator::run(ComputeProgram& program, std::span<con
                                             .paramsPerSet = uint32_t(perSet),
                                             .resolution = resolution,
                                             .cosineOnly = cosineOnly ? 1u : 0u});
-  // An albedo invocation sums a lattice row, and its own loops take part of lavapipe's count
-  // (compute/brdf_albedo.comp).
-  if (&program == &albedo_)
-    loops_.check(model_, {"row of the albedo quadrature", "rows of the albedo quadrature"}, kAlbedoLoopLimit);
-  else
-    loops_.check(model_, {"sample", "samples"});
+  // An albedo invocation sums a lattice row (compute/brdf_albedo.comp).
+  loops_.check(model_, &program == &albedo_
+                         ? LoopReport::Invocation{"row of the albedo quadrature", "rows of the albedo quadrature"}
+                         : LoopReport::Invocation{"sample", "samples"});
   invalidateForHost(ctx_, outputBuffer);
   std::vector<glm::vec4> out(invocations);
   std::memcpy(out.data(), outputBuffer.mapped, outBytes);

@@ -24,7 +24,7 @@ void LoopReport::clear()
   ctx_.device().flushMappedMemoryRanges(vk::MappedMemoryRange{.memory = *buffer_.memory, .offset = 0, .size = VK_WHOLE_SIZE});
 }
 
-void LoopReport::check(const BrdfModel& model, Invocation invocation, uint32_t limit) const
+void LoopReport::check(const BrdfModel& model, Invocation invocation) const
 {
   invalidateForHost(ctx_, buffer_);
   gpu::GpuLoopReport r;
@@ -33,7 +33,7 @@ void LoopReport::check(const BrdfModel& model, Invocation invocation, uint32_t l
   const std::vector<int> lines = brdfCompat(model).loopLines;
   const std::string line = r.firstLoop < lines.size() ? std::to_string(lines[r.firstLoop]) : "?";
   throw Error(model.file + ":" + line + ": the loop at line " + line + " of model '" + model.name + "' ran past " +
-              std::to_string(limit) + " iterations in one shader invocation (the model's loops together), in " +
+              std::to_string(r.limit) + " iterations in one shader invocation (the model's loops together), in " +
               std::to_string(r.stops) + " " + std::string(r.stops == 1 ? invocation.one : invocation.many) +
               "; it was stopped there and nothing is written (lavapipe ends loops at 65535 iterations without a word; "
               "docs/brdf-files.md, \"Loops\")");

@@ -23,10 +23,8 @@ public:
     std::string_view one, many;
   };
   // Throws Error when the guard stopped a loop since clear(): at the model's file and the loop's
-  // line, with how many invocations it stopped and the bound.
-  void check(const BrdfModel& model, Invocation invocation, uint32_t limit = kDefaultLimit) const;
-
-  static constexpr uint32_t kDefaultLimit = 65000;  // SL_BRDF_LOOP_LIMIT's default
+  // line, with how many invocations it stopped and the shader's bound.
+  void check(const BrdfModel& model, Invocation invocation) const;
 
 private:
   const Context& ctx_;

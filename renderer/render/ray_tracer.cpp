@@ -24,11 +24,9 @@ constexpr uint32_t kTileSize = 256;
 // all its loops, and a sample nests the path's segments, a trace per segment and light, and each
 // trace's node and leaf loops. Those are estimated at 8 per BVH level, and the samples kept to
 // half the limit; more samples per dispatch spare the tile's sums a load and a store per sample.
-// SL_BRDF_LOOP_LIMIT in ray/raytrace.comp: the other half of lavapipe's limit, for the model's
-// loops (shaders/common/loop_guard.glsl), whose count is per invocation over all its samples. So a
-// model with loops takes one sample per dispatch.
-constexpr uint32_t kRayLoopLimit = 32000;
-
+// The other half of lavapipe's limit is the model's loops' (SL_BRDF_LOOP_LIMIT in ray/raytrace.comp,
+// shaders/common/loop_guard.glsl), whose count is per invocation over all its samples. So a model
+// with loops takes one sample per dispatch.
 uint32_t samplesPerDispatch(uint32_t maxDepth, uint32_t lights, uint32_t bvhDepth, bool modelLoops)
 {
   if (modelLoops) return 1;
@@ -327,7 +325,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
         }
         shaderWritesToHost(cmd);
       });
-      loops_.check(*model_, {"pixel", "pixels"}, kRayLoopLimit);
+      loops_.check(*model_, {"pixel", "pixels"});
       invalidateForHost(ctx_, tile);
       const auto* src = static_cast<const glm::vec4*>(tile.mapped);
       for (uint32_t y = 0; y < h; ++y) {

@@ -44,6 +44,7 @@ void slBrdfLoopReport()
   if (slBrdfLoopStopped != ~0u && !slBrdfLoopReported) {
     atomicAdd(slBrdfLoops.stops, 1u);
     atomicMin(slBrdfLoops.firstLoop, slBrdfLoopStopped);
+    atomicMax(slBrdfLoops.limit, SL_BRDF_LOOP_LIMIT);
     slBrdfLoopReported = true;
   }
 #endif

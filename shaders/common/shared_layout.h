@@ -118,12 +118,13 @@ struct GpuInstance {
 };
 
 // What shaders/common/loop_guard.glsl writes when it stops a loop: how many invocations it stopped,
-// and the lowest id (brdfCompat's loopLines index) of a loop it stopped. Cleared to {0, ~0u}.
+// the lowest id (brdfCompat's loopLines index) of a loop it stopped, and the shader's bound
+// (SL_BRDF_LOOP_LIMIT), so the host's message names it without a copy of it. Cleared to {0, ~0u, 0}.
 struct GpuLoopReport {
   uint stops;
   uint firstLoop;
-  uint unused0;
-  uint unused1;
+  uint limit;
+  uint unused;
 };
 
 #ifdef __cplusplus

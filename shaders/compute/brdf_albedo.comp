@@ -13,7 +13,7 @@
 #include "common/eval_layout.h"
 layout(local_size_x = SL_EVAL_LOCAL_SIZE) in;
 // A row's own loops count towards lavapipe's 65535 too (16 iterations a point): the model's get
-// about half (kAlbedoLoopLimit in brdf_eval.cpp).
+// about half.
 #define SL_BRDF_LOOP_LIMIT 32000u
 #include "sl_brdf_model.glsl"
 #include "common/math.glsl"

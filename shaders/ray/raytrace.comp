@@ -11,7 +11,7 @@
 layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) in;
 #define SL_SHADOW_RAYS 1
 // The traversal's loops take up to half of lavapipe's 65535 (samplesPerDispatch in ray_tracer.cpp):
-// a model's loops get the other half (kRayLoopLimit there).
+// a model's loops get the other half.
 #define SL_BRDF_LOOP_LIMIT 32000u
 #include "common/math.glsl"
 #include "sl_brdf_model.glsl"
@@ -31,10 +31,16 @@ layout(std430, set = 0, binding = SL_BINDING_RAY_IMAGE) writeonly buffer SlImage
 layout(std430, set = 0, binding = SL_BINDING_RAY_STATS) buffer SlStatsBlock { GpuRayStats slStats; };
 layout(push_constant) uniform SlRayPushBlock { GpuRayPush slPush; };
 
+// A triangle's uv at barycentric weights w of its vertices.
+vec2 slRayUv(GpuRayVertex a, GpuRayVertex b, GpuRayVertex c, vec3 w)
+{
+  return w.x * vec2(a.position.w, a.normal.w) + w.y * vec2(b.position.w, b.normal.w) + w.z * vec2(c.position.w, c.normal.w);
+}
+
 #if SL_RAY_ALPHA_MASK
 // As the raster path's discard (raster/mesh.frag): on a material whose alphaMode is MASK, the base
-// colour's alpha (factor times texture times COLOR_0) below the cutoff cuts the surface out, for
-// camera, secondary and shadow rays alike.
+// colour's alpha (raster/material.glsl's slBaseColor: factor times texture times COLOR_0) below the
+// cutoff cuts the surface out, for camera, secondary and shadow rays alike.
 bool slRayAlphaPasses(GpuRayPrimitive p, vec2 uv)
 {
   GpuInstance inst = slInstances[p.ids.x];
@@ -42,16 +48,14 @@ bool slRayAlphaPasses(GpuRayPrimitive p, vec2 uv)
     return true;
   GpuRayVertex a = slVertices[p.ids.y], b = slVertices[p.ids.z], c = slVertices[p.ids.w];
   vec3 w = vec3(1.0 - uv.x - uv.y, uv);
-  float alpha = inst.baseColor.a * (w.x * a.color.a + w.y * b.color.a + w.z * c.color.a);
+  vec4 color = w.x * a.color + w.y * b.color + w.z * c.color;
 #if SL_RAY_TEXTURED
-  if (inst.textures.x != 0u) {
-    uvec4 shaded = slSlotTextures;
-    slSlotTextures = slInstanceTextures[p.ids.x];
-    alpha *= slRaySample(0u, w.x * vec2(a.position.w, a.normal.w) + w.y * vec2(b.position.w, b.normal.w) +
-                               w.z * vec2(c.position.w, c.normal.w))
-               .a;
-    slSlotTextures = shaded;
-  }
+  uvec4 shaded = slSlotTextures;  // the slots of the point being shaded, if any
+  slSlotTextures = slInstanceTextures[p.ids.x];
+  float alpha = slBaseColor(inst, slRayUv(a, b, c, w), color).a;
+  slSlotTextures = shaded;
+#else
+  float alpha = inst.baseColor.a * color.a;
 #endif
   return alpha >= inst.material.z;
 }
@@ -112,7 +116,7 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     s.P = p.a.xyz + h.barycentrics.x * p.b.xyz + h.barycentrics.y * p.c.xyz;
     s.Ng = slNormalizeOr(cross(p.b.xyz, p.c.xyz), vec3(0.0, 0.0, 1.0));
     s.N = slNormalizeOr(w.x * a.normal.xyz + w.y * b.normal.xyz + w.z * c.normal.xyz, s.Ng);
-    s.uv = w.x * vec2(a.position.w, a.normal.w) + w.y * vec2(b.position.w, b.normal.w) + w.z * vec2(c.position.w, c.normal.w);
+    s.uv = slRayUv(a, b, c, w);
     s.color = w.x * a.color + w.y * b.color + w.z * c.color;
     s.X = slTangentAlong(s.N, w.x * a.tangent.xyz + w.y * b.tangent.xyz + w.z * c.tangent.xyz);
     s.Y = cross(s.N, s.X) * (a.tangent.w < 0.0 ? -1.0 : 1.0);
