@@ -1,9 +1,9 @@
 add_executable(shadelab main.cpp cmd_render.cpp cmd_devices.cpp cmd_brdfs.cpp)
 target_sources(shadelab PRIVATE cmd_info.cpp)
-target_sources(shadelab PRIVATE cmd_brdf.cpp)
+target_sources(shadelab PRIVATE cmd_brdf.cpp cmd_plot.cpp)
 target_sources(shadelab PRIVATE cmd_test.cpp)
 target_sources(shadelab PRIVATE cmd_bench.cpp options.cpp)
-target_link_libraries(shadelab PRIVATE shadelab::renderer shadelab::warnings CLI11::CLI11)
+target_link_libraries(shadelab PRIVATE shadelab::renderer shadelab::plot shadelab::warnings CLI11::CLI11)
 set_target_properties(shadelab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS shadelab RUNTIME DESTINATION bin)
 

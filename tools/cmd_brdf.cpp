@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "brdf/angles.h"
 #include "brdf/model.h"
 #include "commands.h"
 #include "error.h"
@@ -52,12 +53,6 @@ std::vector<double> parseAngles(const std::string& option, const std::string& te
   return v;
 }
 
-glm::vec3 direction(double thetaDeg, double phiDeg)
-{
-  const double t = glm::radians(thetaDeg), p = glm::radians(phiDeg);
-  return glm::vec3(float(std::sin(t) * std::cos(p)), float(std::sin(t) * std::sin(p)), float(std::cos(t)));
-}
-
 void runEval(const EvalArgs& a)
 {
   checkInputFile("MODEL", a.model);
@@ -77,7 +72,7 @@ void runEval(const EvalArgs& a)
     for (double pi : phiIn)
       for (double to : thetaOut)
         for (double po : phiOut)
-          samples.push_back({.L = direction(ti, pi), .V = direction(to, po)});
+          samples.push_back({.L = directionFromDegrees(ti, pi), .V = directionFromDegrees(to, po)});
 
   Context ctx(ContextOptions{.validation = a.validate, .device = a.device, .gpuTimeoutSeconds = a.timeout});
   BrdfEvaluator eval(ctx, model);
@@ -123,6 +118,7 @@ void addBrdfCommand(CLI::App& app)
     ->capture_default_str()
     ->check(finiteNumber(0, kMaxTimeoutSeconds, true));
   eval->callback([args] { runEval(*args); });
+  addBrdfPlotCommand(*brdf);
 }
 
 }  // namespace shadelab

@@ -1,0 +1,550 @@
+#include "plot/plot_figure.h"
+
+#include <plplot/plplot.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "brdf/angles.h"
+#include "error.h"
+#include "image/atomic_file.h"
+#include "image/exr.h"
+
+namespace shadelab {
+
+namespace {
+
+// Colour map 0: background, foreground, grid, then the series (Okabe and Ito's palette, which
+// stays distinct for colour-blind readers); the last entry is set per polygon (lobe3d).
+constexpr int kBackground = 0, kInk = 1, kGrid = 2, kFirstSeries = 3, kScratch = 15;
+constexpr uint8_t kSeriesColours[][3] = {{0, 114, 178},   {213, 94, 0},   {0, 158, 115}, {204, 121, 167},
+                                         {230, 159, 0},   {86, 180, 233}, {0, 0, 0},     {240, 228, 66},
+                                         {120, 120, 120}, {160, 60, 160}, {90, 60, 30},  {0, 80, 80}};
+constexpr int kSeriesColourCount = int(std::size(kSeriesColours));
+// A log plot shows this many decades below its largest value (the slice more: its grazing rows
+// reach far above the rest).
+constexpr double kLogDecades = 4.0, kSliceLogDecades = 6.0;
+
+int seriesColour(size_t i) { return kFirstSeries + int(i % kSeriesColourCount); }
+
+std::string format(const char* fmt, double v)
+{
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), fmt, v);
+  return buf;
+}
+
+// What is plotted, in PLplot's text escapes; with `log`, as "log10 ..." (an axis whose labels are
+// powers of ten says it already: pass false there).
+std::string quantityText(const PlotOptions& o, bool log)
+{
+  const bool cos = o.quantity == PlotQuantity::FrCos && o.kind != PlotKind::Slice && o.kind != PlotKind::Albedo;
+  std::string s = o.kind == PlotKind::Albedo ? "directional albedo" : cos ? "f#dr#u cos θ#do#u" : "f#dr#u";
+  if (o.channel != PlotChannel::Lum) s += " (" + std::string(toString(o.channel)) + ")";
+  return log ? "log#d10#u " + s : s;
+}
+
+std::string quantityText(const PlotOptions& o) { return quantityText(o, o.log); }
+
+// The plotted value on the figure's axis: log10 where --log (NaN where not positive).
+double axisValue(double v, bool log) { return log ? (v > 0.0 ? std::log10(v) : NAN) : v; }
+
+// The largest finite axis value of every series, and the smallest (linear: at most 0).
+void valueRange(const PlotData& d, double& lo, double& hi)
+{
+  lo = INFINITY, hi = -INFINITY;
+  for (const PlotSeries& s : d.series)
+    for (const PlotPoint& p : s.points) {
+      const double v = axisValue(p.value, d.options.log);
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+  if (!std::isfinite(hi)) lo = 0.0, hi = 1.0;
+  if (d.options.log) {
+    hi = std::ceil(hi + 1e-9);
+    lo = std::max(std::floor(lo), hi - (d.options.kind == PlotKind::Slice ? kSliceLogDecades : kLogDecades));
+  } else {
+    lo = std::min(lo, 0.0);
+    hi = hi > lo ? hi * 1.05 : lo + 1.0;
+  }
+  if (hi <= lo) hi = lo + 1.0;
+}
+
+// A radius for the polar and 3D plots: the value, or its decades above (top - kLogDecades).
+double radiusOf(double v, bool log, double top)
+{
+  if (!log) return std::isfinite(v) ? std::max(v, 0.0) : NAN;
+  const double a = axisValue(v, true);
+  return std::isfinite(a) ? std::max(a - (top - kLogDecades), 0.0) : (std::isnan(v) ? NAN : 0.0);
+}
+
+// A round step giving about `count` intervals over `range`.
+double niceStep(double range, int count)
+{
+  const double raw = range / count, p = std::pow(10.0, std::floor(std::log10(raw))), m = raw / p;
+  return p * (m < 1.5 ? 1.0 : m < 3.0 ? 2.0 : m < 7.0 ? 5.0 : 10.0);
+}
+
+// Polylines of the finite runs of (x[i], y[i]).
+void drawRuns(const std::vector<double>& x, const std::vector<double>& y)
+{
+  for (size_t i = 0; i < x.size();) {
+    while (i < x.size() && !(std::isfinite(x[i]) && std::isfinite(y[i])))
+      ++i;
+    size_t j = i;
+    while (j < x.size() && std::isfinite(x[j]) && std::isfinite(y[j]))
+      ++j;
+    if (j - i >= 2) plline(PLINT(j - i), x.data() + i, y.data() + i);
+    if (j - i == 1) plpoin(1, x.data() + i, y.data() + i, 1);
+    i = j;
+  }
+}
+
+// Inside the top right corner (the polar plot's is empty), or in rows of three under the axis
+// label (the curves fill their corners).
+void drawLegend(const PlotData& d, bool below = false)
+{
+  const size_t n = d.series.size();
+  std::vector<PLINT> opts(n, PL_LEGEND_LINE), colours(n), styles(n), textColours(n, kInk);
+  std::vector<PLFLT> widths(n, 2.0);
+  std::vector<const char*> texts(n);
+  for (size_t i = 0; i < n; ++i) {
+    colours[i] = seriesColour(i);
+    styles[i] = PLINT(1 + i % 8);
+    texts[i] = d.series[i].label.c_str();
+  }
+  PLFLT w = 0.0, h = 0.0;
+  const PLINT position =
+    below ? PL_POSITION_BOTTOM | PL_POSITION_OUTSIDE : PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE;
+  const PLINT columns = below ? PLINT(std::min<size_t>(n, 3)) : 0, rows = below ? PLINT((n + 2) / 3) : 0;
+  pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, below ? 0.0 : 0.02, below ? 0.2 : 0.02, 0.08,
+           kBackground, kInk, 1, rows, columns, PLINT(n), opts.data(), 1.0, 0.8, 2.0, 0.0, textColours.data(), texts.data(),
+           nullptr, nullptr, nullptr, nullptr, colours.data(), styles.data(), widths.data(), nullptr, nullptr, nullptr, nullptr);
+}
+
+void seriesPen(size_t i)
+{
+  plcol0(seriesColour(i));
+  pllsty(PLINT(1 + i % 8));
+  plwidth(2.0);
+}
+
+// PLplot's eight styles are all dashes; the light's direction is dotted.
+void dottedPen()
+{
+  const PLINT mark = 300, space = 1500;
+  plstyl(1, &mark, &space);
+}
+
+void resetPen()
+{
+  plcol0(kInk);
+  pllsty(1);
+  plwidth(1.0);
+}
+
+std::string incidentText(const PlotOptions& o)
+{
+  return "θ#di#u = " + format("%g", o.thetaIn) + "°" + (o.phiIn != 0.0 ? ", φ#di#u = " + format("%g", o.phiIn) + "°" : "");
+}
+
+void drawCurves(const PlotData& d)
+{
+  const bool albedo = d.options.kind == PlotKind::Albedo;
+  const double x0 = albedo ? 0.0 : -90.0, x1 = 90.0;
+  double lo = 0.0, hi = 1.0;
+  valueRange(d, lo, hi);
+  if (albedo && !d.options.log) hi = std::max(hi, 1.0);
+  pladv(0);
+  plvsta();
+  PLFLT vx0 = 0.0, vx1 = 1.0, vy0 = 0.0, vy1 = 1.0;
+  plgvpd(&vx0, &vx1, &vy0, &vy1);
+  plvpor(vx0, vx1, vy0 + 0.1 + 0.05 * double((d.series.size() + 2) / 3), vy1);  // room for the legend
+  plwind(x0, x1, lo, hi);
+  plcol0(kGrid);
+  plbox("g", 15.0, 0, d.options.log ? "gl" : "g", 0.0, 0);
+  resetPen();
+  plbox("bcnst", 15.0, 3, d.options.log ? "bcnstvl" : "bcnstv", 0.0, 0);
+  const std::string title =
+    albedo ? "Directional albedo" : quantityText(d.options) + " in the incidence plane, " + incidentText(d.options);
+  pllab(albedo ? "θ#di#u (degrees)" : "θ#do#u (degrees; negative: the side of L)", quantityText(d.options, false).c_str(),
+        title.c_str());
+  if (!albedo) {
+    // The mirror direction, and the light's.
+    const double t = d.options.thetaIn;
+    plcol0(kInk);
+    pllsty(2);
+    pljoin(t, lo, t, hi);
+    dottedPen();
+    pljoin(-t, lo, -t, hi);
+    pllsty(1);
+    plschr(0.0, 0.8);
+    plptex(t, lo + 0.96 * (hi - lo), 1.0, 0.0, -0.05, "mirror");
+    plptex(-t, lo + 0.96 * (hi - lo), 1.0, 0.0, 1.05, "L");
+    plschr(0.0, 1.0);
+  }
+  for (size_t i = 0; i < d.series.size(); ++i) {
+    std::vector<double> x, y;
+    for (const PlotPoint& p : d.series[i].points) {
+      x.push_back(p.x);
+      y.push_back(std::max(axisValue(p.value, d.options.log), lo));
+    }
+    seriesPen(i);
+    drawRuns(x, y);
+  }
+  resetPen();
+  drawLegend(d, true);
+}
+
+// The axis labels of the polar plot: distances from the origin are not signed.
+void absoluteLabel(PLINT, PLFLT value, char* label, PLINT length, PLPointer)
+{
+  std::snprintf(label, size_t(length), "%g", std::abs(value) < 1e-12 ? 0.0 : std::abs(value));
+}
+
+void drawPolar(const PlotData& d)
+{
+  double lo = 0.0, top = 1.0;
+  valueRange(d, lo, top);
+  double R = 0.0;
+  for (const PlotSeries& s : d.series)
+    for (const PlotPoint& p : s.points)
+      if (const double r = radiusOf(p.value, d.options.log, top); std::isfinite(r)) R = std::max(R, r);
+  R = R > 0.0 ? R * 1.08 : 1.0;
+  plenv(-R, R, 0.0, R * 1.04, 1, -2);
+  // Rings at round radii, spokes every 15 degrees, labelled every 30.
+  const double step = niceStep(R, 4);
+  plcol0(kGrid);
+  for (double r = step; r < R * 1.0001; r += step)
+    plarc(0.0, 0.0, r, r, 0.0, 180.0, 0.0, 0);
+  plschr(0.0, 0.8);
+  for (int a = -90; a <= 90; a += 15) {
+    const double t = glm::radians(double(a));
+    plcol0(kGrid);
+    pljoin(0.0, 0.0, R * std::sin(t), R * std::cos(t));
+    if (a % 30 == 0 && std::abs(a) != 90) {
+      plcol0(kInk);
+      plptex(1.03 * R * std::sin(t), 1.01 * R * std::cos(t), std::cos(t), -std::sin(t), 0.5, (format("%g", a) + "°").c_str());
+    }
+  }
+  plschr(0.0, 1.0);
+  resetPen();
+  plslabelfunc(absoluteLabel, nullptr);
+  plbox("bnost", step, 2, "", 0.0, 0);
+  plslabelfunc(nullptr, nullptr);
+  std::string xLabel = quantityText(d.options);
+  if (d.options.log) xLabel += " + " + format("%g", kLogDecades - top) + " (radius)";
+  pllab(xLabel.c_str(), "", (quantityText(d.options) + ", incidence plane, " + incidentText(d.options)).c_str());
+  const double ti = glm::radians(d.options.thetaIn);
+  pllsty(2);
+  pljoin(0.0, 0.0, R * std::sin(ti), R * std::cos(ti));
+  dottedPen();
+  pljoin(0.0, 0.0, -R * std::sin(ti), R * std::cos(ti));
+  pllsty(1);
+  plschr(0.0, 0.8);
+  plptex(0.7 * R * std::sin(ti), 0.7 * R * std::cos(ti), 1.0, 0.0, -0.15, "mirror");
+  plptex(-0.7 * R * std::sin(ti), 0.7 * R * std::cos(ti), 1.0, 0.0, 1.3, "L");
+  plschr(0.0, 1.0);
+  for (size_t i = 0; i < d.series.size(); ++i) {
+    std::vector<double> x, y;
+    for (const PlotPoint& p : d.series[i].points) {
+      const double r = radiusOf(p.value, d.options.log, top), t = glm::radians(p.x);
+      x.push_back(r * std::sin(t));
+      y.push_back(r * std::cos(t));
+    }
+    seriesPen(i);
+    drawRuns(x, y);
+  }
+  resetPen();
+  drawLegend(d);
+}
+
+// One panel per model, all at the same scale: interpenetrating opaque lobes hide each other.
+void drawLobes(const PlotData& d)
+{
+  double lo = 0.0, top = 1.0;
+  valueRange(d, lo, top);
+  struct Quad {
+    double x[4], y[4], z[4];
+    double depth;
+    glm::dvec3 colour;
+  };
+  // Seen from altitude 30 degrees, azimuth 35 (plw3d's convention); painted far to near.
+  const double alt = glm::radians(30.0), az = glm::radians(35.0);
+  const glm::dvec3 toViewer(-std::cos(alt) * std::sin(az), -std::cos(alt) * std::cos(az), std::sin(alt));
+  const glm::dvec3 toLight = glm::normalize(toViewer + glm::dvec3(-0.4, 0.0, 0.6));
+  std::vector<std::vector<glm::dvec3>> points;
+  double extent = 0.0;
+  for (const PlotSeries& series : d.series) {
+    std::vector<glm::dvec3>& p = points.emplace_back(series.points.size());
+    for (size_t i = 0; i < p.size(); ++i) {
+      const PlotPoint& q = series.points[i];
+      const double r = radiusOf(q.value, d.options.log, top);
+      p[i] = glm::dvec3(directionFromDegrees(q.thetaOut, q.phiOut)) * r;
+      if (std::isfinite(r)) extent = std::max({extent, std::abs(p[i].x), std::abs(p[i].y), p[i].z});
+    }
+  }
+  extent = extent > 0.0 ? extent * 1.05 : 1.0;
+  const glm::dvec3 L(directionFromDegrees(d.options.thetaIn, d.options.phiIn));
+  for (size_t s = 0; s < d.series.size(); ++s) {
+    const std::vector<glm::dvec3>& p = points[s];
+    const uint8_t* c = kSeriesColours[s % kSeriesColourCount];
+    std::vector<Quad> quads;
+    for (uint32_t r = 0; r + 1 < d.rows; ++r)
+      for (uint32_t col = 0; col + 1 < d.columns; ++col) {
+        const size_t k[4] = {r * d.columns + col, r * d.columns + col + 1, (r + 1) * d.columns + col + 1,
+                             (r + 1) * d.columns + col};
+        Quad q{};
+        glm::dvec3 centre(0.0);
+        bool finite = true;
+        for (int v = 0; v < 4; ++v) {
+          finite = finite && std::isfinite(p[k[v]].x);
+          q.x[v] = p[k[v]].x, q.y[v] = p[k[v]].y, q.z[v] = p[k[v]].z;
+          centre += p[k[v]] / 4.0;
+        }
+        if (!finite) continue;
+        const glm::dvec3 n = glm::cross(p[k[2]] - p[k[0]], p[k[3]] - p[k[1]]);
+        const double len = glm::length(n);
+        const double shade = len > 0.0 ? 0.3 + 0.7 * std::abs(glm::dot(n / len, toLight)) : 0.6;
+        q.depth = glm::dot(centre, toViewer);
+        q.colour = glm::dvec3(c[0], c[1], c[2]) * shade + glm::dvec3(255.0) * (1.0 - shade) * 0.25;
+        quads.push_back(q);
+      }
+    std::sort(quads.begin(), quads.end(), [](const Quad& a, const Quad& b) { return a.depth < b.depth; });
+    pladv(int(s) + 1);
+    plvpor(0.0, 1.0, 0.0, 0.84);
+    plwind(-0.85, 0.85, -0.6, 0.95);
+    plw3d(1.0, 1.0, 0.5, -extent, extent, -extent, extent, 0.0, extent, glm::degrees(alt), glm::degrees(az));
+    resetPen();
+    plbox3("bnstu", "x", 0.0, 0, "bnstu", "y", 0.0, 0, "bcdmnstuv", "z", 0.0, 0);
+    // The mirror direction (dashed) and the light's (dotted), drawn first: the lobe hides what is behind it.
+    const double mx[2] = {0.0, -L.x * extent}, my[2] = {0.0, -L.y * extent}, mz[2] = {0.0, L.z * extent};
+    const double lx[2] = {0.0, L.x * extent}, ly[2] = {0.0, L.y * extent}, lz[2] = {0.0, L.z * extent};
+    plwidth(2.0);
+    pllsty(2);
+    plline3(2, mx, my, mz);
+    dottedPen();
+    plline3(2, lx, ly, lz);
+    resetPen();
+    for (const Quad& q : quads) {
+      plscol0(kScratch, int(std::clamp(q.colour.r, 0.0, 255.0)), int(std::clamp(q.colour.g, 0.0, 255.0)),
+              int(std::clamp(q.colour.b, 0.0, 255.0)));
+      plcol0(kScratch);
+      plfill3(4, q.x, q.y, q.z);
+    }
+    resetPen();
+    plmtex("t", 3.0, 0.5, 0.5, d.series[s].label.c_str());
+    plschr(0.0, 0.8);
+    plmtex("t", 1.5, 0.5, 0.5,
+           (quantityText(d.options) + " as radius, " + incidentText(d.options) + "; dashed: mirror, dotted: L").c_str());
+    plschr(0.0, 1.0);
+  }
+}
+
+void setViridis()
+{
+  // Control points of matplotlib's viridis: perceptually uniform and readable in grey.
+  const PLFLT pos[] = {0.0, 0.25, 0.5, 0.75, 1.0};
+  const PLFLT r[] = {68 / 255.0, 59 / 255.0, 33 / 255.0, 94 / 255.0, 253 / 255.0};
+  const PLFLT g[] = {1 / 255.0, 82 / 255.0, 145 / 255.0, 201 / 255.0, 231 / 255.0};
+  const PLFLT b[] = {84 / 255.0, 139 / 255.0, 140 / 255.0, 98 / 255.0, 37 / 255.0};
+  plscmap1n(256);
+  plscmap1l(1, 5, pos, r, g, b, nullptr);
+}
+
+void drawSlices(const PlotData& d, uint32_t panelWidth)
+{
+  // The colour range ends at the 99th percentile: f_r grows without bound towards grazing theta_d
+  // for many models, and one row of such cells would leave the rest of the slice one colour. What
+  // lies above is drawn in the top colour, and the colour bar gets a cap to say so.
+  std::vector<double> finite;
+  for (const PlotSeries& series : d.series)
+    for (const PlotPoint& p : series.points)
+      if (const double v = axisValue(p.value, d.options.log); std::isfinite(v)) finite.push_back(v);
+  double lo = 0.0, hi = 1.0, top = hi;
+  if (!finite.empty()) {
+    std::sort(finite.begin(), finite.end());
+    top = finite.back();
+    hi = finite[size_t(0.99 * double(finite.size() - 1))];
+    lo = finite.front();
+    if (d.options.log) {
+      hi = std::ceil(hi + 1e-9);
+      lo = std::max(std::floor(lo), hi - kSliceLogDecades);
+    } else {
+      lo = std::min(lo, 0.0);
+    }
+  }
+  if (hi <= lo) hi = lo + 1.0;
+  // Panels side by side on one page (plcolorbar misplaces its bar on PLplot's later subpages),
+  // each with the standard viewport's margins, which leave room for the labels; the last one's
+  // right side is the colour bar's.
+  pladv(0);
+  plvsta();
+  PLFLT left = 0.0, right = 1.0, y0 = 0.0, y1 = 1.0;
+  plgvpd(&left, &right, &y0, &y1);
+  // The bar and its labels take about 110 pixels of the last panel.
+  const double n = double(d.series.size()), bar = 110.0 / (n * panelWidth);
+  for (size_t s = 0; s < d.series.size(); ++s) {
+    const double x0 = double(s) / n + left, x1 = x0 + 1.0 / n - left - (1.0 - right) - bar;
+    plvpor(x0, x1, y0, y1);
+    plwind(0.0, 90.0, 0.0, 90.0);
+    // plimage indexes [x][y]; a value below the range is not drawn: non-finite cells stay background.
+    std::vector<std::vector<double>> columns(d.columns, std::vector<double>(d.rows));
+    std::vector<const double*> ptrs(d.columns);
+    for (uint32_t c = 0; c < d.columns; ++c) {
+      for (uint32_t r = 0; r < d.rows; ++r) {
+        const double v = axisValue(d.series[s].points[r * d.columns + c].value, d.options.log);
+        columns[c][r] = std::isnan(v) ? lo - 1e30 : std::clamp(v, lo, hi);
+      }
+      ptrs[c] = columns[c].data();
+    }
+    // Colours from the shared range, not from each panel's own (plimage's) minimum and maximum.
+    plimagefr(ptrs.data(), PLINT(d.columns), PLINT(d.rows), 0.0, 90.0, 0.0, 90.0, lo, hi, lo, hi, nullptr, nullptr);
+    resetPen();
+    plbox("bcnst", 15.0, 3, "bcnstv", 15.0, 3);
+    pllab("θ#dh#u (degrees)", "θ#dd#u (degrees)", d.series[s].label.c_str());
+  }
+  // One colour bar for the panels, which share its range: drawn last, as plcolorbar leaves
+  // plimage's state changed for later panels.
+  const char* axisOpts[] = {"bcvtm"};
+  const std::string label = quantityText(d.options);
+  const char* labels[] = {label.c_str()};
+  const PLINT labelOpts[] = {PL_COLORBAR_LABEL_RIGHT};
+  const PLFLT ticks[] = {0.0};
+  const PLINT subTicks[] = {0};
+  const PLINT nValues[] = {2};
+  const PLFLT range[] = {lo, hi};
+  const PLFLT* values[] = {range};
+  PLFLT w = 0.0, h = 0.0;
+  const PLINT cap = top > hi ? PL_COLORBAR_CAP_HIGH : PL_COLORBAR_CAP_NONE;
+  plcolorbar(&w, &h, PL_COLORBAR_IMAGE | cap, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.03, 0.0, 0.04,
+             1.0, kBackground, kInk, 1, 0.0, 1.0, 0, 0.0, 1, labelOpts, labels, 1, axisOpts, ticks, subTicks, nValues, values);
+}
+
+// PLplot reports failures through these: an abort (a call that did nothing) is kept and thrown
+// after plend; an exit cannot be returned from, so it says what failed and ends the process.
+std::string gPlplotAbort;
+std::filesystem::path gPlplotTemp;
+
+void onPlplotAbort(const char* message)
+{
+  if (gPlplotAbort.empty()) gPlplotAbort = message;
+}
+
+int onPlplotExit(const char* message)
+{
+  std::fprintf(stderr, "shadelab: PLplot failed: %s\n", message);
+  if (!gPlplotTemp.empty()) unlink(gPlplotTemp.c_str());
+  return 1;
+}
+
+std::string extensionOf(const std::filesystem::path& out)
+{
+  std::string e = out.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e.empty() ? e : e.substr(1);
+}
+
+// PLplot writes a named file: a private temporary one, copied to the target atomically after.
+class TempFile {
+public:
+  explicit TempFile(const std::string& extension)
+  {
+    std::string pattern = (std::filesystem::temp_directory_path() / "shadelab-plot-XXXXXX").string() + "." + extension;
+    const int fd = mkstemps(pattern.data(), int(extension.size() + 1));
+    if (fd < 0) throw Error("cannot create a temporary file for the plot in " + std::filesystem::temp_directory_path().string());
+    close(fd);
+    path_ = pattern;
+  }
+  ~TempFile() { unlink(path_.c_str()); }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+private:
+  std::filesystem::path path_;
+};
+
+}  // namespace
+
+bool isFigureFormat(const std::filesystem::path& out)
+{
+  const std::string e = extensionOf(out);
+  return e == "png" || e == "svg" || e == "pdf";
+}
+
+void drawPlot(const PlotData& d, const std::filesystem::path& out, uint32_t width, uint32_t height)
+{
+  const std::string ext = extensionOf(out);
+  if (!isFigureFormat(out)) throw UsageError(out.string() + ": a plot is written as .png, .svg or .pdf");
+  TempFile temp(ext);
+  gPlplotTemp = temp.path();
+  gPlplotAbort.clear();
+  plsexit(onPlplotExit);
+  plsabort(onPlplotAbort);
+  plsdev((ext + "cairo").c_str());
+  plsfnam(temp.path().c_str());
+  const bool panelled = d.options.kind == PlotKind::Slice || d.options.kind == PlotKind::Lobe3d;
+  const size_t panels = panelled ? d.series.size() : 1;
+  const size_t subpages = d.options.kind == PlotKind::Lobe3d ? panels : 1;
+  plspage(0.0, 0.0, PLINT(width * panels), PLINT(height), 0, 0);
+  plscmap0n(16);
+  plscol0(kBackground, 255, 255, 255);
+  plscol0(kInk, 0, 0, 0);
+  plscol0(kGrid, 205, 205, 205);
+  for (int i = 0; i < kSeriesColourCount && kFirstSeries + i < kScratch; ++i)
+    plscol0(kFirstSeries + i, kSeriesColours[i][0], kSeriesColours[i][1], kSeriesColours[i][2]);
+  setViridis();
+  plssub(PLINT(subpages), 1);
+  plinit();
+  switch (d.options.kind) {
+    case PlotKind::Polar: drawPolar(d); break;
+    case PlotKind::Cartesian:
+    case PlotKind::Albedo: drawCurves(d); break;
+    case PlotKind::Lobe3d: drawLobes(d); break;
+    case PlotKind::Slice: drawSlices(d, width); break;
+  }
+  plend();
+  gPlplotTemp.clear();
+  if (!gPlplotAbort.empty()) throw Error(out.string() + ": PLplot could not draw the plot: " + gPlplotAbort);
+  std::ifstream in(temp.path(), std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) throw Error(out.string() + ": cannot read back the plot PLplot wrote");
+  if (bytes.empty()) throw Error(out.string() + ": PLplot wrote an empty file");
+  writeFileAtomically(out, bytes);
+}
+
+void writeSliceExr(const PlotData& d, const std::filesystem::path& out)
+{
+  std::vector<std::vector<float>> pixels(d.series.size(), std::vector<float>(size_t(d.columns) * d.rows * 4, 0.0f));
+  std::vector<ExrLayer> layers;
+  for (size_t s = 0; s < d.series.size(); ++s) {
+    for (uint32_t r = 0; r < d.rows; ++r)
+      for (uint32_t c = 0; c < d.columns; ++c) {
+        const glm::vec3 f = d.series[s].points[r * d.columns + c].rgb;
+        const bool finite = std::isfinite(f.r) && std::isfinite(f.g) && std::isfinite(f.b);
+        float* px = &pixels[s][((d.rows - 1 - r) * size_t(d.columns) + c) * 4];
+        px[0] = finite ? f.r : 0.0f, px[1] = finite ? f.g : 0.0f, px[2] = finite ? f.b : 0.0f, px[3] = 1.0f;
+      }
+    std::string name;
+    if (s > 0) {
+      name = std::to_string(s + 1) + "_" + d.series[s].label;
+      std::replace(name.begin(), name.end(), '.', '_');
+    }
+    layers.push_back({.name = name, .width = d.columns, .height = d.rows, .rgba = pixels[s].data()});
+  }
+  ExrAttributes attributes{{"plotKind", std::string("slice")},
+                           {"phiD", 90.0},
+                           {"axes", std::string("x: theta_h 0..90 degrees, y (upwards): theta_d 0..90, cell centres")}};
+  for (size_t s = 0; s < d.series.size(); ++s)
+    attributes["model" + std::to_string(s + 1)] = d.series[s].label;
+  writeExr(out, layers, ExrPixelType::Float, attributes);
+}
+
+}  // namespace shadelab
