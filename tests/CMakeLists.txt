@@ -58,6 +58,7 @@ add_subdirectory(cli)
 add_subdirectory(bench)
 add_subdirectory(shtest)
 add_subdirectory(scene_render)
+add_subdirectory(plot)
 
 # The large-scene generator of the loading benchmark (docs/gltf.md, "Large scenes").
 add_executable(shadelab_make_large_scene tools/make_large_scene.cpp)
