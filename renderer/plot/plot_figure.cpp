@@ -471,6 +471,19 @@ private:
   std::filesystem::path path_;
 };
 
+// Whether PLplot has the driver: without it, plinit would ask on the terminal for another one.
+bool hasDriver(const std::string& name)
+{
+  int count = 128;
+  std::vector<const char*> menu(static_cast<size_t>(count)), names(static_cast<size_t>(count));
+  const char** menuPtr = menu.data();
+  const char** namesPtr = names.data();
+  plgFileDevs(&menuPtr, &namesPtr, &count);
+  for (int i = 0; i < count; ++i)
+    if (namesPtr[i] && name == namesPtr[i]) return true;
+  return false;
+}
+
 }  // namespace
 
 bool isFigureFormat(const std::filesystem::path& out)
@@ -483,12 +496,15 @@ void drawPlot(const PlotData& d, const std::filesystem::path& out, uint32_t widt
 {
   const std::string ext = extensionOf(out);
   if (!isFigureFormat(out)) throw UsageError(out.string() + ": a plot is written as .png, .svg or .pdf");
+  const std::string driver = ext + "cairo";
+  if (!hasDriver(driver))
+    throw Error(out.string() + ": PLplot has no " + driver + " driver (Debian: install plplot-driver-cairo; tools/setup does)");
   TempFile temp(ext);
   gPlplotTemp = temp.path();
   gPlplotAbort.clear();
   plsexit(onPlplotExit);
   plsabort(onPlplotAbort);
-  plsdev((ext + "cairo").c_str());
+  plsdev(driver.c_str());
   plsfnam(temp.path().c_str());
   const bool panelled = d.options.kind == PlotKind::Slice || d.options.kind == PlotKind::Lobe3d;
   const size_t panels = panelled ? d.series.size() : 1;
