@@ -58,7 +58,9 @@ add_subdirectory(cli)
 add_subdirectory(bench)
 add_subdirectory(shtest)
 add_subdirectory(scene_render)
+add_subdirectory(gallery)
 add_subdirectory(plot)
+add_subdirectory(tiles)
 
 # The large-scene generator of the loading benchmark (docs/gltf.md, "Large scenes").
 add_executable(shadelab_make_large_scene tools/make_large_scene.cpp)

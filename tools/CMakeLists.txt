@@ -1,6 +1,6 @@
 add_executable(shadelab main.cpp cmd_render.cpp cmd_devices.cpp cmd_brdfs.cpp)
 target_sources(shadelab PRIVATE cmd_info.cpp)
-target_sources(shadelab PRIVATE cmd_brdf.cpp cmd_plot.cpp)
+target_sources(shadelab PRIVATE cmd_brdf.cpp cmd_plot.cpp cmd_merge.cpp)
 target_sources(shadelab PRIVATE cmd_test.cpp)
 target_sources(shadelab PRIVATE cmd_bench.cpp options.cpp)
 target_link_libraries(shadelab PRIVATE shadelab::renderer shadelab::plot shadelab::warnings CLI11::CLI11)

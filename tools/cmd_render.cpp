@@ -8,6 +8,8 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "brdf/model.h"
 #include "commands.h"
 #include "error.h"
@@ -55,7 +57,89 @@ struct RenderArgs {
   int64_t spp = 1;
   std::string filter = "gaussian";
   bool noShadows = false;
+  std::string tile, region;  // --tile K/N, --region X0,Y0,X1,Y1
+  std::string frames;        // --frames A:B
+  std::optional<int64_t> frame;
+  double orbit = 0.0;
 };
+
+// --tile K/N: the K-th of N bands of rows; --region X0,Y0,X1,Y1: a box, half-open. UsageError
+// naming the option for anything else.
+std::optional<PixelRegion> parseRegion(const RenderArgs& a)
+{
+  auto numbers = [](const std::string& option, const std::string& text, char separator, size_t count) {
+    std::vector<int64_t> v;
+    size_t start = 0;
+    for (size_t i = 0; i < count; ++i) {
+      const size_t end = i + 1 < count ? text.find(separator, start) : text.size();
+      const std::string part = end == std::string::npos ? "" : text.substr(start, end - start);
+      if (part.empty() || part.size() > 9 || !std::all_of(part.begin(), part.end(), [](char c) { return c >= '0' && c <= '9'; }))
+        return std::vector<int64_t>{};
+      v.push_back(std::stoll(part));
+      start = end + 1;
+    }
+    (void)option;
+    return v;
+  };
+  if (!a.tile.empty() && !a.region.empty()) throw UsageError("--tile and --region each choose the pixels: give one");
+  if (!a.tile.empty()) {
+    const auto v = numbers("--tile", a.tile, '/', 2);
+    if (v.size() != 2 || v[1] < 1 || v[0] < 1 || v[0] > v[1])
+      throw UsageError("--tile " + a.tile + ": expected K/N with 1 <= K <= N (the K-th of N bands of rows)");
+    if (v[1] > a.height)
+      throw UsageError("--tile " + a.tile + ": " + std::to_string(v[1]) + " bands of a " + std::to_string(a.height) +
+                       "-row image; at most one band per row");
+    return PixelRegion{0, uint32_t((v[0] - 1) * a.height / v[1]), uint32_t(a.width), uint32_t(v[0] * a.height / v[1])};
+  }
+  if (!a.region.empty()) {
+    const auto v = numbers("--region", a.region, ',', 4);
+    if (v.size() != 4 || v[0] >= v[2] || v[1] >= v[3] || v[2] > a.width || v[3] > a.height)
+      throw UsageError("--region " + a.region + ": expected X0,Y0,X1,Y1 with 0 <= X0 < X1 <= " + std::to_string(a.width) +
+                       " and 0 <= Y0 < Y1 <= " + std::to_string(a.height) + " (pixels, X1 and Y1 excluded)");
+    return PixelRegion{uint32_t(v[0]), uint32_t(v[1]), uint32_t(v[2]), uint32_t(v[3])};
+  }
+  return std::nullopt;
+}
+
+// --frames A:B (A <= B, frame numbers from 0).
+std::pair<int64_t, int64_t> parseFrames(const std::string& text)
+{
+  const size_t colon = text.find(':');
+  auto number = [&](const std::string& part) {
+    if (part.empty() || part.size() > 7 || !std::all_of(part.begin(), part.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      throw UsageError("--frames " + text + ": expected A:B, frame numbers from 0 to 9999999 with A <= B");
+    return std::stoll(part);
+  };
+  if (colon == std::string::npos) throw UsageError("--frames " + text + ": expected A:B (A <= B)");
+  const int64_t a = number(text.substr(0, colon)), b = number(text.substr(colon + 1));
+  if (b < a) throw UsageError("--frames " + text + ": the last frame is before the first");
+  return {a, b};
+}
+
+// OUT.####.exr: the last run of '#' in the file's name becomes the frame number, zero-padded to
+// the run's length (pbrt's, Blender's and Nuke's convention). A name without one is kept.
+std::string frameName(const std::string& pattern, int64_t frame)
+{
+  const size_t slash = pattern.rfind('/');
+  const size_t last = pattern.rfind('#');
+  if (last == std::string::npos || (slash != std::string::npos && last < slash)) return pattern;
+  size_t first = last;
+  while (first > 0 && pattern[first - 1] == '#')
+    --first;
+  std::string number = std::to_string(frame);
+  if (number.size() < last - first + 1) number.insert(0, last - first + 1 - number.size(), '0');
+  return pattern.substr(0, first) + number + pattern.substr(last + 1);
+}
+
+// --orbit: the camera turned about the vertical (y) axis through the scene's centre.
+Camera orbited(Camera camera, const glm::vec3& centre, double degrees)
+{
+  const glm::mat4 turn = glm::translate(glm::mat4(1.0f), centre) *
+                         glm::rotate(glm::mat4(1.0f), float(glm::radians(degrees)), glm::vec3(0.0f, 1.0f, 0.0f)) *
+                         glm::translate(glm::mat4(1.0f), -centre);
+  camera.cameraToWorld = turn * camera.cameraToWorld;
+  return camera;
+}
 
 // --camera: an index into the file's cameras or a camera's name; without it the first camera, and
 // for a file without cameras one that frames the scene's bounds.
@@ -108,8 +192,10 @@ Comparison compose(const std::vector<RenderedImage>& panels, size_t reference)
   return c;
 }
 
-// --sweep NAME=A:B: the parameter runs from A (left column) to B (right column) of the sphere grid.
-void applySweep(const BrdfModel& model, const Scene& scene, const std::string& sweep, std::vector<ParamValues>& params)
+// --sweep NAME=A:B: the parameter runs from A (left column) to B (right column) of the sphere grid;
+// with --frames, from A (the first frame) to B (the last) in every instance, at `frameT` in [0, 1].
+void applySweep(const BrdfModel& model, const Scene& scene, const std::string& sweep, std::vector<ParamValues>& params,
+                std::optional<float> frameT = std::nullopt)
 {
   const auto eq = sweep.find('='), colon = sweep.find(':');
   if (eq == std::string::npos || colon == std::string::npos || colon < eq)
@@ -127,6 +213,11 @@ void applySweep(const BrdfModel& model, const Scene& scene, const std::string& s
     throw UsageError("--sweep " + sweep + ": " + (cut == std::string::npos ? what : what.substr(cut + 2)));
   }
   const size_t slot = size_t(model.find(name));
+  if (frameT) {
+    for (ParamValues& p : params)
+      p[slot] = glm::mix(a[slot], b[slot], *frameT);
+    return;
+  }
   for (size_t i = 0; i < scene.instances.size() && i < 25; ++i) {
     const float t = float(i % 5) / 4.0f;  // column
     params[i][slot] = glm::mix(a[slot], b[slot], t);
@@ -246,13 +337,33 @@ void runRender(const RenderArgs& a)
       "exact (spheres) or interpolated (triangles) normal");
   if (ray && a.compare && *output != Output::Radiance) throw UsageError("--compare with --renderer ray compares radiance");
 
+  // A part of the image, and frames (docs/farm.md).
+  const std::optional<PixelRegion> region = parseRegion(a);
+  if (region && a.compare) throw UsageError("--tile and --region render part of one image; they do not apply to --compare");
+  if (region && !a.png.empty())
+    throw UsageError(
+      "--png previews a whole image: write the tiles' EXRs and merge them (shadelab merge TILES... -o OUT.exr --png OUT.png)");
+  std::optional<std::pair<int64_t, int64_t>> frames;
+  if (!a.frames.empty()) frames = parseFrames(a.frames);
+  if (a.frame && !frames) throw UsageError("--frame F picks one frame of --frames A:B: give both");
+  if (a.frame && (*a.frame < frames->first || *a.frame > frames->second))
+    throw UsageError("--frame " + std::to_string(*a.frame) + " is not in --frames " + a.frames);
+  if (a.orbit != 0.0 && !frames) throw UsageError("--orbit turns the camera from frame to frame: it needs --frames A:B");
+  if (frames && a.compare) throw UsageError("--frames renders a sequence of images; it does not apply to --compare");
+  const int64_t firstFrame = a.frame ? *a.frame : frames ? frames->first : 0;
+  const int64_t lastFrame = a.frame ? *a.frame : frames ? frames->second : 0;
+  for (const auto& [option, name] : {std::pair{"-o", a.output}, std::pair{"--png", a.png}})
+    if (lastFrame > firstFrame && !name.empty() && frameName(name, 0) == name)
+      throw UsageError(std::string(option) + " " + name +
+                       ": a sequence of frames needs a run of # in the file's name for the frame number (OUT.####.exr)");
+
   // Fail before any work when the outputs cannot be written or would overwrite an input.
-  checkWritable(a.output);
+  checkWritable(frameName(a.output, firstFrame));
   if (!a.png.empty()) {
-    checkWritable(a.png);
+    checkWritable(frameName(a.png, firstFrame));
     checkPngSize(a.png, uint64_t(a.width) * (a.compare ? (a.renderer == "ray" ? 2u : 3u) : 1u), uint64_t(a.height));
   }
-  checkDistinctFiles({{"-o", a.output}, {"--png", a.png}},
+  checkDistinctFiles({{"-o", frameName(a.output, firstFrame)}, {"--png", frameName(a.png, firstFrame)}},
                      {{"SCENE", a.scene == "default" ? std::string() : a.scene}, {"--brdf", a.brdf}});
 
   const bool builtinScene = a.scene.empty() || a.scene == "default";
@@ -285,10 +396,27 @@ void runRender(const RenderArgs& a)
   const float aspect = float(a.width) / float(a.height);
   if (scene.lights.empty()) scene.lights = defaultLightRig(scene.worldBounds());
   const Camera camera = chooseCamera(scene, a.camera, aspect);
-  if (!a.sweep.empty() && !builtinScene)
-    throw UsageError("--sweep varies the sphere grid of the default scene; it does not apply to " + a.scene);
-  auto params = instanceParams(scene, model, a.params);
-  if (!a.sweep.empty()) applySweep(model, scene, a.sweep, params);
+  if (!a.sweep.empty() && !builtinScene && !frames)
+    throw UsageError(
+      "--sweep varies the sphere grid of the default scene (or, with --frames, every instance from frame to "
+      "frame); it does not apply to " +
+      a.scene + " alone");
+  // The parameters of frame f: with --frames, a --sweep runs from its first value at the first
+  // frame to its last at the last.
+  auto paramsAt = [&](int64_t f) {
+    auto p = instanceParams(scene, model, a.params);
+    if (a.sweep.empty()) return p;
+    if (!frames) {
+      applySweep(model, scene, a.sweep, p);
+    } else {
+      const int64_t span = frames->second - frames->first;
+      applySweep(model, scene, a.sweep, p, span > 0 ? float(double(f - frames->first) / double(span)) : 0.0f);
+    }
+    return p;
+  };
+  auto params = paramsAt(firstFrame);
+  const Bounds sceneBounds = scene.worldBounds();
+  const glm::vec3 sceneCentre = sceneBounds.empty() ? glm::vec3(0.0f) : 0.5f * (sceneBounds.min + sceneBounds.max);
   timer.mark("setup");
   if (!device) startDevice();
   Context& ctx = *device;
@@ -312,7 +440,8 @@ void runRender(const RenderArgs& a)
                         .aovs = aovs,
                         // One image: on a CPU device the 4x targets' first touch costs more than the
                         // pass saves (docs/sampling.md, "MSAA").
-                        .allowMsaa = ctx.deviceInfo().type != vk::PhysicalDeviceType::eCpu};
+                        .allowMsaa = ctx.deviceInfo().type != vk::PhysicalDeviceType::eCpu,
+                        .region = region};
   std::optional<RayTracer> tracer;
   const bool progress = ray && isatty(STDERR_FILENO);
   RayRenderOptions rayOptions{.width = uint32_t(a.width),
@@ -324,6 +453,7 @@ void runRender(const RenderArgs& a)
                               .output = *output,
                               .nativeMath = a.math == "native",
                               .aovs = aovs,
+                              .region = region,
                               .progress = [progress](double done) {
                                 if (progress) std::fprintf(stderr, "\rshadelab: ray tracing %3d%%", int(done * 100.0 + 0.5));
                               }};
@@ -340,91 +470,123 @@ void runRender(const RenderArgs& a)
     raster->setScene(scene, model, params);
   }
   timer.mark("scene");
-  const auto renderStart = Clock::now();
   if (raster) raster->preparePipeline(camera, options);
   timer.mark("pipeline");
-  std::vector<ExrLayer> layers;
-  RenderedImage image;
-  Comparison comparison;
-  uint32_t nonFinite = 0;
-  if (a.compare) {
-    std::vector<RenderedImage> panels;
-    if (ray) {
-      panels.push_back(raster->render(camera, options));
-      panels.push_back(tracer->render(camera, rayOptions));
-    } else {
-      for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
-        options.shading = s;
-        panels.push_back(raster->render(camera, options));
-      }
+
+  for (int64_t f = firstFrame; f <= lastFrame; ++f) {
+    const std::string outPath = frameName(a.output, f), pngPath = frameName(a.png, f);
+    const Camera frameCamera = frames && a.orbit != 0.0 ? orbited(camera, sceneCentre, double(f) * a.orbit) : camera;
+    if (f > firstFrame && !a.sweep.empty()) {
+      params = paramsAt(f);
+      if (tracer) tracer->setScene(scene, model, params);
+      if (raster) raster->setScene(scene, model, params);
     }
-    for (const RenderedImage& p : panels)
-      nonFinite += p.nonFiniteCount;
-    comparison = compose(panels, ray ? 0 : 2);
-    layers = {ExrLayer{"", comparison.width, comparison.height, comparison.sideBySide.data()},
-              ExrLayer{"difference", comparison.width, comparison.height, comparison.difference.data()}};
-  } else {
-    image = ray ? tracer->render(camera, rayOptions) : raster->render(camera, options);
-    nonFinite = image.nonFiniteCount;
-    layers = {ExrLayer{"", image.width, image.height, image.rgba.empty() ? nullptr : image.rgba.data(),
-                       image.rgbaHalf.empty() ? nullptr : image.rgbaHalf.data()}};
-  }
-  if (progress) std::fprintf(stderr, "\n");
-  const double renderSeconds = secondsSince(renderStart);
-  timer.mark("draw+readback");
-  warnIfDegenerate(layers[0], *output == Output::Radiance, scene.name);
-  if (nonFinite > 0)
-    std::fprintf(stderr, "shadelab: warning: model '%s' returned NaN or Inf in %u pixels%s; those values were replaced by 0\n",
-                 model.name.c_str(), nonFinite, a.compare ? " (summed over the panels)" : "");
+    const auto renderStart = Clock::now();
+    std::vector<ExrLayer> layers;
+    RenderedImage image;
+    Comparison comparison;
+    uint32_t nonFinite = 0;
+    if (a.compare) {
+      std::vector<RenderedImage> panels;
+      if (ray) {
+        panels.push_back(raster->render(frameCamera, options));
+        panels.push_back(tracer->render(frameCamera, rayOptions));
+      } else {
+        for (Shading s : {Shading::Flat, Shading::Gouraud, Shading::Phong}) {
+          options.shading = s;
+          panels.push_back(raster->render(frameCamera, options));
+        }
+      }
+      for (const RenderedImage& p : panels)
+        nonFinite += p.nonFiniteCount;
+      comparison = compose(panels, ray ? 0 : 2);
+      layers = {ExrLayer{"", comparison.width, comparison.height, comparison.sideBySide.data()},
+                ExrLayer{"difference", comparison.width, comparison.height, comparison.difference.data()}};
+    } else {
+      image = ray ? tracer->render(frameCamera, rayOptions) : raster->render(frameCamera, options);
+      nonFinite = image.nonFiniteCount;
+      layers = {ExrLayer{"", image.width, image.height, image.rgba.empty() ? nullptr : image.rgba.data(),
+                         image.rgbaHalf.empty() ? nullptr : image.rgbaHalf.data()}};
+    }
+    if (progress) std::fprintf(stderr, "\n");
+    const double renderSeconds = secondsSince(renderStart);
+    timer.mark("draw+readback");
+    // A tile may rightly show nothing; the whole image is checked when the tiles are merged.
+    if (!region) warnIfDegenerate(layers[0], *output == Output::Radiance, scene.name);
+    if (nonFinite > 0)
+      std::fprintf(stderr, "shadelab: warning: model '%s' returned NaN or Inf in %u pixels%s; those values were replaced by 0\n",
+                   model.name.c_str(), nonFinite, a.compare ? " (summed over the panels)" : "");
 
-  const CameraMatrices cam = cameraMatrices(camera, aspect);
-  const std::string shadingName = a.compare ? std::string(ray ? "phong|ray" : "flat|gouraud|phong")
-                                  : ray     ? std::string("ray")
-                                            : std::string(toString(*shading));
-  ExrAttributes attributes = {
-    {"shadelabVersion", std::string(SHADELAB_VERSION) + " (" + SHADELAB_GIT_HASH + ")"},
-    {"device", ctx.deviceInfo().name},
-    {"driverVersion",
-     ctx.deviceInfo().driverName + " " + ctx.deviceInfo().driverVersionString() + " (" + ctx.deviceInfo().driverInfo + ")"},
-    {"brdf", model.name},
-    {"renderer", a.compare && ray ? std::string("raster|ray") : a.renderer},
-    {"shading", shadingName},
-    {"output", std::string(toString(*output))},
-    {"interpolation", std::string(toString(*interpolation))},
-    {"math", a.math},
-    {"scene", scene.name},
-    {"worldToCamera", cam.worldToCamera},
-    {"projection", cam.projection},
-    {"worldToNDC", cam.worldToClip},
-    {"renderTimeSeconds", renderSeconds},
-  };
-  attributes["spp"] = double(a.spp);
-  attributes["filter"] = a.filter;
-  if (ray) {
-    attributes["maxDepth"] = double(a.maxDepth);
-    attributes["shadows"] = std::string(a.noShadows ? "off" : "on");
-  }
-  // The preview is encoded on a second thread while OpenEXR compresses.
-  std::future<void> png;
-  if (!a.png.empty())
-    png = std::async(std::launch::async, [&] {
-      const ExrLayer& l = layers[0];
-      if (l.rgbaHalf)
-        writePngPreview(a.png, l.width, l.height, l.rgbaHalf, ToneMap{.exposure = a.exposure, .curve = *curve});
-      else
-        writePngPreview(a.png, l.width, l.height, l.rgba, ToneMap{.exposure = a.exposure, .curve = *curve});
-    });
-  writeExr(a.output, layers, floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes, *compression,
-           aovs ? aovChannels(image.aovs, aovs) : std::vector<ExrChannel>{});
-  if (png.valid()) png.get();
-  timer.mark("exr+png");
-  timer.print();
+    const CameraMatrices cam = cameraMatrices(frameCamera, aspect);
+    const std::string shadingName = a.compare ? std::string(ray ? "phong|ray" : "flat|gouraud|phong")
+                                    : ray     ? std::string("ray")
+                                              : std::string(toString(*shading));
+    ExrAttributes attributes = {
+      {"shadelabVersion", std::string(SHADELAB_VERSION) + " (" + SHADELAB_GIT_HASH + ")"},
+      {"device", ctx.deviceInfo().name},
+      {"driverVersion",
+       ctx.deviceInfo().driverName + " " + ctx.deviceInfo().driverVersionString() + " (" + ctx.deviceInfo().driverInfo + ")"},
+      {"brdf", model.name},
+      {"renderer", a.compare && ray ? std::string("raster|ray") : a.renderer},
+      {"shading", shadingName},
+      {"output", std::string(toString(*output))},
+      {"interpolation", std::string(toString(*interpolation))},
+      {"math", a.math},
+      {"scene", scene.name},
+      {"worldToCamera", cam.worldToCamera},
+      {"projection", cam.projection},
+      {"worldToNDC", cam.worldToClip},
+      {"renderTimeSeconds", renderSeconds},
+    };
+    attributes["spp"] = double(a.spp);
+    attributes["filter"] = a.filter;
+    if (ray) {
+      attributes["maxDepth"] = double(a.maxDepth);
+      attributes["shadows"] = std::string(a.noShadows ? "off" : "on");
+    }
+    // What a tile's settings must share with the others' (shadelab merge compares every attribute
+    // but the per-tile ones): the parameters, which the matrices and names above do not show.
+    std::string settings;
+    for (const std::string& p : a.params)
+      settings += (settings.empty() ? "" : " ") + std::string("--param ") + p;
+    if (!a.sweep.empty()) settings += (settings.empty() ? "" : " ") + std::string("--sweep ") + a.sweep;
+    settings += (settings.empty() ? "" : " ") + std::string("--tessellation ") + std::to_string(a.tessellation);
+    if (a.sceneIndex) settings += " --scene " + std::to_string(*a.sceneIndex);
+    if (!a.camera.empty()) settings += " --camera " + a.camera;
+    attributes["shadelabSettings"] = settings;
+    if (frames) {
+      attributes["frame"] = double(f);
+      if (a.orbit != 0.0) attributes["orbitDegreesPerFrame"] = a.orbit;
+    }
+    if (region) {
+      attributes["shadelabRegion"] = std::to_string(region->x0) + "," + std::to_string(region->y0) + "," +
+                                     std::to_string(region->x1) + "," + std::to_string(region->y1);
+      if (!a.tile.empty()) attributes["shadelabTile"] = a.tile;
+    }
+    // The preview is encoded on a second thread while OpenEXR compresses.
+    std::future<void> png;
+    if (!pngPath.empty())
+      png = std::async(std::launch::async, [&] {
+        const ExrLayer& l = layers[0];
+        if (l.rgbaHalf)
+          writePngPreview(pngPath, l.width, l.height, l.rgbaHalf, ToneMap{.exposure = a.exposure, .curve = *curve});
+        else
+          writePngPreview(pngPath, l.width, l.height, l.rgba, ToneMap{.exposure = a.exposure, .curve = *curve});
+      });
+    const std::optional<ExrWindow> window =
+      region ? std::optional(ExrWindow{uint32_t(a.width), uint32_t(a.height), region->x0, region->y0}) : std::nullopt;
+    writeExr(outPath, layers, floatOut ? ExrPixelType::Float : ExrPixelType::Half, attributes, *compression,
+             aovs ? aovChannels(image.aovs, aovs) : std::vector<ExrChannel>{}, window);
+    if (png.valid()) png.get();
+    timer.mark("exr+png");
+    if (f == lastFrame) timer.print();
 
-  const uint32_t messages = ctx.validationLog().count;
-  std::printf("shadelab: wrote %s%s%s (%ux%u, %s, %s shading) in %.3f s (render %.3f s) on %s\n", a.output.c_str(),
-              a.png.empty() ? "" : " and ", a.png.c_str(), layers[0].width, layers[0].height, model.name.c_str(),
-              shadingName.c_str(), secondsSince(start), renderSeconds, ctx.deviceInfo().name.c_str());
-  if (messages > 0) throw Error("the validation layer reported " + std::to_string(messages) + " messages (see above)");
+    const uint32_t messages = ctx.validationLog().count;
+    std::printf("shadelab: wrote %s%s%s (%ux%u, %s, %s shading) in %.3f s (render %.3f s) on %s\n", outPath.c_str(),
+                pngPath.empty() ? "" : " and ", pngPath.c_str(), layers[0].width, layers[0].height, model.name.c_str(),
+                shadingName.c_str(), secondsSince(start), renderSeconds, ctx.deviceInfo().name.c_str());
+    if (messages > 0) throw Error("the validation layer reported " + std::to_string(messages) + " messages (see above)");
+  }
 }
 
 }  // namespace
@@ -489,6 +651,13 @@ void addRenderCommand(CLI::App& app)
     ->capture_default_str()
     ->check(finiteNumber(0, kMaxTimeoutSeconds, true));
   cmd->add_flag("--validate", args->validate, "Enable the Khronos validation layer; any message fails the run");
+  cmd->add_option("--tile", args->tile, "K/N: render only the K-th of N bands of rows (merge the tiles with 'shadelab merge')");
+  cmd->add_option("--region", args->region, "X0,Y0,X1,Y1: render only these pixels (X1, Y1 excluded); an EXR of that box");
+  cmd->add_option("--frames", args->frames,
+                  "A:B: render frames A to B, each to -o's name with its #s replaced by the frame number");
+  cmd->add_option("--frame", args->frame, "F: render only frame F of --frames A:B (what one task of a farm does)");
+  cmd->add_option("--orbit", args->orbit, "With --frames: turn the camera DEG degrees per frame about the scene's vertical axis")
+    ->check(finiteNumber(-360.0, 360.0));
   cmd->add_flag("-v,--verbose", args->verbose, "Print notes while working");
   cmd->callback([args] { runRender(*args); });
 }

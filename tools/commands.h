@@ -13,5 +13,6 @@ void addBrdfPlotCommand(CLI::App& brdf);  // brdf plot, a subcommand of brdf
 void addInfoCommand(CLI::App& app);
 void addTestCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addMergeCommand(CLI::App& app);
 
 }  // namespace shadelab

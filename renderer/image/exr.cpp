@@ -20,6 +20,7 @@
 
 #include "error.h"
 #include "image/atomic_file.h"
+#include "image/exr_stream.h"
 
 namespace shadelab {
 namespace {
@@ -42,46 +43,6 @@ float toStorable(float v)
   return v;
 }
 
-// OpenEXR's output through an OutputWriter. OpenEXR seeks back to fill in the line offsets, from
-// OutputFile's destructor, which swallows errors: the first failure is kept here and rethrown by
-// finish(). A FIFO cannot seek, so its file is assembled in memory and written at the end.
-class WriterStream final : public Imf::OStream {
-public:
-  explicit WriterStream(OutputWriter& out) : Imf::OStream(out.target().c_str()), out_(out) {}
-
-  void write(const char c[], int n) override
-  {
-    if (!error_.empty()) throw Error(error_);
-    try {
-      if (out_.seekable()) {
-        out_.writeAt(pos_, c, size_t(n));
-      } else {
-        if (buffer_.size() < pos_ + size_t(n)) buffer_.resize(pos_ + size_t(n));
-        std::memcpy(buffer_.data() + pos_, c, size_t(n));
-      }
-    } catch (const std::exception& e) {
-      error_ = e.what();
-      throw;
-    }
-    pos_ += uint64_t(n);
-  }
-  uint64_t tellp() override { return pos_; }
-  void seekp(uint64_t pos) override { pos_ = pos; }
-
-  void finish()
-  {
-    if (!error_.empty()) throw Error(error_);
-    if (!out_.seekable()) out_.write(buffer_.data(), buffer_.size());
-  }
-  const std::string& error() const { return error_; }
-
-private:
-  OutputWriter& out_;
-  uint64_t pos_ = 0;
-  std::string error_;
-  std::vector<char> buffer_;
-};
-
 }  // namespace
 
 std::string_view toString(ExrCompression c)
@@ -103,13 +64,21 @@ std::optional<ExrCompression> parseExrCompression(std::string_view s)
 }
 
 void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& layers, ExrPixelType type,
-              const ExrAttributes& attributes, ExrCompression compression, const std::vector<ExrChannel>& channels)
+              const ExrAttributes& attributes, ExrCompression compression, const std::vector<ExrChannel>& channels,
+              const std::optional<ExrWindow>& window)
 {
   if (layers.empty()) throw Error(path.string() + ": no image to write");
   useAllCores();
   const int w = int(layers[0].width), h = int(layers[0].height);
+  // OpenEXR addresses a slice's pixels by their coordinates in the whole image: the buffers of a
+  // window's pixels start (x + y w) pixels before their first one.
+  const int x0 = window ? int(window->x) : 0, y0 = window ? int(window->y) : 0;
+  const ptrdiff_t origin = ptrdiff_t(x0) + ptrdiff_t(y0) * w;
   {
-    Imf::Header header(w, h);
+    Imf::Header header = window
+                           ? Imf::Header(Imath::Box2i({0, 0}, {int(window->displayWidth) - 1, int(window->displayHeight) - 1}),
+                                         Imath::Box2i({x0, y0}, {x0 + w - 1, y0 + h - 1}))
+                           : Imf::Header(w, h);
     switch (compression) {
       case ExrCompression::None: header.compression() = Imf::NO_COMPRESSION; break;
       case ExrCompression::Rle: header.compression() = Imf::RLE_COMPRESSION; break;
@@ -169,15 +138,17 @@ void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& la
       for (int c = 0; c < 4; ++c) {
         const std::string channel = prefix + kChannels[c];
         header.channels().insert(channel, Imf::Channel(pixelType));
-        fb.insert(channel, Imf::Slice(pixelType, base + c * elem, 4 * elem, 4 * elem * size_t(w)));
+        fb.insert(channel, Imf::Slice(pixelType, base + c * elem - origin * ptrdiff_t(4 * elem), 4 * elem, 4 * elem * size_t(w)));
       }
     }
     for (const ExrChannel& ch : channels) {
       const size_t n = size_t(w) * size_t(h);
       if (ch.uints) {
         header.channels().insert(ch.name, Imf::Channel(Imf::UINT));
-        fb.insert(ch.name, Imf::Slice(Imf::UINT, reinterpret_cast<char*>(const_cast<uint32_t*>(ch.uints)), ch.stride * 4,
-                                      ch.stride * 4 * size_t(w)));
+        fb.insert(
+          ch.name,
+          Imf::Slice(Imf::UINT, reinterpret_cast<char*>(const_cast<uint32_t*>(ch.uints)) - origin * ptrdiff_t(ch.stride * 4),
+                     ch.stride * 4, ch.stride * 4 * size_t(w)));
         continue;
       }
       header.channels().insert(ch.name, Imf::Channel(pixelType));
@@ -185,12 +156,14 @@ void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& la
         auto& buf = halves.emplace_back(n);
         for (size_t i = 0; i < n; ++i)
           buf[i] = half(std::clamp(toStorable(ch.floats[i * ch.stride]), -65504.0f, 65504.0f));
-        fb.insert(ch.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(buf.data()), sizeof(half), sizeof(half) * size_t(w)));
+        fb.insert(ch.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(buf.data()) - origin * ptrdiff_t(sizeof(half)),
+                                      sizeof(half), sizeof(half) * size_t(w)));
       } else {
         auto& buf = floats.emplace_back(n);
         for (size_t i = 0; i < n; ++i)
           buf[i] = toStorable(ch.floats[i * ch.stride]);
-        fb.insert(ch.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(buf.data()), sizeof(float), sizeof(float) * size_t(w)));
+        fb.insert(ch.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(buf.data()) - origin * ptrdiff_t(sizeof(float)),
+                                      sizeof(float), sizeof(float) * size_t(w)));
       }
     }
     OutputWriter out(path);
@@ -198,7 +171,7 @@ void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& la
     try {
       Imf::OutputFile file(stream, header);
       file.setFrameBuffer(fb);
-      file.writePixels(h);
+      file.writePixels(h);  // the dataWindow's rows
     } catch (const std::exception& e) {
       throw Error(stream.error().empty() ? path.string() + ": cannot write the EXR file: " + e.what() : stream.error());
     }
@@ -213,9 +186,13 @@ ExrImage readExr(const std::filesystem::path& path)
   ExrImage img;
   try {
     Imf::InputFile file(path.c_str());
-    const Imath::Box2i dw = file.header().dataWindow();
+    const Imath::Box2i dw = file.header().dataWindow(), display = file.header().displayWindow();
     img.width = uint32_t(dw.max.x - dw.min.x + 1);
     img.height = uint32_t(dw.max.y - dw.min.y + 1);
+    img.window = {.displayWidth = uint32_t(display.max.x - display.min.x + 1),
+                  .displayHeight = uint32_t(display.max.y - display.min.y + 1),
+                  .x = uint32_t(dw.min.x - display.min.x),
+                  .y = uint32_t(dw.min.y - display.min.y)};
     for (auto it = file.header().begin(); it != file.header().end(); ++it) {
       if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
         img.attributes[it.name()] = s->value();

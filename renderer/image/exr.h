@@ -39,15 +39,24 @@ std::optional<ExrCompression> parseExrCompression(std::string_view s);
 using ExrAttribute = std::variant<std::string, double, glm::mat4>;
 using ExrAttributes = std::map<std::string, ExrAttribute>;
 
+// Where the layers' pixels lie in a larger image (a tile of a split render, docs/farm.md): the
+// file's displayWindow is the whole displayWidth x displayHeight image, its dataWindow the layers'
+// box at (x, y).
+struct ExrWindow {
+  uint32_t displayWidth = 0, displayHeight = 0;
+  uint32_t x = 0, y = 0;
+};
+
 // Writes atomically (temporary file, then rename); throws Error naming the file on failure.
 // All layers must share the first layer's size. The default, ZIP at zlib level 1 on every core,
 // costs a few tens of milliseconds at 1080p for files within about 20% of level 6's size.
 void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& layers, ExrPixelType type,
               const ExrAttributes& attributes, ExrCompression compression = ExrCompression::Zip,
-              const std::vector<ExrChannel>& channels = {});
+              const std::vector<ExrChannel>& channels = {}, const std::optional<ExrWindow>& window = std::nullopt);
 
 struct ExrImage {
-  uint32_t width = 0, height = 0;
+  uint32_t width = 0, height = 0;                    // of the dataWindow, whose pixels the layers hold
+  ExrWindow window;                                  // the displayWindow's size and the dataWindow's corner in it
   std::map<std::string, std::vector<float>> layers;  // name -> rgba, the layers with an R channel
   // The other channels by their full names, as floats (UINT ones converted), and every channel's type.
   enum class ChannelType { Half, Float, Uint };

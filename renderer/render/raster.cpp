@@ -398,11 +398,13 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
 }
 
 void RasterRenderer::recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, bool pulled,
-                                 const PassSample& sample)
+                                 const PassSample& sample, vk::Rect2D area)
 {
   const Targets& t = *targets_;
+  // The viewport is always the whole image's: a region is cut out by the scissor alone, so its
+  // pixels are drawn exactly as in the whole image.
   cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
-  cmd.setScissor(0, vk::Rect2D{{0, 0}, {t.width, t.height}});
+  cmd.setScissor(0, area);
   if (!pulled) {
     cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
     cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
@@ -462,6 +464,9 @@ void RasterRenderer::recordPasses(vk::CommandBuffer cmd, const std::vector<vk::P
     }
   }
   const bool pulled = options.variant().pullsVertices();
+  const vk::Rect2D area = options.region ? vk::Rect2D{{int32_t(options.region->x0), int32_t(options.region->y0)},
+                                                      {options.region->width(), options.region->height()}}
+                                         : vk::Rect2D{{0, 0}, {t.width, t.height}};
   for (size_t pass = 0; pass < passes.size(); ++pass) {
     const bool clears = first && pass == 0;
     if (!clears) {
@@ -494,12 +499,12 @@ void RasterRenderer::recordPasses(vk::CommandBuffer cmd, const std::vector<vk::P
       .loadOp = vk::AttachmentLoadOp::eClear,
       .storeOp = vk::AttachmentStoreOp::eDontCare,
       .clearValue = vk::ClearValue{.depthStencil = vk::ClearDepthStencilValue{1.0f, 0}}};
-    cmd.beginRendering(vk::RenderingInfo{.renderArea = {{0, 0}, {t.width, t.height}},
+    cmd.beginRendering(vk::RenderingInfo{.renderArea = area,
                                          .layerCount = 1,
                                          .colorAttachmentCount = uint32_t(attachments.size()),
                                          .pColorAttachments = attachments.data(),
                                          .pDepthAttachment = &depthAttachment});
-    recordDraws(cmd, pipes, pulled, passes[pass]);
+    recordDraws(cmd, pipes, pulled, passes[pass], area);
     cmd.endRendering();
   }
   if (end == PassEnd::More) return;
@@ -581,10 +586,41 @@ std::optional<double> RasterRenderer::readTimestamps() const
   return double(stamps[1] - stamps[0]) * *ctx_.timestampPeriod() * 1e-6;
 }
 
+namespace {
+
+// The rows of `region` of a width-wide image of `v`'s elements, `per` to a pixel.
+template <typename Vector>
+void cropRows(Vector& v, uint32_t width, const PixelRegion& region, size_t per)
+{
+  if (v.empty()) return;
+  Vector cut(size_t(region.width()) * region.height() * per);
+  for (uint32_t y = 0; y < region.height(); ++y)
+    std::copy_n(v.begin() + ptrdiff_t((size_t(region.y0 + y) * width + region.x0) * per), size_t(region.width()) * per,
+                cut.begin() + ptrdiff_t(size_t(y) * region.width() * per));
+  v = std::move(cut);
+}
+
+void cropTo(RenderedImage& image, const PixelRegion& region)
+{
+  cropRows(image.rgba, image.width, region, 4);
+  cropRows(image.rgbaHalf, image.width, region, 4);
+  AovImage& a = image.aovs;
+  for (auto* layer : {&a.positionDepth, &a.normalU, &a.albedoV})
+    cropRows(*layer, a.width, region, 1);
+  cropRows(a.ids, a.width, region, 1);
+  if (a.width) a.width = region.width(), a.height = region.height();
+  image.width = region.width();
+  image.height = region.height();
+}
+
+}  // namespace
+
 RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& options)
 {
   if (!scene_) throw Error("RasterRenderer: no scene set");
   checkSampling(options.samplesPerPixel, options.filter);
+  if (const auto& r = options.region; r && (r->x1 > options.width || r->y1 > options.height || r->x0 >= r->x1 || r->y0 >= r->y1))
+    throw Error("RasterRenderer::render: the region is empty or outside the image");
   const ImagePasses passes = imagePasses(options);
   const std::vector<vk::Pipeline> pipes = imagePipelines(options, passes, camera);
   ensureTargets(options.width, options.height, passes.format, false, passes.multisampled);
@@ -602,7 +638,7 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
   RenderedImage out;
   out.width = t.width;
   out.height = t.height;
-  const size_t count = size_t(t.width) * t.height * 4;
+  size_t count = size_t(t.width) * t.height * 4;
   const bool half = t.format != vk::Format::eR32G32B32A32Sfloat;
   half ? out.rgbaHalf.resize(count) : out.rgba.resize(count);  // HostVector: not zeroed
   void* pixels = half ? static_cast<void*>(out.rgbaHalf.data()) : static_cast<void*>(out.rgba.data());
@@ -629,8 +665,12 @@ RenderedImage RasterRenderer::render(const Camera& camera, const RenderOptions& 
 
   // The AOVs take the supersampling passes' samples (a multisampled image too).
   if (options.aovs) out.aovs = renderAovs(camera, options, passSamples(options.samplesPerPixel, options.filter, options.seed));
+  if (options.region) {
+    cropTo(out, *options.region);
+    count = size_t(out.width) * out.height * 4;
+  }
   std::vector<float>* nonFiniteLayer = has(options.aovs, Aov::NonFinite) ? &out.aovs.nonFinite : nullptr;
-  if (nonFiniteLayer) nonFiniteLayer->assign(size_t(t.width) * t.height, 0.0f);
+  if (nonFiniteLayer) nonFiniteLayer->assign(size_t(out.width) * out.height, 0.0f);
 
   // Pixels whose lighting had a non-finite value replaced carry SL_ALPHA_NONFINITE in their alpha:
   // count them and keep their coverage. Anti-aliased pixels' sums may be slightly negative

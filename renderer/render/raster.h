@@ -15,6 +15,7 @@
 #include "render/loop_report.h"
 #include "render/pipeline_key.h"
 #include "render/pixel_filter.h"
+#include "render/pixel_region.h"
 #include "render/variant.h"
 #include "shader/compiler.h"
 
@@ -38,6 +39,9 @@ struct RenderOptions {
   // (RasterRenderer::multisamples; docs/sampling.md, "MSAA"); false: always the passes. `render`
   // allows it on GPUs only, the benchmark's frame loop everywhere.
   bool allowMsaa = true;
+  // Only these pixels (inside width x height), drawn under a scissor and returned alone: the
+  // RenderedImage is the region's size. Its pixels equal the whole image's.
+  std::optional<PixelRegion> region;
   Variant variant() const { return {shading, interpolation, output, nativeMath}; }
 };
 
@@ -133,7 +137,8 @@ private:
   void submitPasses(const std::vector<vk::Pipeline>& pipes, const RenderOptions& options, std::span<const Image* const> colors,
                     std::span<const PassSample> samples, PassEnd end, std::span<const vk::Buffer> readbackTo, bool multisampled);
   // One pass's draws, every pixel's sample at `sample`.
-  void recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, bool pulled, const PassSample& sample);
+  void recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, bool pulled, const PassSample& sample,
+                   vk::Rect2D area);
   // The AOV layers (raster/aov.frag) at the same samples, after the image's passes.
   AovImage renderAovs(const Camera& camera, const RenderOptions& options, std::vector<PassSample> samples);
   std::optional<double> readTimestamps() const;

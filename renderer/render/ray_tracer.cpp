@@ -262,7 +262,13 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
                                .options = glm::uvec4(o.shadows ? 1u : 0u, paramsPerSet_, o.seed, output)};
   using U = vk::BufferUsageFlagBits;
   const Buffer frameBuffer = createBufferWith<gpu::GpuRayFrame>(ctx_, std::span(&frame, 1), U::eUniformBuffer);
-  const uint32_t tileW = std::min(o.width, kTileSize), tileH = std::min(o.height, kTileSize);
+  // The pixels rendered: the region's, in tiles from its corner (a pixel's value does not depend
+  // on its tile).
+  const PixelRegion region = o.region.value_or(PixelRegion{0, 0, o.width, o.height});
+  if (region.x1 > o.width || region.y1 > o.height || region.x0 >= region.x1 || region.y0 >= region.y1)
+    throw Error("RayTracer::render: the region is empty or outside the image");
+  const uint32_t outW = region.width(), outH = region.height();
+  const uint32_t tileW = std::min(outW, kTileSize), tileH = std::min(outH, kTileSize);
   const vk::DeviceSize tilePixels = vk::DeviceSize(tileW) * tileH;
   // Per pixel: the sums (and the AOVs' sums), and the filtered pixel (and its AOVs), ray_layout.h.
   const uint32_t accumVec4s = aovs ? SL_RAY_ACCUM_VEC4S_AOVS : 2, imageVec4s = aovs ? SL_RAY_IMAGE_VEC4S_AOVS : 1;
@@ -289,34 +295,35 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   loops_.clear();
 
   RenderedImage image;
-  image.width = o.width;
-  image.height = o.height;
-  image.rgba.resize(size_t(o.width) * o.height * 4);
-  const size_t pixels = size_t(o.width) * o.height;
+  image.width = outW;
+  image.height = outH;
+  image.rgba.resize(size_t(outW) * outH * 4);
+  const size_t pixels = size_t(outW) * outH;
   AovImage& aov = image.aovs;
   if (aovs) {
-    aov.width = o.width;
-    aov.height = o.height;
+    aov.width = outW;
+    aov.height = outH;
     aov.positionDepth.resize(pixels);
     aov.normalU.resize(pixels);
     aov.albedoV.resize(pixels);
     aov.ids.resize(pixels);
     if (has(o.aovs, Aov::NonFinite)) aov.nonFinite.resize(pixels);
   }
-  const uint32_t tilesX = (o.width + tileW - 1) / tileW, tilesY = (o.height + tileH - 1) / tileH;
+  const uint32_t tilesX = (outW + tileW - 1) / tileW, tilesY = (outH + tileH - 1) / tileH;
   const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, scene_.depth, modelLoops_);
   ctx_.setActivity("ray tracing with model " + model_->name);
   for (uint32_t ty = 0; ty < tilesY; ++ty) {
     for (uint32_t tx = 0; tx < tilesX; ++tx) {
+      // (x0, y0): the tile's corner in the output; the shader takes it in the whole image.
       const uint32_t x0 = tx * tileW, y0 = ty * tileH;
-      const uint32_t w = std::min(tileW, o.width - x0), h = std::min(tileH, o.height - y0);
+      const uint32_t w = std::min(tileW, outW - x0), h = std::min(tileH, outH - y0);
       ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
         for (uint32_t s = 0; s < o.samplesPerPixel; s += perDispatch) {
           if (s > 0) shaderWritesToShader(cmd);
           const uint32_t n = std::min(perDispatch, o.samplesPerPixel - s);
           program.dispatch(cmd, glm::uvec2(w, h),
-                           gpu::GpuRayPush{.tileX = x0,
-                                           .tileY = y0,
+                           gpu::GpuRayPush{.tileX = region.x0 + x0,
+                                           .tileY = region.y0 + y0,
                                            .tileWidth = w,
                                            .tileHeight = h,
                                            .firstSample = s,
@@ -330,13 +337,12 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
       const auto* src = static_cast<const glm::vec4*>(tile.mapped);
       for (uint32_t y = 0; y < h; ++y) {
         if (!aovs) {
-          std::memcpy(image.rgba.data() + (size_t(y0 + y) * o.width + x0) * 4, src + size_t(y) * w,
-                      size_t(w) * sizeof(glm::vec4));
+          std::memcpy(image.rgba.data() + (size_t(y0 + y) * outW + x0) * 4, src + size_t(y) * w, size_t(w) * sizeof(glm::vec4));
           continue;
         }
         for (uint32_t x = 0; x < w; ++x) {
           const glm::vec4* p = src + (size_t(y) * w + x) * imageVec4s;
-          const size_t i = size_t(y0 + y) * o.width + x0 + x;
+          const size_t i = size_t(y0 + y) * outW + x0 + x;
           std::memcpy(image.rgba.data() + i * 4, p, sizeof(glm::vec4));
           aov.positionDepth[i] = p[1];
           aov.normalU[i] = p[2];

@@ -10,6 +10,7 @@
 
 #include "render/loop_report.h"
 #include "render/pixel_filter.h"
+#include "render/pixel_region.h"
 #include "render/raster.h"
 #include "render/ray_scene.h"
 
@@ -25,6 +26,8 @@ struct RayRenderOptions {
   bool nativeMath = false;
   uint32_t seed = 0;  // of the sample pattern
   AovSet aovs = 0;    // the auxiliary layers to render (RenderedImage::aovs)
+  // Only these pixels (inside width x height); the RenderedImage is the region's size.
+  std::optional<PixelRegion> region;
   // Called after each tile with the fraction done.
   std::function<void(double)> progress;
 };
