@@ -152,7 +152,7 @@ void addBenchCommand(CLI::App& app)
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand("bench", "Time the lighting model x shading matrix on a device (table and JSON report)");
   cmd->add_option("SCENE", args->scene, "glTF scene; omitted: the default 5x5 sphere grid");
-  cmd->add_option("--brdf", args->brdfs, "Models, comma separated (names or .brdf files), or all")
+  cmd->add_option("--brdf", args->brdfs, "Models, comma separated (names, .brdf or MERL .binary files), or all")
     ->delimiter(',')
     ->capture_default_str();
   cmd->add_option("--shading", args->shadings, "flat, gouraud, phong, comma separated, or all")

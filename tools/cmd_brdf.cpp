@@ -111,7 +111,9 @@ void addBrdfCommand(CLI::App& app)
     brdf->add_subcommand("eval",
                          "Evaluate f_r on the device and print CSV (theta_in,phi_in,theta_out,phi_out,r,g,b), angles in degrees "
                          "from the normal, azimuths from the tangent; each angle takes DEG or a range A:B:STEP");
-  eval->add_option("model", args->model, "A built-in model name or a .brdf file")->required()->check(nonEmpty());
+  eval->add_option("model", args->model, "A built-in model name, a .brdf file or a MERL .binary file")
+    ->required()
+    ->check(nonEmpty());
   eval->add_option("--param", args->params, "NAME=VALUE, repeatable (see 'shadelab brdfs')");
   eval->add_option("--theta-in", args->thetaIn, "Polar angle of L, degrees (DEG or A:B:STEP)")->required();
   eval->add_option("--phi-in", args->phiIn, "Azimuth of L, degrees (default 0)");

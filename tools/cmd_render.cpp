@@ -443,7 +443,8 @@ void addRenderCommand(CLI::App& app)
   cmd
     ->add_option(
       "--brdf", args->brdf,
-      "Lighting model: a name from 'shadelab brdfs' or a .brdf file (default: blinn-phong for the default scene, ggx for glTF)")
+      "Lighting model: a name from 'shadelab brdfs', a .brdf file or a MERL .binary file (default: blinn-phong for the default "
+      "scene, ggx for glTF)")
     ->check(nonEmpty());
   cmd->add_option("--param", args->params, "Set a model parameter, NAME=VALUE (repeatable); overrides every material");
   cmd->add_option("--shading", args->shading, "Shading frequency: flat, gouraud or phong")->capture_default_str();

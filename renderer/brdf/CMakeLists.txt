@@ -1,1 +1,1 @@
-target_sources(shadelab_renderer PRIVATE model.cpp model_glsl.cpp compat.cpp)
+target_sources(shadelab_renderer PRIVATE model.cpp model_glsl.cpp compat.cpp merl.cpp)

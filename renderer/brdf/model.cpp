@@ -1,5 +1,6 @@
 #include "brdf/model.h"
 #include "brdf/compat.h"
+#include "brdf/merl.h"
 #include "brdf/model_glsl.h"
 
 #include <algorithm>
@@ -346,6 +347,10 @@ BrdfModel resolveModel(const std::string& spec)
   for (const BrdfModel& m : builtinModels())
     if (m.name == spec) return m;
   std::error_code ec;
+  if (spec.ends_with(".binary")) {
+    if (!std::filesystem::exists(spec, ec)) throw Error(spec + ": no such MERL file");
+    return loadMerlFile(spec);
+  }
   if (spec.ends_with(".brdf") || std::filesystem::is_regular_file(spec, ec)) {
     if (!std::filesystem::exists(spec, ec)) throw Error(spec + ": no such BRDF file");
     return loadBrdfFile(spec);
@@ -353,7 +358,7 @@ BrdfModel resolveModel(const std::string& spec)
   std::string known;
   for (const BrdfModel& m : builtinModels())
     known += (known.empty() ? "" : ", ") + m.name;
-  throw UsageError("unknown BRDF '" + spec + "'; known models: " + known + " (or a path to a .brdf file)");
+  throw UsageError("unknown BRDF '" + spec + "'; known models: " + known + " (or a path to a .brdf or MERL .binary file)");
 }
 
 ParamValues defaultValues(const BrdfModel& model)

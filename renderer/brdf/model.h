@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -11,6 +12,8 @@
 #include <glm/glm.hpp>
 
 namespace shadelab {
+
+struct MerlTable;
 
 enum class ParamType { Float, Bool, Color };
 
@@ -37,6 +40,9 @@ struct BrdfModel {
   // parameter list: a model that does not, the raster pipelines give no tangent frame (lavapipe
   // interpolates every varying a fragment shader declares).
   bool readsTangentFrame = true;
+  // A measured model's table (brdf/merl.h), shared by the model's copies; null for an analytic
+  // model. Its GLSL is the table's lookup (shaders/brdf/merl.glsl), not `shader`.
+  std::shared_ptr<const MerlTable> measured;
 
   // Index of the parameter called `name`, or -1.
   int find(std::string_view paramName) const;
@@ -53,8 +59,8 @@ BrdfModel loadBrdfFile(const std::filesystem::path& path);
 // Every built-in model, sorted by name (parsed once from the embedded shaders/brdf/*.brdf).
 const std::vector<BrdfModel>& builtinModels();
 
-// A built-in name or a path to a .brdf file. Throws UsageError listing the known names when `spec`
-// is neither, Error when the file is bad.
+// A built-in name, a path to a .brdf file or to a MERL .binary file (brdf/merl.h). Throws
+// UsageError listing the known names when `spec` is none of them, Error when the file is bad.
 BrdfModel resolveModel(const std::string& spec);
 
 // Parameter values: one vec4 slot per parameter, in declaration order (the GPU layout as well).

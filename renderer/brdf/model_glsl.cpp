@@ -38,8 +38,9 @@ std::vector<ParamValues> instanceParams(const Scene& scene, const BrdfModel& mod
 
 std::string brdfModelGlsl(const BrdfModel& model, ModelMath math)
 {
-  // The compatibility rewrites first: a parameter they rename is declared under its new name.
-  const BrdfCompat compat = brdfCompat(model);
+  // The compatibility rewrites first: a parameter they rename is declared under its new name. A
+  // measured model has no code of its own to rewrite.
+  const BrdfCompat compat = model.measured ? BrdfCompat{} : brdfCompat(model);
   std::string s = "// Generated from " + model.file + ": parameters as plain globals, then the model's code.\n";
   s += "#include \"common/material_map.glsl\"\n";
   if (!compat.loopLines.empty()) s += "#include \"common/loop_guard.glsl\"\n";
@@ -97,6 +98,13 @@ std::string brdfModelGlsl(const BrdfModel& model, ModelMath math)
   }
   if (model.params.empty()) load += "  // no parameters\n";
   s += load + "}\n";
+  // A measured model (brdf/merl.h) is its table's lookup: no user code, so no #line, rewrites or
+  // loop guard; always shadelab's precise atan.
+  if (model.measured) {
+    s += "#include \"brdf/merl.glsl\"\n";
+    s += "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return slMerlBrdf(L, V, N, X); }\n";
+    return s;
+  }
   // The model's code under #line, so glslang's messages name the .brdf file and line.
   const bool precise = math == ModelMath::Precise;
   s += compat.prologue(precise);

@@ -30,12 +30,15 @@ ComputeProgram buildProgram(const Context& ctx, const BrdfModel& model, const ch
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model));
   const CompileResult r = compileEmbedded(path, ShaderStage::Compute, options);
   if (!r.ok()) throw Error("model '" + model.name + "' does not compile (" + path + "):\n" + r.errorText());
-  return ComputeProgram(
-    ctx, {.spirv = r.spirv,
-          .bindings = {{SL_BINDING_BRDF_PARAMS}, {SL_BINDING_BRDF_LOOPS}, {SL_BINDING_EVAL_INPUT}, {SL_BINDING_EVAL_OUTPUT}},
-          .pushConstantSize = sizeof(gpu::GpuEvalPush),
-          .basePushOffset = offsetof(gpu::GpuEvalPush, first),
-          .localSize = {SL_EVAL_LOCAL_SIZE, 1, 1}});
+  return ComputeProgram(ctx, {.spirv = r.spirv,
+                              .bindings = {{SL_BINDING_BRDF_PARAMS},
+                                           {SL_BINDING_BRDF_LOOPS},
+                                           {SL_BINDING_MEASURED},
+                                           {SL_BINDING_EVAL_INPUT},
+                                           {SL_BINDING_EVAL_OUTPUT}},
+                              .pushConstantSize = sizeof(gpu::GpuEvalPush),
+                              .basePushOffset = offsetof(gpu::GpuEvalPush, first),
+                              .localSize = {SL_EVAL_LOCAL_SIZE, 1, 1}});
 }
 
 }  // namespace
@@ -45,8 +48,10 @@ BrdfEvaluator::BrdfEvaluator(const Context& ctx, const BrdfModel& model)
       model_(model),
       eval_(buildProgram(ctx, model, "compute/brdf_eval.comp")),
       albedo_(buildProgram(ctx, model, "compute/brdf_albedo.comp")),
-      loops_(ctx)
+      loops_(ctx),
+      measured_(ctx)
 {
+  measured_.set(model);
 }
 
 BrdfEvaluator::~BrdfEvaluator() = default;
@@ -78,6 +83,7 @@ std::vector<glm::vec4> BrdfEvaluator::run(ComputeProgram& program, std::span<con
   program.bind(SL_BINDING_EVAL_INPUT, inputBuffer);
   program.bind(SL_BINDING_EVAL_OUTPUT, outputBuffer);
   program.bind(SL_BINDING_BRDF_LOOPS, loops_.buffer());
+  program.bind(SL_BINDING_MEASURED, measured_.buffer());
   loops_.clear();
   program.run(invocations, gpu::GpuEvalPush{.first = 0,
                                             .count = invocations,

@@ -11,6 +11,7 @@
 #include "brdf/model.h"
 #include "common/eval_layout.h"
 #include "render/loop_report.h"
+#include "render/measured_buffer.h"
 #include "vk/compute.h"
 
 namespace shadelab {
@@ -74,6 +75,7 @@ private:
   BrdfModel model_;
   ComputeProgram eval_, albedo_;
   LoopReport loops_;
+  MeasuredBuffer measured_;  // a measured model's table (SL_BINDING_MEASURED)
 };
 
 }  // namespace shadelab

@@ -41,11 +41,14 @@ struct SetBinding {
   uint32_t binding;
   vk::DescriptorType type;
 };
-constexpr SetBinding kBindings[] = {
-  {SL_BINDING_FRAME, vk::DescriptorType::eUniformBuffer},     {SL_BINDING_INSTANCES, vk::DescriptorType::eUniformBufferDynamic},
-  {SL_BINDING_LIGHTS, vk::DescriptorType::eUniformBuffer},    {SL_BINDING_BRDF_PARAMS, vk::DescriptorType::eUniformBufferDynamic},
-  {SL_BINDING_INDICES, vk::DescriptorType::eStorageBuffer},   {SL_BINDING_VERTICES, vk::DescriptorType::eStorageBuffer},
-  {SL_BINDING_BRDF_LOOPS, vk::DescriptorType::eStorageBuffer}};
+constexpr SetBinding kBindings[] = {{SL_BINDING_FRAME, vk::DescriptorType::eUniformBuffer},
+                                    {SL_BINDING_INSTANCES, vk::DescriptorType::eUniformBufferDynamic},
+                                    {SL_BINDING_LIGHTS, vk::DescriptorType::eUniformBuffer},
+                                    {SL_BINDING_BRDF_PARAMS, vk::DescriptorType::eUniformBufferDynamic},
+                                    {SL_BINDING_INDICES, vk::DescriptorType::eStorageBuffer},
+                                    {SL_BINDING_VERTICES, vk::DescriptorType::eStorageBuffer},
+                                    {SL_BINDING_BRDF_LOOPS, vk::DescriptorType::eStorageBuffer},
+                                    {SL_BINDING_MEASURED, vk::DescriptorType::eStorageBuffer}};
 constexpr auto kStages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
 
 // The pipeline of `key` from its shader modules: the state every raster pipeline shares (viewport,
@@ -142,7 +145,7 @@ CompileResult compileRasterStage(const BrdfModel& model, bool fragment, const Va
                             variant.nativeMath ? ModelMath::Native : ModelMath::Precise);
 }
 
-RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx), policy_(bakePolicyFor(ctx)), loops_(ctx)
+RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx), policy_(bakePolicyFor(ctx)), loops_(ctx), measured_(ctx)
 {
   std::vector<vk::DescriptorSetLayoutBinding> bindings;
   std::map<vk::DescriptorType, uint32_t> typeCounts;
@@ -193,12 +196,14 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   sceneKey.features = sceneFeatures(scene, model, baked ? uint32_t(scene_->bakedLights.size()) : 0);
   sceneKey.sceneConstants = sceneConstants(*scene_, model, perInstance, policy_);
   groups_ = groupDraws(scene_->instanceFactors, baked ? std::max(maxFactorGroups_, 1u) : 0);
-  if (!model_ || model_->file != model.file || model_->shader != model.shader || !(sceneKey == sceneKey_)) {
+  if (!model_ || model_->file != model.file || model_->shader != model.shader || model_->measured != model.measured ||
+      !(sceneKey == sceneKey_)) {
     pipelines_.clear();
     modules_.clear();
   }
   model_ = model;
   sceneKey_ = std::move(sceneKey);
+  measured_.set(model);
   writeSceneSet();
   writeMaterialSets();
 }
@@ -212,7 +217,7 @@ void RasterRenderer::writeSceneSet()
   const vk::DescriptorBufferInfo infos[] = {info(frame_),          info(scene_->instances, sizeof(gpu::GpuInstance)),
                                             info(scene_->lights),  info(scene_->brdfParams, scene_->paramBytes),
                                             info(scene_->indices), info(scene_->vertices),
-                                            info(loops_.buffer())};
+                                            info(loops_.buffer()), info(measured_.buffer())};
   static_assert(std::size(infos) == std::size(kBindings));
   std::vector<vk::WriteDescriptorSet> writes;
   for (size_t i = 0; i < std::size(infos); ++i)

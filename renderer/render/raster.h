@@ -13,6 +13,7 @@
 #include "render/draw_groups.h"
 #include "render/gpu_scene.h"
 #include "render/loop_report.h"
+#include "render/measured_buffer.h"
 #include "render/pipeline_key.h"
 #include "render/pixel_filter.h"
 #include "render/variant.h"
@@ -156,7 +157,8 @@ private:
   vk::raii::DescriptorSet descriptorSet_{nullptr};
   vk::raii::QueryPool queryPool_{nullptr};
   Buffer frame_;
-  LoopReport loops_;  // what the loop guard of the model's code reports (SL_BINDING_BRDF_LOOPS)
+  LoopReport loops_;         // what the loop guard of the model's code reports (SL_BINDING_BRDF_LOOPS)
+  MeasuredBuffer measured_;  // a measured model's table (SL_BINDING_MEASURED)
   std::optional<GpuScene> scene_;
   vk::raii::DescriptorPool materialPool_{nullptr};
   vk::raii::DescriptorSets materialSets_{nullptr};

@@ -89,7 +89,8 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, Mo
                                            {SL_BINDING_RAY_ACCUM},
                                            {SL_BINDING_RAY_IMAGE},
                                            {SL_BINDING_RAY_STATS},
-                                           {SL_BINDING_BRDF_LOOPS}},
+                                           {SL_BINDING_BRDF_LOOPS},
+                                           {SL_BINDING_MEASURED}},
                               .pushConstantSize = sizeof(gpu::GpuRayPush),
                               .basePushOffset = offsetof(gpu::GpuRayPush, baseX),
                               .localSize = {SL_RAY_LOCAL_SIZE_X, SL_RAY_LOCAL_SIZE_Y, 1},
@@ -152,7 +153,7 @@ struct RayTracer::Programs {
   std::optional<ComputeProgram> query;
 };
 
-RayTracer::RayTracer(const Context& ctx) : ctx_(ctx), loops_(ctx), programs_(std::make_unique<Programs>()) {}
+RayTracer::RayTracer(const Context& ctx) : ctx_(ctx), loops_(ctx), measured_(ctx), programs_(std::make_unique<Programs>()) {}
 
 RayTracer::~RayTracer() = default;
 
@@ -189,6 +190,7 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   instances_ = storageBuffer(ctx_, instances, "instances");
   params_ = storageBuffer(ctx_, params, "parameter sets");
   lights_ = createBufferWith<gpu::GpuLight>(ctx_, lights, vk::BufferUsageFlagBits::eUniformBuffer);
+  measured_.set(model);
   // The programs bake the model and the light count.
   model_ = model;
   programs_->render.clear();
@@ -286,6 +288,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_RAY_IMAGE, tile);
   program.bind(SL_BINDING_RAY_STATS, stats);
   program.bind(SL_BINDING_BRDF_LOOPS, loops_.buffer());
+  program.bind(SL_BINDING_MEASURED, measured_.buffer());
   loops_.clear();
 
   RenderedImage image;

@@ -9,6 +9,7 @@
 #include <span>
 
 #include "render/loop_report.h"
+#include "render/measured_buffer.h"
 #include "render/pixel_filter.h"
 #include "render/raster.h"
 #include "render/ray_scene.h"
@@ -71,6 +72,7 @@ private:
   void uploadTextures(const Scene& scene);
   const Context& ctx_;
   LoopReport loops_;
+  MeasuredBuffer measured_;  // a measured model's table (SL_BINDING_MEASURED)
   RayScene scene_;
   std::optional<BrdfModel> model_;
   uint32_t paramsPerSet_ = 0;

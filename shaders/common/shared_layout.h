@@ -60,6 +60,9 @@ using uvec4 = glm::uvec4;
 // Where the loop guard of a user model's code reports (GpuLoopReport), in every pipeline that
 // evaluates a model.
 #define SL_BINDING_BRDF_LOOPS 4
+// A measured model's table (shaders/brdf/merl.glsl, brdf/merl.h), in every pipeline that evaluates
+// a model: a storage buffer of floats, a placeholder for analytic models.
+#define SL_BINDING_MEASURED 5
 #define SL_BINDING_INDICES 8
 #define SL_BINDING_VERTICES 9
 // Set 1 of the raster pipelines: the drawn material's textures, bound per draw (lavapipe cannot
