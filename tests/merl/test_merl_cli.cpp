@@ -80,6 +80,34 @@ TEST_F(MerlCli, BrdfEvalReadsAMerlFile)
   EXPECT_NE(r.out.find(",0.0636619"), std::string::npos) << r.out;  // 0.2 / pi
 }
 
+TEST_F(MerlCli, BrdfPlotDrawsAMerlFileBesideAnAnalyticModel)
+{
+  const std::string merl = writeLambert();
+  auto r =
+    runShadelab("brdf plot " + merl + " lambert --param 2:kd=0.8,0.5,0.2 --kind polar --theta-in 30 --channel b -o " +
+                path("p.png") + " --csv " + path("p.csv") + " --validate");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // The file is named lambert too: position 2 scopes the parameter. Both series: (0.2 / pi) cos
+  // theta_out in blue, the measured one to float rounding.
+  std::ifstream in(path("p.csv"));
+  std::string line;
+  std::getline(in, line);
+  size_t rows = 0;
+  while (std::getline(in, line)) {
+    double v[10];
+    const size_t comma = line[0] == '"' ? line.find("\",") + 1 : line.find(',');  // a label with commas is quoted
+    ASSERT_EQ(std::sscanf(line.c_str() + comma + 1, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4],
+                          &v[5], &v[6], &v[7], &v[8], &v[9]),
+              10);
+    EXPECT_NEAR(v[9], 0.2 / kPi * std::cos(v[2] * kPi / 180.0), 1e-6) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2u * 721u);
+  r = runShadelab("brdf plot " + merl + " --kind slice -o " + path("s.png") + " -o " + path("s.exr"));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(fs::is_regular_file(path("s.exr")));
+}
+
 TEST_F(MerlCli, BadFilesAreRefusedWithOneLineNamingTheFile)
 {
   std::vector<double> good = merlEntries([](double, double, double) { return glm::dvec3(0.1); });
