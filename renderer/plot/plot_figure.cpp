@@ -32,6 +32,10 @@ constexpr int kSeriesColourCount = int(std::size(kSeriesColours));
 // reach far above the rest).
 constexpr double kLogDecades = 4.0, kSliceLogDecades = 6.0;
 
+// Text at PLplot's default size fits a figure of about 500 pixels; smaller figures (per panel)
+// get smaller text, so labels keep to their margins.
+double gTextScale = 1.0;
+
 int seriesColour(size_t i) { return kFirstSeries + int(i % kSeriesColourCount); }
 
 std::string format(const char* fmt, double v)
@@ -106,8 +110,18 @@ void drawRuns(const std::vector<double>& x, const std::vector<double>& y)
   }
 }
 
-// Inside the top right corner (the polar plot's is empty), or in rows of three under the axis
-// label (the curves fill their corners).
+// Columns of the legend under a plot: three short labels to a row, fewer long ones.
+PLINT legendColumns(const PlotData& d)
+{
+  size_t longest = 0;
+  for (const PlotSeries& s : d.series)
+    longest = std::max(longest, s.label.size());
+  const size_t fit = longest <= 16 ? 3 : longest <= 30 ? 2 : 1;
+  return PLINT(std::min(d.series.size(), fit));
+}
+
+// Inside the top right corner (the polar plot's is empty), or in rows under the axis label (the
+// curves fill their corners).
 void drawLegend(const PlotData& d, bool below = false)
 {
   const size_t n = d.series.size();
@@ -122,7 +136,7 @@ void drawLegend(const PlotData& d, bool below = false)
   PLFLT w = 0.0, h = 0.0;
   const PLINT position =
     below ? PL_POSITION_BOTTOM | PL_POSITION_OUTSIDE : PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE;
-  const PLINT columns = below ? PLINT(std::min<size_t>(n, 3)) : 0, rows = below ? PLINT((n + 2) / 3) : 0;
+  const PLINT columns = below ? legendColumns(d) : 0, rows = below ? PLINT((n + size_t(columns) - 1) / size_t(columns)) : 0;
   pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, below ? 0.0 : 0.02, below ? 0.2 : 0.02, 0.08,
            kBackground, kInk, 1, rows, columns, PLINT(n), opts.data(), 1.0, 0.8, 2.0, 0.0, textColours.data(), texts.data(),
            nullptr, nullptr, nullptr, nullptr, colours.data(), styles.data(), widths.data(), nullptr, nullptr, nullptr, nullptr);
@@ -165,7 +179,8 @@ void drawCurves(const PlotData& d)
   plvsta();
   PLFLT vx0 = 0.0, vx1 = 1.0, vy0 = 0.0, vy1 = 1.0;
   plgvpd(&vx0, &vx1, &vy0, &vy1);
-  plvpor(vx0, vx1, vy0 + 0.1 + 0.05 * double((d.series.size() + 2) / 3), vy1);  // room for the legend
+  const size_t legendRows = (d.series.size() + size_t(legendColumns(d)) - 1) / size_t(legendColumns(d));
+  plvpor(vx0, vx1, vy0 + 0.1 + 0.05 * double(legendRows), vy1);  // room for the legend
   plwind(x0, x1, lo, hi);
   plcol0(kGrid);
   plbox("g", 15.0, 0, d.options.log ? "gl" : "g", 0.0, 0);
@@ -184,10 +199,10 @@ void drawCurves(const PlotData& d)
     dottedPen();
     pljoin(-t, lo, -t, hi);
     pllsty(1);
-    plschr(0.0, 0.8);
+    plschr(0.0, 0.8 * gTextScale);
     plptex(t, lo + 0.96 * (hi - lo), 1.0, 0.0, -0.05, "mirror");
     plptex(-t, lo + 0.96 * (hi - lo), 1.0, 0.0, 1.05, "L");
-    plschr(0.0, 1.0);
+    plschr(0.0, gTextScale);
   }
   for (size_t i = 0; i < d.series.size(); ++i) {
     std::vector<double> x, y;
@@ -223,7 +238,7 @@ void drawPolar(const PlotData& d)
   plcol0(kGrid);
   for (double r = step; r < R * 1.0001; r += step)
     plarc(0.0, 0.0, r, r, 0.0, 180.0, 0.0, 0);
-  plschr(0.0, 0.8);
+  plschr(0.0, 0.8 * gTextScale);
   for (int a = -90; a <= 90; a += 15) {
     const double t = glm::radians(double(a));
     plcol0(kGrid);
@@ -233,7 +248,7 @@ void drawPolar(const PlotData& d)
       plptex(1.03 * R * std::sin(t), 1.01 * R * std::cos(t), std::cos(t), -std::sin(t), 0.5, (format("%g", a) + "°").c_str());
     }
   }
-  plschr(0.0, 1.0);
+  plschr(0.0, gTextScale);
   resetPen();
   plslabelfunc(absoluteLabel, nullptr);
   plbox("bnost", step, 2, "", 0.0, 0);
@@ -247,10 +262,10 @@ void drawPolar(const PlotData& d)
   dottedPen();
   pljoin(0.0, 0.0, -R * std::sin(ti), R * std::cos(ti));
   pllsty(1);
-  plschr(0.0, 0.8);
-  plptex(0.7 * R * std::sin(ti), 0.7 * R * std::cos(ti), 1.0, 0.0, -0.15, "mirror");
+  plschr(0.0, 0.8 * gTextScale);
+  plptex(0.7 * R * std::sin(ti) + 0.03 * R, 0.7 * R * std::cos(ti), 1.0, 0.0, 0.0, "mirror");
   plptex(-0.7 * R * std::sin(ti), 0.7 * R * std::cos(ti), 1.0, 0.0, 1.3, "L");
-  plschr(0.0, 1.0);
+  plschr(0.0, gTextScale);
   for (size_t i = 0; i < d.series.size(); ++i) {
     std::vector<double> x, y;
     for (const PlotPoint& p : d.series[i].points) {
@@ -322,7 +337,8 @@ void drawLobes(const PlotData& d)
     plwind(-0.85, 0.85, -0.6, 0.95);
     plw3d(1.0, 1.0, 0.5, -extent, extent, -extent, extent, 0.0, extent, glm::degrees(alt), glm::degrees(az));
     resetPen();
-    plbox3("bnstu", "x", 0.0, 0, "bnstu", "y", 0.0, 0, "bcdmnstuv", "z", 0.0, 0);
+    const double tick = niceStep(extent, 2);  // few labels: the slanted axes are short
+    plbox3("bnstu", "x", tick, 0, "bnstu", "y", tick, 0, "bcdmnstuv", "z", tick, 0);
     // The mirror direction (dashed) and the light's (dotted), drawn first: the lobe hides what is behind it.
     const double mx[2] = {0.0, -L.x * extent}, my[2] = {0.0, -L.y * extent}, mz[2] = {0.0, L.z * extent};
     const double lx[2] = {0.0, L.x * extent}, ly[2] = {0.0, L.y * extent}, lz[2] = {0.0, L.z * extent};
@@ -339,11 +355,11 @@ void drawLobes(const PlotData& d)
       plfill3(4, q.x, q.y, q.z);
     }
     resetPen();
-    plmtex("t", 3.0, 0.5, 0.5, d.series[s].label.c_str());
-    plschr(0.0, 0.8);
-    plmtex("t", 1.5, 0.5, 0.5,
-           (quantityText(d.options) + " as radius, " + incidentText(d.options) + "; dashed: mirror, dotted: L").c_str());
-    plschr(0.0, 1.0);
+    plmtex("t", 3.2, 0.5, 0.5, d.series[s].label.c_str());
+    plschr(0.0, 0.75 * gTextScale);
+    plmtex("t", 2.6, 0.5, 0.5, ("radius: " + quantityText(d.options) + ", " + incidentText(d.options)).c_str());
+    plmtex("t", 1.2, 0.5, 0.5, "dashed: mirror direction, dotted: L");
+    plschr(0.0, gTextScale);
   }
 }
 
@@ -358,7 +374,7 @@ void setViridis()
   plscmap1l(1, 5, pos, r, g, b, nullptr);
 }
 
-void drawSlices(const PlotData& d, uint32_t panelWidth)
+void drawSlices(const PlotData& d, uint32_t panelWidth, uint32_t pageHeight)
 {
   // The colour range ends at the 99th percentile: f_r grows without bound towards grazing theta_d
   // for many models, and one row of such cells would leave the rest of the slice one colour. What
@@ -381,18 +397,17 @@ void drawSlices(const PlotData& d, uint32_t panelWidth)
     }
   }
   if (hi <= lo) hi = lo + 1.0;
-  // Panels side by side on one page (plcolorbar misplaces its bar on PLplot's later subpages),
-  // each with the standard viewport's margins, which leave room for the labels; the last one's
-  // right side is the colour bar's.
+  // Panels side by side on one page (plcolorbar misplaces its bar on PLplot's later subpages), at
+  // margins in pixels scaled with the text, the colour bar right of the last.
+  const double n = double(d.series.size()), pageW = n * panelWidth, k = gTextScale;
+  const double barW = 95.0 * k / pageW, panelW = (1.0 - barW) / n;
+  const double left = 62.0 * k / pageW, right = 14.0 * k / pageW;
+  const double y0 = 60.0 * k / pageHeight, y1 = 1.0 - 34.0 * k / pageHeight;
+  const double tick = panelW * pageW < 260.0 ? 30.0 : 15.0;  // labels every 15 degrees run together in a narrow panel
   pladv(0);
-  plvsta();
-  PLFLT left = 0.0, right = 1.0, y0 = 0.0, y1 = 1.0;
-  plgvpd(&left, &right, &y0, &y1);
-  // The bar and its labels take about 110 pixels of the last panel.
-  const double n = double(d.series.size()), bar = 110.0 / (n * panelWidth);
   for (size_t s = 0; s < d.series.size(); ++s) {
-    const double x0 = double(s) / n + left, x1 = x0 + 1.0 / n - left - (1.0 - right) - bar;
-    plvpor(x0, x1, y0, y1);
+    const double x0 = double(s) * panelW + left, x1 = double(s + 1) * panelW - right;
+    plvpor(x0, std::max(x1, x0 + 0.01), std::min(y0, 0.45), std::max(y1, 0.55));
     plwind(0.0, 90.0, 0.0, 90.0);
     // plimage indexes [x][y]; a value below the range is not drawn: non-finite cells stay background.
     std::vector<std::vector<double>> columns(d.columns, std::vector<double>(d.rows));
@@ -407,7 +422,7 @@ void drawSlices(const PlotData& d, uint32_t panelWidth)
     // Colours from the shared range, not from each panel's own (plimage's) minimum and maximum.
     plimagefr(ptrs.data(), PLINT(d.columns), PLINT(d.rows), 0.0, 90.0, 0.0, 90.0, lo, hi, lo, hi, nullptr, nullptr);
     resetPen();
-    plbox("bcnst", 15.0, 3, "bcnstv", 15.0, 3);
+    plbox("bcnst", tick, 3, "bcnstv", tick, 3);
     pllab("θ#dh#u (degrees)", "θ#dd#u (degrees)", d.series[s].label.c_str());
   }
   // One colour bar for the panels, which share its range: drawn last, as plcolorbar leaves
@@ -504,6 +519,10 @@ void drawPlot(const PlotData& d, const std::filesystem::path& out, uint32_t widt
   gPlplotAbort.clear();
   plsexit(onPlplotExit);
   plsabort(onPlplotAbort);
+  // Where PLplot reports an aborted call (instead of printing it): the first one is kept above.
+  static PLINT errorCode = 0;
+  static char errorText[320];
+  plsError(&errorCode, errorText);
   plsdev(driver.c_str());
   plsfnam(temp.path().c_str());
   const bool panelled = d.options.kind == PlotKind::Slice || d.options.kind == PlotKind::Lobe3d;
@@ -519,12 +538,18 @@ void drawPlot(const PlotData& d, const std::filesystem::path& out, uint32_t widt
   setViridis();
   plssub(PLINT(subpages), 1);
   plinit();
+  gTextScale = std::clamp(std::min(double(width), double(height)) / 480.0, 0.45, 1.0);
+  plschr(0.0, gTextScale);
+  // Plain numbers on the axes, not a "(x10^-1)" multiplier beside them.
+  plsxax(6, 0);
+  plsyax(6, 0);
+  plszax(6, 0);
   switch (d.options.kind) {
     case PlotKind::Polar: drawPolar(d); break;
     case PlotKind::Cartesian:
     case PlotKind::Albedo: drawCurves(d); break;
     case PlotKind::Lobe3d: drawLobes(d); break;
-    case PlotKind::Slice: drawSlices(d, width); break;
+    case PlotKind::Slice: drawSlices(d, width, height); break;
   }
   plend();
   gPlplotTemp.clear();
