@@ -59,6 +59,7 @@ add_subdirectory(bench)
 add_subdirectory(shtest)
 add_subdirectory(scene_render)
 add_subdirectory(plot)
+add_subdirectory(farm)
 
 # The large-scene generator of the loading benchmark (docs/gltf.md, "Large scenes").
 add_executable(shadelab_make_large_scene tools/make_large_scene.cpp)

@@ -1,5 +1,5 @@
 // shadelab bench: the model x shading matrix timed on one device, as a table and a JSON report;
-// --compare: two reports side by side.
+// --compare: two reports side by side, or more (a fleet) in one table, a column per device.
 #include <unistd.h>
 
 #include <algorithm>
@@ -65,9 +65,13 @@ std::vector<std::string> expandList(const std::vector<std::string>& given, const
 
 void runCompare(const BenchArgs& a)
 {
-  const BenchReport ra = reportFromJson(readFile(a.compare[0]), a.compare[0]);
-  const BenchReport rb = reportFromJson(readFile(a.compare[1]), a.compare[1]);
-  std::fputs(formatComparison(compareReports(ra, rb), a.compare[0], a.compare[1]).c_str(), stdout);
+  std::vector<BenchReport> reports;
+  for (const std::string& path : a.compare)
+    reports.push_back(reportFromJson(readFile(path), path));
+  if (reports.size() == 2)
+    std::fputs(formatComparison(compareReports(reports[0], reports[1]), a.compare[0], a.compare[1]).c_str(), stdout);
+  else
+    std::fputs(formatFleet(compareFleet(reports), a.compare).c_str(), stdout);
 }
 
 void runBenchCommand(const BenchArgs& a)
@@ -181,7 +185,10 @@ void addBenchCommand(CLI::App& app)
   cmd->add_option("--max-depth", args->maxDepth, "Ray tracer: ray segments per path")->capture_default_str();
   cmd->add_option("--device", args->device, "Vulkan device: an index from 'shadelab devices' or a name substring");
   cmd->add_option("--json", args->json, "Also write the JSON report here (docs/bench.md)");
-  cmd->add_option("--compare", args->compare, "Compare two JSON reports A B instead of running")->expected(2);
+  cmd
+    ->add_option("--compare", args->compare,
+                 "Compare JSON reports instead of running: A B side by side, or more in one table (one column each)")
+    ->expected(2, CLI::detail::expected_max_vector_size);
   cmd->add_option("--timeout", args->timeout, "Seconds to wait for one frame before giving up")
     ->capture_default_str()
     ->check(finiteNumber(0, kMaxTimeoutSeconds, true));

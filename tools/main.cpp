@@ -30,6 +30,7 @@ int main(int argc, char** argv)
   shadelab::addInfoCommand(app);
   shadelab::addTestCommand(app);
   shadelab::addBenchCommand(app);
+  shadelab::addFarmCommand(app);
   // CLI11 would say only "A subcommand is required" for a mistyped one.
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
@@ -44,6 +45,7 @@ int main(int argc, char** argv)
       return 2;
     }
   }
+  argc = shadelab::takeFarmPassThrough(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -104,4 +104,98 @@ std::string formatComparison(const ReportComparison& c, const std::string& nameA
   return out;
 }
 
+FleetComparison compareFleet(const std::vector<BenchReport>& reports)
+{
+  FleetComparison f;
+  if (reports.empty()) return f;
+  const size_t n = reports.size();
+  std::map<std::string, size_t> rowOf;
+  const auto row = [&](const std::string& key) -> FleetRow& {
+    const auto [it, added] = rowOf.try_emplace(key, f.rows.size());
+    if (added)
+      f.rows.push_back(FleetRow{key, std::vector<double>(n, 0.0), std::vector<double>(n, 0.0), std::vector<bool>(n, false)});
+    return f.rows[it->second];
+  };
+  for (size_t k = 0; k < n; ++k) {
+    f.devices.push_back(reports[k].device.name);
+    f.scores.push_back(reports[k].score);
+    // Against the first: the same matching, ratios and noise test as a comparison of two.
+    const ReportComparison c = compareReports(reports[0], reports[k]);
+    f.settingsDifferences.push_back(k == 0 ? std::vector<std::string>{} : c.settingsDifferences);
+    for (const BenchCaseResult& r : reports[k].cases)
+      row(r.benchCase.key()).milliseconds[k] = r.frameMilliseconds();
+    for (const CaseComparison& cc : c.cases) {
+      FleetRow& r = row(cc.key);
+      r.speed[k] = cc.speedup;
+      r.significant[k] = k > 0 && cc.significant;
+    }
+  }
+  return f;
+}
+
+std::string formatFleet(const FleetComparison& c, const std::vector<std::string>& names)
+{
+  std::string out;
+  char line[1024];
+  for (size_t k = 0; k < names.size(); ++k) {
+    std::snprintf(line, sizeof line, "[%zu] %s: %s\n", k + 1, names[k].c_str(), k < c.devices.size() ? c.devices[k].c_str() : "");
+    out += line;
+  }
+  int width = 44;  // the case column fits the longest key
+  for (const FleetRow& r : c.rows)
+    width = std::max(width, int(std::min<size_t>(r.key.size(), 200)));
+  std::snprintf(line, sizeof line, "%-*s", width, "case");
+  out += line;
+  for (size_t k = 0; k < names.size(); ++k) {
+    const std::string ms = "[" + std::to_string(k + 1) + "] ms";
+    std::snprintf(line, sizeof line, " %10s", ms.c_str());
+    out += line;
+    if (k > 0) {
+      std::snprintf(line, sizeof line, " %8s", ("vs [1]"));
+      out += line;
+    }
+  }
+  out += "\n";
+  for (const FleetRow& r : c.rows) {
+    std::snprintf(line, sizeof line, "%-*s", width, r.key.c_str());
+    out += line;
+    for (size_t k = 0; k < r.milliseconds.size(); ++k) {
+      if (r.milliseconds[k] > 0.0)
+        std::snprintf(line, sizeof line, " %10.3f", r.milliseconds[k]);
+      else
+        std::snprintf(line, sizeof line, " %10s", "-");
+      out += line;
+      if (k == 0) continue;
+      if (r.speed[k] > 0.0)
+        std::snprintf(line, sizeof line, " %7.3f%c", r.speed[k], r.significant[k] ? '*' : ' ');
+      else
+        std::snprintf(line, sizeof line, " %8s", "-");
+      out += line;
+    }
+    out += "\n";
+  }
+  std::snprintf(line, sizeof line, "%-*s", width, "score (Mpixels/s, geometric mean)");
+  out += line;
+  for (size_t k = 0; k < c.scores.size(); ++k) {
+    std::snprintf(line, sizeof line, " %10.1f", c.scores[k]);
+    out += line;
+    if (k == 0) continue;
+    if (c.scores[0] > 0.0 && c.settingsDifferences[k].empty())
+      std::snprintf(line, sizeof line, " %7.3f ", c.scores[k] / c.scores[0]);
+    else
+      std::snprintf(line, sizeof line, " %8s", "-");
+    out += line;
+  }
+  out += "\nvs [1]: [1]'s frame time / this one's (above 1: faster than [1]); *: beyond the two runs' noise; -: not in both\n";
+  for (size_t k = 1; k < c.settingsDifferences.size(); ++k) {
+    if (c.settingsDifferences[k].empty()) continue;
+    std::snprintf(line, sizeof line, "[%zu]'s settings differ from [1]'s, so their scores do not compare:", k + 1);
+    out += line;
+    for (const std::string& d : c.settingsDifferences[k])
+      out += " " + d + ";";
+    out += "\n";
+  }
+  return out;
+}
+
 }  // namespace shadelab

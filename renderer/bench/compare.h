@@ -1,5 +1,6 @@
 // --compare A.json B.json: per-case ratios of two reports, flagged where the difference exceeds
-// what the two runs' own frame-time noise allows.
+// what the two runs' own frame-time noise allows. --compare with more reports (a fleet, one per
+// device): one column per report, each against the first.
 #pragma once
 
 #include <string>
@@ -33,5 +34,28 @@ ReportComparison compareReports(const BenchReport& a, const BenchReport& b);
 
 // The human table of a comparison.
 std::string formatComparison(const ReportComparison& c, const std::string& nameA, const std::string& nameB);
+
+// Several reports: every case of any of them, the first report's in its order, then the others'.
+struct FleetRow {
+  std::string key;
+  // Per report; 0 where the report lacks the case. speed: the first report's frame time / this
+  // one's (above 1: faster than the first), 0 where either lacks it; the first's is 1.
+  std::vector<double> milliseconds, speed;
+  std::vector<bool> significant;  // beyond noiseAllowance of the two runs (the first's: false)
+};
+
+struct FleetComparison {
+  std::vector<std::string> devices;  // each report's device name
+  std::vector<FleetRow> rows;
+  std::vector<double> scores;
+  // Per report, what differs from the first's settings ("size: 1920x1080 vs 64x64"); where any
+  // does, that score does not compare with the first's.
+  std::vector<std::vector<std::string>> settingsDifferences;
+};
+
+FleetComparison compareFleet(const std::vector<BenchReport>& reports);
+
+// One table, a column pair (ms, speed against the first) per report; `names` label the reports.
+std::string formatFleet(const FleetComparison& c, const std::vector<std::string>& names);
 
 }  // namespace shadelab

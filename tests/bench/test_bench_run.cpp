@@ -144,6 +144,12 @@ TEST(BenchCli, JsonThenCompare)
   EXPECT_NE(rc.out.find("lambert/flat/perspective/64x64"), std::string::npos);
   EXPECT_NE(rc.out.find("score B/A"), std::string::npos);
 
+  const auto fleet = testing::runShadelab("bench --compare " + a + " " + b + " " + a);
+  ASSERT_EQ(fleet.exitCode, 0) << fleet.err;
+  EXPECT_NE(fleet.out.find("[3] " + a), std::string::npos) << fleet.out;
+  EXPECT_NE(fleet.out.find("lambert/flat/perspective/64x64"), std::string::npos);
+  EXPECT_EQ(testing::runShadelab("bench --compare " + a).exitCode, 2);  // one report compares with nothing
+
   const auto missing = testing::runShadelab("bench --compare " + a + " " + (dir / "missing.json").string());
   EXPECT_EQ(missing.exitCode, 1);
   EXPECT_EQ(testing::runShadelab("bench --shading sideways").exitCode, 2);

@@ -129,5 +129,44 @@ TEST(BenchCompare, DifferentSettingsSayTheScoresDoNotCompare)
   EXPECT_NE(formatComparison(c, "a", "b").find("do not compare"), std::string::npos);
 }
 
+// More than two reports: one row per case of any, one column pair per report against the first.
+TEST(BenchCompare, FleetHasAColumnPerReportAgainstTheFirst)
+{
+  BenchReport a, b, c;
+  a.device.name = "llvmpipe";
+  b.device.name = "gpu one";
+  c.device.name = "gpu two";
+  a.cases = {caseWith("steady", false, 0, 10.0, 0.01), caseWith("gone", false, 0, 10.0, 0.01)};
+  b.cases = {caseWith("steady", false, 0, 5.0, 0.01), caseWith("gone", false, 0, 10.1, 0.01)};
+  c.cases = {caseWith("steady", false, 0, 20.0, 0.01), caseWith("new", false, 0, 1.0, 0.01)};
+  a.score = 10.0;
+  b.score = 20.0;
+  c.score = 5.0;
+  c.settings.width = 64;
+  const FleetComparison f = compareFleet({a, b, c});
+  ASSERT_EQ(f.rows.size(), 3u);
+  EXPECT_EQ(f.rows[0].key, "steady/phong/perspective/64x64");
+  EXPECT_EQ(f.rows[2].key, "new/phong/perspective/64x64");  // only in the third, after the first's
+  EXPECT_EQ(f.rows[0].milliseconds, (std::vector<double>{10.0, 5.0, 20.0}));
+  EXPECT_NEAR(f.rows[0].speed[1], 2.0, 1e-12);
+  EXPECT_NEAR(f.rows[0].speed[2], 0.5, 1e-12);
+  EXPECT_TRUE(f.rows[0].significant[1]);
+  EXPECT_FALSE(f.rows[1].significant[1]);     // 1% against 2.8% of noise
+  EXPECT_EQ(f.rows[1].milliseconds[2], 0.0);  // "gone" is not in the third
+  EXPECT_EQ(f.rows[2].speed[2], 0.0);         // nor "new" in the first: no ratio
+  EXPECT_TRUE(f.settingsDifferences[1].empty());
+  ASSERT_EQ(f.settingsDifferences[2].size(), 1u);
+
+  const std::string table = formatFleet(f, {"a.json", "b.json", "c.json"});
+  EXPECT_NE(table.find("[2] b.json: gpu one"), std::string::npos) << table;
+  EXPECT_NE(table.find("[3] ms"), std::string::npos) << table;
+  EXPECT_NE(table.find("2.000*"), std::string::npos) << table;
+  EXPECT_NE(table.find("[3]'s settings differ from [1]'s"), std::string::npos) << table;
+  // b's score compares (2.000), c's does not (different settings): a dash instead of a ratio.
+  const std::string scoreLine = table.substr(table.find("score"), table.find('\n', table.find("score")) - table.find("score"));
+  EXPECT_NE(scoreLine.find("2.000"), std::string::npos) << scoreLine;
+  EXPECT_NE(scoreLine.find(" -"), std::string::npos) << scoreLine;
+}
+
 }  // namespace
 }  // namespace shadelab
