@@ -31,6 +31,7 @@ int main(int argc, char** argv)
   shadelab::addTestCommand(app);
   shadelab::addBenchCommand(app);
   shadelab::addMergeCommand(app);
+  shadelab::addFarmCommand(app);
   // CLI11 would say only "A subcommand is required" for a mistyped one.
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
@@ -45,6 +46,7 @@ int main(int argc, char** argv)
       return 2;
     }
   }
+  argc = shadelab::takeFarmPassThrough(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
