@@ -52,8 +52,10 @@ std::string commonLines(const FarmJob& job, const std::string& name, bool gpus)
 std::string commandLine(const FarmJob& job, const std::string& extra)
 {
   std::string s = "exec " + shellQuote(job.shadelab);
-  for (const std::string& w : job.command)
-    s += " " + shellQuote(w);
+  for (const std::string& w : job.command) {
+    s += ' ';  // (" " + ... trips GCC 12's -Wstringop-overflow)
+    s += shellQuote(w);
+  }
   return s + " \\\n  " + extra + "\n";
 }
 
@@ -95,7 +97,19 @@ std::string tileMergeScript(const FarmJob& job, int64_t tiles, const std::string
   s += "work=" + shellQuote(job.workFolder) + "\n";
   s +=
     "exec " + shellQuote(job.shadelab) + " merge \"$work\"/tile-{1.." + n + "}-of-" + n + ".exr \\\n  -o " + shellQuote(output);
-  if (!png.empty()) s += " --png " + shellQuote(png);
+  if (!png.empty()) {
+    s += " --png " + shellQuote(png);
+    // The preview is the merge's: the tone mapping given for the render is given to it.
+    for (size_t i = 0; i < job.command.size(); ++i) {
+      const std::string& w = job.command[i];
+      for (const char* option : {"--exposure", "--tonemap"}) {
+        if (w == option && i + 1 < job.command.size())
+          s += std::string(" ") + option + " " + shellQuote(job.command[i + 1]);
+        else if (w.rfind(std::string(option) + "=", 0) == 0)
+          s += ' ' + shellQuote(w);
+      }
+    }
+  }
   return s + "\n";
 }
 
@@ -103,9 +117,8 @@ std::string frameScript(const FarmJob& job, int64_t first, int64_t last, double 
                         const std::string& png, const std::string& script)
 {
   const std::string range = std::to_string(first) + "-" + std::to_string(last);
-  std::string s =
-    header(job, "Frames " + range + " of a sequence, one `shadelab render --frames " + std::to_string(first) + ":" +
-                  std::to_string(last) + " --frame F` per array task (F = the index).");
+  std::string s = header(job, "Frames " + range + " of a sequence, one `shadelab render --frames " + std::to_string(first) + ":" +
+                                std::to_string(last) + " --frame F` per array task (F = the index).");
   s += "#   submit:           sbatch " + shellQuote(script) + "\n";
   s += "#   re-run frame F:   sbatch --array=F " + shellQuote(script) + "\n";
   s += "#   run frame F here: SLURM_ARRAY_TASK_ID=F bash " + shellQuote(script) + "\n";
@@ -141,8 +154,10 @@ std::string benchScript(const FarmJob& job, int64_t nodes, const std::string& re
   s += "srun --ntasks-per-node=1 --output=\"$SHADELAB_REPORTS/bench-%N.log\" \\\n";
   s += "  bash -c 'exec \"$@\" --json \"$SHADELAB_REPORTS/bench-$(hostname -s).json\"' bench \\\n  ";
   s += shellQuote(job.shadelab);
-  for (const std::string& w : job.command)
-    s += " " + shellQuote(w);
+  for (const std::string& w : job.command) {
+    s += ' ';  // (" " + ... trips GCC 12's -Wstringop-overflow)
+    s += shellQuote(w);
+  }
   return s + "\n";
 }
 

@@ -35,13 +35,14 @@ struct FarmJob {
 };
 
 // Tiles: an array 1..N, task K renders `--tile K/N` to WORK/tile-K-of-N.exr. The merge script
-// (submitted with --dependency=afterok on the array) assembles them into `output` (and `png`).
+// (submitted with --dependency=afterok on the array) assembles them into `output` (and `png`,
+// tone-mapped by the render options' --exposure and --tonemap).
 std::string tileRenderScript(const FarmJob& job, int64_t tiles, const std::string& renderScript, const std::string& mergeScript);
 std::string tileMergeScript(const FarmJob& job, int64_t tiles, const std::string& output, const std::string& png,
                             const std::string& renderScript, const std::string& mergeScript);
 std::string tileName(const std::string& workFolder, int64_t k, int64_t n);
 
-// Frames: an array A..B (array index = frame number), task F renders `--frames F:F` with the
+// Frames: an array A..B (array index = frame number), task F renders `--frames A:B --frame F` with the
 // orbit into the `#` patterns `output` (and `png`).
 std::string frameScript(const FarmJob& job, int64_t first, int64_t last, double orbitDegrees, const std::string& output,
                         const std::string& png, const std::string& script);

@@ -88,6 +88,17 @@ TEST_F(FarmScript, TilesAreAnArrayThenAMergeAfterIt)
   EXPECT_FALSE(fs::exists(path("out.exr")));
 }
 
+TEST_F(FarmScript, TheMergeTakesThePreviewsToneMapping)
+{
+  const auto r = runShadelab("farm slurm --tiles 2 -o " + path("out.exr") + " --png " + path("out.png") +
+                             " -- -W 64 -H 36 --exposure 1.5 --tonemap=aces");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string work = path("out.farm");
+  EXPECT_EQ(taskWords(work + "/render.merge.sbatch", 0), "merge\n" + work + "/tile-1-of-2.exr\n" + work +
+                                                           "/tile-2-of-2.exr\n-o\n" + path("out.exr") + "\n--png\n" +
+                                                           path("out.png") + "\n--exposure\n1.5\n--tonemap=aces\n");
+}
+
 TEST_F(FarmScript, FramesAreAnArrayIndexedByFrame)
 {
   const auto r = runShadelab("farm slurm --frames 0:2 --orbit 30 -o " + path("turn.####.exr") + " --png " +
@@ -99,8 +110,8 @@ TEST_F(FarmScript, FramesAreAnArrayIndexedByFrame)
   EXPECT_FALSE(contains(script, "--partition"));
   EXPECT_TRUE(contains(script, "#SBATCH --output=" + path("turn.farm") + "/render-%A_%a.log\n"));
   EXPECT_TRUE(fs::is_directory(path("turn.farm")));
-  EXPECT_EQ(taskWords(path("turn.sh"), 2), "render\n-W\n64\n-H\n36\n--frames\n0:2\n--frame\n2\n--orbit\n30\n-o\n" + path("turn.####.exr") +
-                                             "\n--png\n" + path("turn.####.png") + "\n");
+  EXPECT_EQ(taskWords(path("turn.sh"), 2), "render\n-W\n64\n-H\n36\n--frames\n0:2\n--frame\n2\n--orbit\n30\n-o\n" +
+                                             path("turn.####.exr") + "\n--png\n" + path("turn.####.png") + "\n");
   EXPECT_TRUE(contains(r.out, "sbatch " + path("turn.sh")));
 }
 
