@@ -16,6 +16,7 @@
 
 #include "commands.h"
 #include "error.h"
+#include "frame_sequence.h"
 #include "image/atomic_file.h"
 #include "options.h"
 #include "shadelab/version.h"
@@ -96,23 +97,6 @@ void checkPassedThrough(const char* subcommand, const std::string& scene, const 
     throw UsageError(std::string("the ") + subcommand + " options after --: " + e.what());
   }
 }
-
-// --frames A:B: frame numbers from 0 (they are the array indices) with A <= B.
-std::pair<int64_t, int64_t> parseFrameRange(const std::string& text)
-{
-  const auto colon = text.find(':');
-  const auto number = [&](const std::string& s) -> int64_t {
-    if (s.empty() || s.size() > 7 || s.find_first_not_of("0123456789") != std::string::npos)
-      throw UsageError("--frames " + text + ": expected A:B, frame numbers from 0 to 9999999 with A <= B");
-    return std::stoll(s);
-  };
-  if (colon == std::string::npos) throw UsageError("--frames " + text + ": expected A:B (A <= B)");
-  const int64_t a = number(text.substr(0, colon)), b = number(text.substr(colon + 1));
-  if (b < a) throw UsageError("--frames " + text + ": the last frame is before the first");
-  return {a, b};
-}
-
-bool hasFramePattern(const std::string& path) { return fs::path(path).filename().string().find('#') != std::string::npos; }
 
 // The folder of logs (and tiles) beside OUT: out.exr -> out.farm, turn.####.exr -> turn.farm.
 std::string workFolderFor(const std::string& output)
@@ -270,12 +254,12 @@ void runFarmSlurm(const FarmArgs& a)
   if (!png.empty() && png == output) throw UsageError("--png names the same file as -o");
   std::pair<int64_t, int64_t> frameRange;
   if (a.tiles != 0) {
-    if (hasFramePattern(output)) throw UsageError("-o " + a.output + ": a # pattern names frames; --tiles makes one image");
+    if (hasFrameNumber(output)) throw UsageError("-o " + a.output + ": a # pattern names frames; --tiles makes one image");
   } else {
     frameRange = parseFrameRange(a.frames);
-    if (!hasFramePattern(output))
+    if (!hasFrameNumber(output))
       throw UsageError("-o " + a.output + ": --frames needs a run of # for the frame number (OUT.####.exr)");
-    if (!png.empty() && !hasFramePattern(png))
+    if (!png.empty() && !hasFrameNumber(png))
       throw UsageError("--png " + a.png + ": --frames needs a run of # for the frame number (OUT.####.png)");
   }
   job.workFolder = workFolderFor(output);

@@ -13,6 +13,7 @@
 #include "brdf/model.h"
 #include "commands.h"
 #include "error.h"
+#include "frame_sequence.h"
 #include "image/atomic_file.h"
 #include "image/exr.h"
 #include "image/png.h"
@@ -67,7 +68,7 @@ struct RenderArgs {
 // naming the option for anything else.
 std::optional<PixelRegion> parseRegion(const RenderArgs& a)
 {
-  auto numbers = [](const std::string& option, const std::string& text, char separator, size_t count) {
+  auto numbers = [](const std::string& text, char separator, size_t count) {
     std::vector<int64_t> v;
     size_t start = 0;
     for (size_t i = 0; i < count; ++i) {
@@ -78,12 +79,11 @@ std::optional<PixelRegion> parseRegion(const RenderArgs& a)
       v.push_back(std::stoll(part));
       start = end + 1;
     }
-    (void)option;
     return v;
   };
   if (!a.tile.empty() && !a.region.empty()) throw UsageError("--tile and --region each choose the pixels: give one");
   if (!a.tile.empty()) {
-    const auto v = numbers("--tile", a.tile, '/', 2);
+    const auto v = numbers(a.tile, '/', 2);
     if (v.size() != 2 || v[1] < 1 || v[0] < 1 || v[0] > v[1])
       throw UsageError("--tile " + a.tile + ": expected K/N with 1 <= K <= N (the K-th of N bands of rows)");
     if (v[1] > a.height)
@@ -92,43 +92,13 @@ std::optional<PixelRegion> parseRegion(const RenderArgs& a)
     return PixelRegion{0, uint32_t((v[0] - 1) * a.height / v[1]), uint32_t(a.width), uint32_t(v[0] * a.height / v[1])};
   }
   if (!a.region.empty()) {
-    const auto v = numbers("--region", a.region, ',', 4);
+    const auto v = numbers(a.region, ',', 4);
     if (v.size() != 4 || v[0] >= v[2] || v[1] >= v[3] || v[2] > a.width || v[3] > a.height)
       throw UsageError("--region " + a.region + ": expected X0,Y0,X1,Y1 with 0 <= X0 < X1 <= " + std::to_string(a.width) +
                        " and 0 <= Y0 < Y1 <= " + std::to_string(a.height) + " (pixels, X1 and Y1 excluded)");
     return PixelRegion{uint32_t(v[0]), uint32_t(v[1]), uint32_t(v[2]), uint32_t(v[3])};
   }
   return std::nullopt;
-}
-
-// --frames A:B (A <= B, frame numbers from 0).
-std::pair<int64_t, int64_t> parseFrames(const std::string& text)
-{
-  const size_t colon = text.find(':');
-  auto number = [&](const std::string& part) {
-    if (part.empty() || part.size() > 7 || !std::all_of(part.begin(), part.end(), [](char c) { return c >= '0' && c <= '9'; }))
-      throw UsageError("--frames " + text + ": expected A:B, frame numbers from 0 to 9999999 with A <= B");
-    return std::stoll(part);
-  };
-  if (colon == std::string::npos) throw UsageError("--frames " + text + ": expected A:B (A <= B)");
-  const int64_t a = number(text.substr(0, colon)), b = number(text.substr(colon + 1));
-  if (b < a) throw UsageError("--frames " + text + ": the last frame is before the first");
-  return {a, b};
-}
-
-// OUT.####.exr: the last run of '#' in the file's name becomes the frame number, zero-padded to
-// the run's length (pbrt's, Blender's and Nuke's convention). A name without one is kept.
-std::string frameName(const std::string& pattern, int64_t frame)
-{
-  const size_t slash = pattern.rfind('/');
-  const size_t last = pattern.rfind('#');
-  if (last == std::string::npos || (slash != std::string::npos && last < slash)) return pattern;
-  size_t first = last;
-  while (first > 0 && pattern[first - 1] == '#')
-    --first;
-  std::string number = std::to_string(frame);
-  if (number.size() < last - first + 1) number.insert(0, last - first + 1 - number.size(), '0');
-  return pattern.substr(0, first) + number + pattern.substr(last + 1);
 }
 
 // --orbit: the camera turned about the vertical (y) axis through the scene's centre.
@@ -344,7 +314,7 @@ void runRender(const RenderArgs& a)
     throw UsageError(
       "--png previews a whole image: write the tiles' EXRs and merge them (shadelab merge TILES... -o OUT.exr --png OUT.png)");
   std::optional<std::pair<int64_t, int64_t>> frames;
-  if (!a.frames.empty()) frames = parseFrames(a.frames);
+  if (!a.frames.empty()) frames = parseFrameRange(a.frames);
   if (a.frame && !frames) throw UsageError("--frame F picks one frame of --frames A:B: give both");
   if (a.frame && (*a.frame < frames->first || *a.frame > frames->second))
     throw UsageError("--frame " + std::to_string(*a.frame) + " is not in --frames " + a.frames);
@@ -353,7 +323,7 @@ void runRender(const RenderArgs& a)
   const int64_t firstFrame = a.frame ? *a.frame : frames ? frames->first : 0;
   const int64_t lastFrame = a.frame ? *a.frame : frames ? frames->second : 0;
   for (const auto& [option, name] : {std::pair{"-o", a.output}, std::pair{"--png", a.png}})
-    if (lastFrame > firstFrame && !name.empty() && frameName(name, 0) == name)
+    if (lastFrame > firstFrame && !name.empty() && !hasFrameNumber(name))
       throw UsageError(std::string(option) + " " + name +
                        ": a sequence of frames needs a run of # in the file's name for the frame number (OUT.####.exr)");
 
