@@ -56,15 +56,15 @@ double largestDifference(const ExrImage& a, const ExrImage& b)
 TEST_F(MerlCli, AConstantTableRendersAsLambertOnEveryPath)
 {
   const std::string merl = writeLambert();
-  const std::string size = " -W 64 -H 36 --exr-type float --validate";
+  const std::string size = " -W 64 -H 36 --exr-type float";
   const std::pair<const char*, const char*> modes[] = {
     {"flat", "--shading flat"}, {"gouraud", "--shading gouraud"}, {"phong", "--shading phong"}, {"ray", "--renderer ray"}};
   for (const auto& [name, mode] : modes) {
     const std::string measured = path(std::string(name) + "-merl.exr"), analytic = path(std::string(name) + "-lambert.exr");
-    auto r = runShadelab("render --brdf " + merl + " " + mode + size + " -o " + measured);
+    auto r = runShadelab("render --validate --brdf " + merl + " " + mode + size + " -o " + measured);
     ASSERT_EQ(r.exitCode, 0) << name << ": " << r.err;
     EXPECT_EQ(r.err, "") << name;
-    r = runShadelab("render --brdf lambert --param kd=0.8,0.5,0.2 " + std::string(mode) + size + " -o " + analytic);
+    r = runShadelab("render --validate --brdf lambert --param kd=0.8,0.5,0.2 " + std::string(mode) + size + " -o " + analytic);
     ASSERT_EQ(r.exitCode, 0) << name << ": " << r.err;
     // The same f_r to float rounding (the table's floats against kd / pi).
     EXPECT_LT(largestDifference(readExr(measured), readExr(analytic)), 1e-5) << name;
@@ -74,7 +74,7 @@ TEST_F(MerlCli, AConstantTableRendersAsLambertOnEveryPath)
 TEST_F(MerlCli, BrdfEvalReadsAMerlFile)
 {
   const std::string merl = writeLambert();
-  const auto r = runShadelab("brdf eval " + merl + " --theta-in 0:60:30 --theta-out 45 --phi-out 180 --validate");
+  const auto r = runShadelab("brdf eval --validate " + merl + " --theta-in 0:60:30 --theta-out 45 --phi-out 180");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find(",0.254647"), std::string::npos) << r.out;   // 0.8 / pi
   EXPECT_NE(r.out.find(",0.0636619"), std::string::npos) << r.out;  // 0.2 / pi
@@ -84,8 +84,8 @@ TEST_F(MerlCli, BrdfPlotDrawsAMerlFileBesideAnAnalyticModel)
 {
   const std::string merl = writeLambert();
   auto r =
-    runShadelab("brdf plot " + merl + " lambert --param 2:kd=0.8,0.5,0.2 --kind polar --theta-in 30 --channel b -o " +
-                path("p.png") + " --csv " + path("p.csv") + " --validate");
+    runShadelab("brdf plot --validate " + merl + " lambert --param 2:kd=0.8,0.5,0.2 --kind polar --theta-in 30 --channel b -o " +
+                path("p.png") + " --csv " + path("p.csv") + "");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   // The file is named lambert too: position 2 scopes the parameter. Both series: (0.2 / pi) cos
   // theta_out in blue, the measured one to float rounding.
@@ -103,7 +103,7 @@ TEST_F(MerlCli, BrdfPlotDrawsAMerlFileBesideAnAnalyticModel)
     ++rows;
   }
   EXPECT_EQ(rows, 2u * 721u);
-  r = runShadelab("brdf plot " + merl + " --kind slice -o " + path("s.png") + " -o " + path("s.exr"));
+  r = runShadelab("brdf plot --validate " + merl + " --kind slice -o " + path("s.png") + " -o " + path("s.exr"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(fs::is_regular_file(path("s.exr")));
 }
@@ -161,9 +161,9 @@ TEST_F(MerlCli, BadFilesAreRefusedWithOneLineNamingTheFile)
   for (const Case& c : cases) {
     const std::string file = path(std::string(c.name) + ".binary"), out = path(std::string(c.name) + ".exr");
     c.write(file);
-    for (const std::string& command :
-         {"render --brdf " + file + " -W 16 -H 9 -o " + out, "render --renderer ray --brdf " + file + " -W 16 -H 9 -o " + out,
-          "brdf eval " + file + " --theta-in 0 --theta-out 0 --phi-out 0"}) {
+    for (const std::string& command : {"render --validate --brdf " + file + " -W 16 -H 9 -o " + out,
+                                       "render --validate --renderer ray --brdf " + file + " -W 16 -H 9 -o " + out,
+                                       "brdf eval --validate " + file + " --theta-in 0 --theta-out 0 --phi-out 0"}) {
       const auto r = runShadelab(command);
       EXPECT_EQ(r.exitCode, 1) << c.name << ": " << command;
       EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << c.name << ": one line, got: " << r.err;
@@ -177,7 +177,7 @@ TEST_F(MerlCli, BadFilesAreRefusedWithOneLineNamingTheFile)
 
 TEST_F(MerlCli, AMissingMerlFileIsNamed)
 {
-  const auto r = runShadelab("render --brdf " + path("none.binary") + " -o " + path("x.exr"));
+  const auto r = runShadelab("render --validate --brdf " + path("none.binary") + " -o " + path("x.exr"));
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find(path("none.binary") + ": no such MERL file"), std::string::npos) << r.err;
 }

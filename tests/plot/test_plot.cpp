@@ -73,7 +73,7 @@ std::vector<Row> readCsv(const std::string& path)
 // brdf eval's rows, keyed by "theta_in,phi_in,theta_out,phi_out" as it prints them -> "r,g,b".
 std::map<std::string, std::string> evalRows(const std::string& args)
 {
-  const auto r = runShadelab("brdf eval " + args);
+  const auto r = runShadelab("brdf eval --validate " + args);
   EXPECT_EQ(r.exitCode, 0) << r.err;
   std::map<std::string, std::string> rows;
   std::istringstream in(r.out);
@@ -103,8 +103,8 @@ protected:
 TEST_F(PlotTest, PolarAndCartesianSamplesEqualBrdfEvalInTheIncidencePlane)
 {
   for (const char* kind : {"polar", "cartesian"}) {
-    const auto r = runShadelab(std::string("brdf plot ggx --param roughness=0.3 --kind ") + kind +
-                               " --theta-in 40 --phi-in 30 -o " + path("p.png") + " --csv " + path("p.csv") + " --validate");
+    const auto r = runShadelab(std::string("brdf plot --validate ggx --param roughness=0.3 --kind ") + kind +
+                               " --theta-in 40 --phi-in 30 -o " + path("p.png") + " --csv " + path("p.csv") + "");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::vector<Row> rows = readCsv(path("p.csv"));
     ASSERT_EQ(rows.size(), 721u);
@@ -128,8 +128,8 @@ TEST_F(PlotTest, PolarAndCartesianSamplesEqualBrdfEvalInTheIncidencePlane)
 
 TEST_F(PlotTest, Lobe3dAndSliceSamplesEqualBrdfEval)
 {
-  auto r = runShadelab("brdf plot blinn-phong --kind lobe3d --theta-in 30 --quantity fr -o " + path("l.png") + " --csv " +
-                       path("l.csv") + " --validate");
+  auto r = runShadelab("brdf plot --validate blinn-phong --kind lobe3d --theta-in 30 --quantity fr -o " + path("l.png") +
+                       " --csv " + path("l.csv") + "");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::vector<Row> rows = readCsv(path("l.csv"));
   ASSERT_EQ(rows.size(), 31u * 61u);
@@ -140,7 +140,7 @@ TEST_F(PlotTest, Lobe3dAndSliceSamplesEqualBrdfEval)
     EXPECT_EQ(row.rgb, it->second);
     EXPECT_NEAR(row.value, 0.2126 * row.r + 0.7152 * row.g + 0.0722 * row.b, 1e-6);  // --quantity fr
   }
-  r = runShadelab("brdf plot cook-torrance --kind slice --channel g -o " + path("s.png") + " --csv " + path("s.csv"));
+  r = runShadelab("brdf plot --validate cook-torrance --kind slice --channel g -o " + path("s.png") + " --csv " + path("s.csv"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   rows = readCsv(path("s.csv"));
   ASSERT_EQ(rows.size(), 180u * 180u);
@@ -159,8 +159,8 @@ TEST_F(PlotTest, Lobe3dAndSliceSamplesEqualBrdfEval)
 
 TEST_F(PlotTest, LambertPolarPlotIsACircleThroughTheOrigin)
 {
-  const auto r = runShadelab("brdf plot lambert --param kd=0.6 --kind polar --theta-in 50 -o " + path("p.svg") + " --csv " +
-                             path("p.csv") + " --validate");
+  const auto r = runShadelab("brdf plot --validate lambert --param kd=0.6 --kind polar --theta-in 50 -o " + path("p.svg") +
+                             " --csv " + path("p.csv") + "");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const double diameter = 0.6 / M_PI;
   for (const Row& row : readCsv(path("p.csv"))) {
@@ -172,9 +172,9 @@ TEST_F(PlotTest, LambertPolarPlotIsACircleThroughTheOrigin)
 TEST_F(PlotTest, BlinnPhongLobePeaksAtTheMirrorDirection)
 {
   // The specular lobe alone (no diffuse term), as f_r: its maximum is where H = N.
-  const auto r =
-    runShadelab("brdf plot blinn-phong --param kd=0 --param n=200 --kind lobe3d --theta-in 45 --phi-in 0 --quantity fr -o " +
-                path("l.png") + " --csv " + path("l.csv"));
+  const auto r = runShadelab(
+    "brdf plot --validate blinn-phong --param kd=0 --param n=200 --kind lobe3d --theta-in 45 --phi-in 0 --quantity fr -o " +
+    path("l.png") + " --csv " + path("l.csv"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const std::vector<Row> rows = readCsv(path("l.csv"));
   const Row* best = &rows[0];
@@ -182,8 +182,9 @@ TEST_F(PlotTest, BlinnPhongLobePeaksAtTheMirrorDirection)
     if (row.value > best->value) best = &row;
   EXPECT_DOUBLE_EQ(best->thetaOut, 45.0);
   EXPECT_DOUBLE_EQ(best->phiOut, 180.0);
-  const auto c = runShadelab("brdf plot blinn-phong --param kd=0 --param n=200 --kind cartesian --theta-in 45 --quantity fr -o " +
-                             path("c.png") + " --csv " + path("c.csv"));
+  const auto c =
+    runShadelab("brdf plot --validate blinn-phong --param kd=0 --param n=200 --kind cartesian --theta-in 45 --quantity fr -o " +
+                path("c.png") + " --csv " + path("c.csv"));
   ASSERT_EQ(c.exitCode, 0) << c.err;
   const std::vector<Row> curve = readCsv(path("c.csv"));
   best = &curve[0];
@@ -197,8 +198,8 @@ TEST_F(PlotTest, SliceOfAModelOfThetaHAloneIsConstantAlongThetaD)
   std::ofstream(path("half.brdf")) << "analytic\n::begin shader\n"
                                       "vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n"
                                       "{\n  return vec3(pow(max(dot(N, normalize(L + V)), 0.0), 20.0));\n}\n::end shader\n";
-  const auto r = runShadelab("brdf plot " + path("half.brdf") + " --kind slice -o " + path("s.png") + " -o " + path("s.exr") +
-                             " --csv " + path("s.csv") + " --validate");
+  const auto r = runShadelab("brdf plot --validate " + path("half.brdf") + " --kind slice -o " + path("s.png") + " -o " +
+                             path("s.exr") + " --csv " + path("s.csv") + "");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const std::vector<Row> rows = readCsv(path("s.csv"));
   ASSERT_EQ(rows.size(), 180u * 180u);
@@ -219,8 +220,8 @@ TEST_F(PlotTest, SliceOfAModelOfThetaHAloneIsConstantAlongThetaD)
 
 TEST_F(PlotTest, AlbedoOfLambertIsItsReflectance)
 {
-  const auto r = runShadelab("brdf plot lambert --param kd=0.25,0.5,0.75 --kind albedo --channel b -o " + path("a.pdf") +
-                             " --csv " + path("a.csv"));
+  const auto r = runShadelab("brdf plot --validate lambert --param kd=0.25,0.5,0.75 --kind albedo --channel b -o " +
+                             path("a.pdf") + " --csv " + path("a.csv"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const std::vector<Row> rows = readCsv(path("a.csv"));
   ASSERT_EQ(rows.size(), 37u);
@@ -236,8 +237,8 @@ TEST_F(PlotTest, AlbedoOfLambertIsItsReflectance)
 
 TEST_F(PlotTest, EveryFormatIsWrittenAtTheRequestedSize)
 {
-  auto r = runShadelab("brdf plot ggx blinn-phong --kind polar --theta-in 45 -W 320 -H 200 -o " + path("a.png") + " -o " +
-                       path("a.svg") + " -o " + path("a.pdf"));
+  auto r = runShadelab("brdf plot --validate ggx blinn-phong --kind polar --theta-in 45 -W 320 -H 200 -o " + path("a.png") +
+                       " -o " + path("a.svg") + " -o " + path("a.pdf"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   int w = 0, h = 0, channels = 0;
   unsigned char* pixels = stbi_load(path("a.png").c_str(), &w, &h, &channels, 3);
@@ -260,7 +261,7 @@ TEST_F(PlotTest, EveryFormatIsWrittenAtTheRequestedSize)
   EXPECT_NE(pdf.find("%%EOF", pdf.size() - 8), std::string::npos);
   // Panels side by side: the slice and the lobe take a width per model.
   for (const char* kind : {"slice", "lobe3d --theta-in 20"}) {
-    r = runShadelab(std::string("brdf plot ggx lambert --kind ") + kind + " -W 300 -H 240 -o " + path("b.png"));
+    r = runShadelab(std::string("brdf plot --validate ggx lambert --kind ") + kind + " -W 300 -H 240 -o " + path("b.png"));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     ASSERT_NE(stbi_info(path("b.png").c_str(), &w, &h, &channels), 0);
     EXPECT_EQ(w, 600) << kind;
@@ -271,7 +272,7 @@ TEST_F(PlotTest, EveryFormatIsWrittenAtTheRequestedSize)
 TEST_F(PlotTest, ParametersAreScopedByPositionOrName)
 {
   const auto r = runShadelab(
-    "brdf plot ggx ggx lambert --param 1:roughness=0.2 --param 2:roughness=0.6 --param lambert:kd=0.5 "
+    "brdf plot --validate ggx ggx lambert --param 1:roughness=0.2 --param 2:roughness=0.6 --param lambert:kd=0.5 "
     "--kind cartesian --theta-in 30 -o " +
     path("c.png") + " --csv " + path("c.csv"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -281,8 +282,8 @@ TEST_F(PlotTest, ParametersAreScopedByPositionOrName)
   EXPECT_EQ(labels, (std::map<std::string, size_t>{
                       {"ggx (roughness=0.2)", 721}, {"ggx (roughness=0.6)", 721}, {"lambert (kd=0.5)", 721}}));
   // Unscoped, a parameter goes to every model that has it; a colour value keeps its commas.
-  const auto u =
-    runShadelab("brdf plot ggx blinn-phong --param kd=0.1,0.2,0.3 --kind albedo -o " + path("a.png") + " --csv " + path("a.csv"));
+  const auto u = runShadelab("brdf plot --validate ggx blinn-phong --param kd=0.1,0.2,0.3 --kind albedo -o " + path("a.png") +
+                             " --csv " + path("a.csv"));
   ASSERT_EQ(u.exitCode, 0) << u.err;
   for (const Row& row : readCsv(path("a.csv")))
     EXPECT_TRUE(row.model == "blinn-phong (kd=0.1,0.2,0.3)" || row.model.rfind("ggx", 0) == 0) << row.model;
@@ -293,8 +294,8 @@ TEST_F(PlotTest, NonFiniteValuesArePlottedAsGapsWithAWarningSayingWhere)
   // NaN where theta_out > 60 degrees (log of a negative number).
   std::ofstream(path("nan.brdf")) << "analytic\n::begin shader\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n"
                                      "{\n  return vec3(log(dot(V, N) - 0.5) + 2.0);\n}\n::end shader\n";
-  const auto r = runShadelab("brdf plot " + path("nan.brdf") + " --kind cartesian --theta-in 10 -o " + path("n.png") + " --csv " +
-                             path("n.csv"));
+  const auto r = runShadelab("brdf plot --validate " + path("nan.brdf") + " --kind cartesian --theta-in 10 -o " + path("n.png") +
+                             " --csv " + path("n.csv"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.err.find("warning: model 'nan' returned NaN or Inf at theta_out -90 to -60"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(", 60"), std::string::npos) << r.err;
@@ -322,24 +323,24 @@ TEST_F(PlotTest, BadInputIsAClearErrorAndWritesNothing)
     {"no-such --kind polar --theta-in 10", "unknown BRDF"},
   };
   for (const auto& [args, what] : usage) {
-    const auto r = runShadelab("brdf plot " + args + out);
+    const auto r = runShadelab("brdf plot --validate " + args + out);
     EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find(what), std::string::npos) << args << ": " << r.err;
     EXPECT_EQ(slurp(path("old.png")), "old") << args;
   }
-  auto r = runShadelab("brdf plot ggx --kind polar --theta-in 10 -o " + path("x.gif"));
+  auto r = runShadelab("brdf plot --validate ggx --kind polar --theta-in 10 -o " + path("x.gif"));
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find(".png, .svg or .pdf"), std::string::npos) << r.err;
-  r = runShadelab("brdf plot ggx --kind polar --theta-in 10 -o " + path("x.exr"));
+  r = runShadelab("brdf plot --validate ggx --kind polar --theta-in 10 -o " + path("x.exr"));
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("only --kind slice"), std::string::npos) << r.err;
-  r = runShadelab("brdf plot ggx --kind polar --theta-in 10 -o " + path("missing/x.png"));
+  r = runShadelab("brdf plot --validate ggx --kind polar --theta-in 10 -o " + path("missing/x.png"));
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;
   // A model that does not compile: nothing written, the old file kept.
   std::ofstream(path("bad.brdf"))
     << "analytic\n::begin shader\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)\n{\n  return nope;\n}\n::end shader\n";
-  r = runShadelab("brdf plot " + path("bad.brdf") + " --kind polar --theta-in 10" + out);
+  r = runShadelab("brdf plot --validate " + path("bad.brdf") + " --kind polar --theta-in 10" + out);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("bad.brdf:5"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(path("old.png")), "old");

@@ -30,12 +30,12 @@ protected:
   {
     SCOPED_TRACE(settings + " in " + std::to_string(n) + " tiles");
     const std::string whole = path("whole.exr"), merged = path("merged.exr");
-    auto r = runShadelab("render " + settings + size() + "-o " + whole);
+    auto r = runShadelab("render --validate " + settings + size() + "-o " + whole);
     ASSERT_EQ(r.exitCode, 0) << r.err;
     std::string tiles;
     for (int k = 1; k <= n; ++k) {
       const std::string t = path("t" + std::to_string(k) + ".exr");
-      std::string args = "render " + settings + size();  // (one long concatenation trips GCC 12's -Wstringop-overflow)
+      std::string args = "render --validate " + settings + size();  // (one long concatenation trips GCC 12's -Wstringop-overflow)
       args += "--tile " + std::to_string(k) + "/" + std::to_string(n) + " -o " + t;
       r = runShadelab(args);
       ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -60,7 +60,7 @@ TEST_F(Tiles, RasterTilesMergeToTheWholeImageAtEveryShading)
 {
   for (const char* shading : {"flat", "gouraud", "phong"})
     for (int n : {1, 2, 7})
-      expectTilesMergeToTheWhole(std::string("--shading ") + shading + " --tessellation 8 --exr-type float --validate", n);
+      expectTilesMergeToTheWhole(std::string("--shading ") + shading + " --tessellation 8 --exr-type float", n);
 }
 
 TEST_F(Tiles, AntiAliasedAndHalfTilesMergeToTheWholeImage)
@@ -74,7 +74,7 @@ TEST_F(Tiles, AntiAliasedAndHalfTilesMergeToTheWholeImage)
 TEST_F(Tiles, RayTracedTilesMergeToTheWholeImage)
 {
   for (int n : {1, 2, 7})
-    expectTilesMergeToTheWhole("--renderer ray --spp 2 --exr-type float --aov depth,instance --validate", n);
+    expectTilesMergeToTheWhole("--renderer ray --spp 2 --exr-type float --aov depth,instance", n);
   expectTilesMergeToTheWhole("--renderer ray", kH);
 }
 
@@ -82,9 +82,9 @@ TEST_F(Tiles, ARegionIsTheSamePixelsOfTheWholeImage)
 {
   for (const char* renderer : {"raster", "ray"}) {
     const std::string settings = std::string("--renderer ") + renderer + " --spp 2 --exr-type float" + size();
-    auto r = runShadelab("render " + settings + "-o " + path("whole.exr"));
+    auto r = runShadelab("render --validate " + settings + "-o " + path("whole.exr"));
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    r = runShadelab("render " + settings + "--region 7,3,29,11 -o " + path("box.exr"));
+    r = runShadelab("render --validate " + settings + "--region 7,3,29,11 -o " + path("box.exr"));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const ExrImage whole = readExr(path("whole.exr")), box = readExr(path("box.exr"));
     ASSERT_EQ(box.width, 22u);
@@ -105,15 +105,15 @@ TEST_F(Tiles, ARegionIsTheSamePixelsOfTheWholeImage)
 TEST_F(Tiles, MergeRefusesTilesThatDoNotBelongTogether)
 {
   for (int k = 1; k <= 3; ++k) {
-    const auto r =
-      runShadelab("render" + size() + "--tile " + std::to_string(k) + "/3 -o " + path("t" + std::to_string(k) + ".exr"));
+    const auto r = runShadelab("render --validate" + size() + "--tile " + std::to_string(k) + "/3 -o " +
+                               path("t" + std::to_string(k) + ".exr"));
     ASSERT_EQ(r.exitCode, 0) << r.err;
   }
-  auto r = runShadelab("render --brdf lambert" + size() + "--tile 3/3 -o " + path("lambert3.exr"));
+  auto r = runShadelab("render --validate --brdf lambert" + size() + "--tile 3/3 -o " + path("lambert3.exr"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  r = runShadelab("render -W 40 -H 15 --tile 3/3 -o " + path("taller3.exr"));
+  r = runShadelab("render --validate -W 40 -H 15 --tile 3/3 -o " + path("taller3.exr"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  r = runShadelab("render" + size() + "--tile 2/2 -o " + path("half2.exr"));
+  r = runShadelab("render --validate" + size() + "--tile 2/2 -o " + path("half2.exr"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::ofstream(path("out.exr")) << "old";
   const std::string t1 = path("t1.exr"), t2 = path("t2.exr"), t3 = path("t3.exr");
@@ -144,11 +144,12 @@ TEST_F(Tiles, MergeRefusesTilesThatDoNotBelongTogether)
 
 TEST_F(Tiles, EachFrameOfASequenceEqualsTheFrameRenderedAlone)
 {
-  auto r = runShadelab("render" + size() + "--frames 0:2 --orbit 30 -o " + path("f.####.exr") + " --png " + path("f.####.png"));
+  auto r = runShadelab("render --validate" + size() + "--frames 0:2 --orbit 30 -o " + path("f.####.exr") + " --png " +
+                       path("f.####.png"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   for (int f = 0; f <= 2; ++f) {
     EXPECT_TRUE(std::filesystem::is_regular_file(path("f.000" + std::to_string(f) + ".png")));
-    r = runShadelab("render" + size() + "--frames " + std::to_string(f) + ":" + std::to_string(f) + " --orbit 30 -o " +
+    r = runShadelab("render --validate" + size() + "--frames " + std::to_string(f) + ":" + std::to_string(f) + " --orbit 30 -o " +
                     path("alone.exr"));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const ExrImage seq = readExr(path("f.000" + std::to_string(f) + ".exr")), alone = readExr(path("alone.exr"));
@@ -158,12 +159,13 @@ TEST_F(Tiles, EachFrameOfASequenceEqualsTheFrameRenderedAlone)
   }
   EXPECT_NE(readExr(path("f.0000.exr")).layers, readExr(path("f.0001.exr")).layers);
   // A sweep runs over the sequence: --frame picks one frame of it.
-  r = runShadelab("render --brdf ggx" + size() + "--frames 0:2 --sweep roughness=0.1:0.9 -o " + path("s##.exr"));
+  r = runShadelab("render --validate --brdf ggx" + size() + "--frames 0:2 --sweep roughness=0.1:0.9 -o " + path("s##.exr"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  r = runShadelab("render --brdf ggx" + size() + "--frames 0:2 --frame 1 --sweep roughness=0.1:0.9 -o " + path("one.exr"));
+  r = runShadelab("render --validate --brdf ggx" + size() + "--frames 0:2 --frame 1 --sweep roughness=0.1:0.9 -o " +
+                  path("one.exr"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(readExr(path("s01.exr")).layers, readExr(path("one.exr")).layers);
-  r = runShadelab("render --brdf ggx --param roughness=0.5" + size() + "-o " + path("mid.exr"));
+  r = runShadelab("render --validate --brdf ggx --param roughness=0.5" + size() + "-o " + path("mid.exr"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(readExr(path("s01.exr")).layers, readExr(path("mid.exr")).layers);
 }
@@ -188,12 +190,12 @@ TEST_F(Tiles, BadSplitsAreUsageErrors)
     {"--frames 0:2 --frame 3", "--frame 3 is not in --frames 0:2"},
   };
   for (const auto& [args, what] : cases) {
-    const auto r = runShadelab("render" + size() + args + " -o " + path("x.exr"));
+    const auto r = runShadelab("render --validate" + size() + args + " -o " + path("x.exr"));
     EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find(what), std::string::npos) << args << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(path("x.exr"))) << args;
   }
-  const auto r = runShadelab("render" + size() + "--frames 0:1 -o " + path("x.exr"));
+  const auto r = runShadelab("render --validate" + size() + "--frames 0:1 -o " + path("x.exr"));
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("needs a run of #"), std::string::npos) << r.err;
 }
