@@ -220,9 +220,9 @@ int runFrames(const std::string& mode, uint32_t w, uint32_t h, uint32_t frames, 
   std::vector<std::pair<uint32_t, uint32_t>> ranges;  // first index, base vertex
   for (const shadelab::Mesh& m : scene.meshes) {
     ranges.emplace_back(uint32_t(indices.size()), uint32_t(interleaved.size() / 2));
-    for (const shadelab::Vertex& v : m.vertices) {
-      interleaved.push_back(v.position);
-      interleaved.push_back(v.normal);
+    for (size_t i = 0; i < m.vertexCount(); ++i) {
+      interleaved.push_back(m.positions[i]);
+      interleaved.push_back(m.normals[i]);
     }
     indices.insert(indices.end(), m.indices.begin(), m.indices.end());
   }

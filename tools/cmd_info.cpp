@@ -43,7 +43,7 @@ void runInfo(const InfoArgs& a)
   size_t triangles = 0, drawn = 0, vertices = 0;
   for (const Mesh& m : scene.meshes) {
     triangles += m.indices.size() / 3;
-    vertices += m.vertices.size();
+    vertices += m.vertexCount();
   }
   for (const Instance& i : scene.instances)
     drawn += scene.meshes[i.mesh].indices.size() / 3;

@@ -239,9 +239,9 @@ public:
                std::to_string(std::chrono::duration<double>(now - last_).count()).substr(0, 5) + " s";
     last_ = now;
   }
-  // With what the process read (every file: the scene, caches, shaders; /proc/self/io's rchar)
-  // and its peak resident memory.
-  void print() const
+  // With what the process read (every file: the scene, caches, shaders; /proc/self/io's rchar,
+  // plus the scene's mapped files, which no read call sees) and its peak resident memory.
+  void print(uint64_t mappedBytes) const
   {
     if (!enabled_) return;
     std::string extra;
@@ -250,7 +250,7 @@ public:
       if (key == "rchar:") {
         double bytes = 0;
         io >> bytes;
-        extra += ", read " + formatMebibytes(bytes);
+        extra += ", read " + formatMebibytes(bytes + double(mappedBytes));
         break;
       }
     rusage usage{};
@@ -549,7 +549,7 @@ void runRender(const RenderArgs& a)
              aovs ? aovChannels(image.aovs, aovs) : std::vector<ExrChannel>{}, window);
     if (png.valid()) png.get();
     timer.mark("exr+png");
-    if (f == lastFrame) timer.print();
+    if (f == lastFrame) timer.print(scene.mappedBytes);
 
     const uint32_t messages = ctx.validationLog().count;
     std::printf("shadelab: wrote %s%s%s (%ux%u, %s, %s shading) in %.3f s (render %.3f s) on %s\n", outPath.c_str(),

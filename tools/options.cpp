@@ -110,15 +110,20 @@ void checkTessellationFitsDevice(int64_t rings, const Context& ctx)
 {
   const auto props =
     ctx.physicalDevice().getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceMaintenance3Properties>();
-  const uint64_t largest = std::min<uint64_t>(ctx.limits().maxStorageBufferRange,
-                                              props.get<vk::PhysicalDeviceMaintenance3Properties>().maxMemoryAllocationSize);
-  auto fits = [&](const MeshSize& m) { return m.vertexBytes() <= largest && m.indexBytes() <= largest; };
+  // Each stream is its own buffer; positions and indices are also storage buffers (flat shading
+  // pulls its corners from them), and the tangents are the largest stream.
+  const uint64_t storage = ctx.limits().maxStorageBufferRange;
+  const uint64_t allocation = props.get<vk::PhysicalDeviceMaintenance3Properties>().maxMemoryAllocationSize;
+  auto fits = [&](const MeshSize& m) {
+    return m.vertices * sizeof(glm::vec3) <= storage && m.indexBytes() <= storage && m.vertices * sizeof(glm::vec4) <= allocation;
+  };
   const MeshSize need = sphereSize(uint32_t(rings));
   if (!fits(need))
-    throw UsageError("--tessellation " + std::to_string(rings) + ": the spheres' vertex buffer (" +
-                     megabytes(need.vertexBytes()) + ") exceeds the " + megabytes(largest) + " one buffer may have on " +
-                     ctx.deviceInfo().name + " (maxStorageBufferRange, maxMemoryAllocationSize); at most " +
-                     std::to_string(largestFitting(fits)) + " rings there");
+    throw UsageError("--tessellation " + std::to_string(rings) + ": the spheres' position and index streams (" +
+                     megabytes(need.vertices * sizeof(glm::vec3)) + ", " + megabytes(need.indexBytes()) + ") exceed the " +
+                     megabytes(storage) + " one storage buffer may have on " + ctx.deviceInfo().name +
+                     " (maxStorageBufferRange, maxMemoryAllocationSize); at most " + std::to_string(largestFitting(fits)) +
+                     " rings there");
 }
 
 }  // namespace shadelab

@@ -6,45 +6,80 @@
 
 #include "common/shared_layout.h"
 
-#include <tbb/parallel_for.h>
-
 #include "error.h"
 
 namespace shadelab {
 
-static_assert(sizeof(Vertex) == SL_VERTEX_FLOATS * sizeof(float), "the shaders pull vertices as 16 floats");
-
 namespace {
 
-// The meshes' vertices (or indices) one after the other in one buffer, each written straight into
-// it: mapped device memory on CPU and integrated devices, else one staging buffer copied once. No
-// concatenated host copy (for 4M triangles that copy was 179 MB and, in first-touched pages, 0.4 s);
-// meshes in parallel, since first touching the pages is most of the cost.
-template <class T>
-Buffer meshBuffer(const Context& ctx, const std::vector<Mesh>& meshes, const std::vector<T> Mesh::*part,
-                  vk::BufferUsageFlags usage)
-{
-  std::vector<size_t> first(meshes.size() + 1, 0);
-  for (size_t m = 0; m < meshes.size(); ++m)
-    first[m + 1] = first[m] + (meshes[m].*part).size();
-  const vk::DeviceSize bytes = std::max<vk::DeviceSize>(first.back() * sizeof(T), 16);
-  Buffer b = createBuffer(ctx, bytes, usage | vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Device);
-  Buffer staging;
-  T* out = static_cast<T*>(b.mapped);
-  if (!out) {
-    staging = createBuffer(ctx, bytes, vk::BufferUsageFlagBits::eTransferSrc, MemoryUse::Upload);
-    out = static_cast<T*>(staging.mapped);
+// Every mesh's streams on the device, each written once. Where the device imports host memory
+// and that memory is its own (a CPU or integrated device), a buffer is imported over the stream's
+// pages and nothing is copied: for 4M triangles a copy was 179 MB, and first-touched pages cost
+// more than the draw. Elsewhere the streams go through one staging buffer, copied in one submission.
+class StreamUpload {
+public:
+  StreamUpload(const Context& ctx, GpuScene& g) : ctx_(ctx), g_(g)
+  {
+    const vk::DeviceSize align = ctx.hostImportAlignment();
+    const auto type = ctx.deviceInfo().type;
+    inPlace_ = align != 0 && kStreamPage % align == 0 &&
+               (type == vk::PhysicalDeviceType::eCpu || type == vk::PhysicalDeviceType::eIntegratedGpu);
   }
-  tbb::parallel_for(size_t(0), meshes.size(), [&](size_t m) {
-    const std::vector<T>& v = meshes[m].*part;
-    if (!v.empty()) std::memcpy(out + first[m], v.data(), v.size() * sizeof(T));
-  });
-  if (*staging.buffer)
-    ctx.submitAndWait([&](vk::CommandBuffer cmd) {
-      cmd.copyBuffer(*staging.buffer, *b.buffer, vk::BufferCopy{.srcOffset = 0, .dstOffset = 0, .size = bytes});
+
+  template <class T>
+  Buffer stream(const Stream<T>& s, vk::BufferUsageFlags usage)
+  {
+    if (s.empty()) return {};
+    const vk::DeviceSize bytes = s.size() * sizeof(T);
+    if (inPlace_) {
+      const size_t whole = stream_pages::retain(s.data());
+      StreamPagesHold hold(s.data());
+      if (std::optional<Buffer> b = importHostMemory(ctx_, const_cast<T*>(s.data()), whole, usage, kStreamPage)) {
+        g_.pages.push_back(std::move(hold));
+        return std::move(*b);
+      }
+    }
+    Buffer b = createBuffer(ctx_, bytes, usage | vk::BufferUsageFlagBits::eTransferDst, MemoryUse::Device);
+    if (b.mapped) {
+      std::memcpy(b.mapped, s.data(), bytes);
+    } else {
+      copies_.push_back({s.data(), bytes, *b.buffer});
+      staged_ += bytes;
+    }
+    return b;
+  }
+
+  // The staged streams' copies, in one submission.
+  void finish()
+  {
+    if (copies_.empty()) return;
+    Buffer staging = createBuffer(ctx_, staged_, vk::BufferUsageFlagBits::eTransferSrc, MemoryUse::Upload);
+    vk::DeviceSize at = 0;
+    for (Copy& c : copies_) {
+      std::memcpy(static_cast<std::byte*>(staging.mapped) + at, c.data, c.bytes);
+      c.at = at;
+      at += c.bytes;
+    }
+    ctx_.submitAndWait([&](vk::CommandBuffer cmd) {
+      for (const Copy& c : copies_)
+        cmd.copyBuffer(*staging.buffer, c.to, vk::BufferCopy{.srcOffset = c.at, .dstOffset = 0, .size = c.bytes});
     });
-  return b;
-}
+    copies_.clear();
+  }
+
+private:
+  struct Copy {
+    const void* data;
+    vk::DeviceSize bytes;
+    vk::Buffer to;
+    vk::DeviceSize at = 0;
+  };
+  const Context& ctx_;
+  GpuScene& g_;
+  bool inPlace_ = false;
+  std::vector<Copy> copies_;
+  vk::DeviceSize staged_ = 0;
+};
 
 vk::SamplerAddressMode addressMode(Texture::Wrap w)
 {
@@ -213,17 +248,6 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
   g.paramBytes = paramCount * sizeof(glm::vec4);
   g.paramStride = roundUp(g.paramBytes);
   g.instanceStride = roundUp(sizeof(gpu::GpuInstance));
-  size_t vertexCount = 0, indexCount = 0;
-  for (const Mesh& mesh : scene.meshes) {
-    GpuMeshRange r;
-    r.firstIndex = uint32_t(indexCount);
-    r.indexCount = uint32_t(mesh.indices.size());
-    r.vertexOffset = int32_t(vertexCount);
-    vertexCount += mesh.vertices.size();
-    indexCount += mesh.indices.size();
-    g.meshes.push_back(r);
-  }
-
   // Byte images of the two dynamic uniform buffers, one aligned record per instance.
   // At least one record, so that a descriptor's range fits even in an empty scene.
   const size_t records = std::max<size_t>(scene.instances.size(), 1);
@@ -260,8 +284,24 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
   });
 
   using U = vk::BufferUsageFlagBits;
-  g.vertices = meshBuffer(ctx, scene.meshes, &Mesh::vertices, U::eVertexBuffer | U::eStorageBuffer);
-  g.indices = meshBuffer(ctx, scene.meshes, &Mesh::indices, U::eIndexBuffer | U::eStorageBuffer);
+  StreamUpload upload(ctx, g);
+  for (const Mesh& mesh : scene.meshes) {
+    GpuMesh& m = g.meshes.emplace_back();
+    // Positions and indices are also storage buffers: flat shading pulls its corners from them.
+    m.positions = upload.stream(mesh.positions, U::eVertexBuffer | U::eStorageBuffer);
+    m.normals = upload.stream(mesh.normals, U::eVertexBuffer);
+    m.tangents = upload.stream(mesh.tangents, U::eVertexBuffer);
+    m.uvs = upload.stream(mesh.uvs, U::eVertexBuffer);
+    m.colors = upload.stream(mesh.colors, U::eVertexBuffer);
+    m.indices = upload.stream(mesh.indices, U::eIndexBuffer | U::eStorageBuffer);
+    m.indexCount = uint32_t(mesh.indices.size());
+  }
+  upload.finish();
+  std::array<float, 12> defaults{};
+  std::memcpy(defaults.data() + GpuScene::kDefaultTangentOffset / 4, &kDefaultTangent, sizeof(kDefaultTangent));
+  std::memcpy(defaults.data() + GpuScene::kDefaultColorOffset / 4, &kDefaultColor, sizeof(kDefaultColor));
+  std::memcpy(defaults.data() + GpuScene::kDefaultUvOffset / 4, &kDefaultUv, sizeof(kDefaultUv));
+  g.defaults = createBufferWith<float>(ctx, defaults, U::eVertexBuffer);
   g.instances = createBufferWith<std::byte>(ctx, instances, U::eUniformBuffer);
   g.lights = createBufferWith<gpu::GpuLight>(ctx, lights, U::eUniformBuffer);
   g.brdfParams = createBufferWith<std::byte>(ctx, params, U::eUniformBuffer);

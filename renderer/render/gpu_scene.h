@@ -1,9 +1,10 @@
-// A scene uploaded for drawing: one vertex and one index buffer for all meshes, the instance table
-// with each instance's BRDF parameters, and the lights.
+// A scene uploaded for drawing: each mesh's streams, the instance table with each instance's BRDF
+// parameters, and the lights.
 #pragma once
 
 #include <array>
 #include <optional>
+#include <utility>
 
 #include "brdf/model_glsl.h"
 #include "common/shared_layout.h"
@@ -12,9 +13,27 @@
 
 namespace shadelab {
 
-struct GpuMeshRange {
-  uint32_t firstIndex = 0, indexCount = 0;
-  int32_t vertexOffset = 0;
+// One buffer per stream of a Mesh, none for an empty stream (draws read GpuScene::defaults). On a
+// device that imports host memory and shares it (CPU, integrated), a buffer is the stream's own
+// pages (scene/stream.h): the scene's geometry exists once.
+struct GpuMesh {
+  Buffer positions, normals, tangents, uvs, colors, indices;
+  uint32_t indexCount = 0;
+};
+
+// Holds a stream's pages for a buffer imported over them (stream_pages::retain).
+class StreamPagesHold {
+public:
+  explicit StreamPagesHold(const void* data) : data_(data) {}
+  StreamPagesHold(StreamPagesHold&& o) noexcept : data_(std::exchange(o.data_, nullptr)) {}
+  StreamPagesHold& operator=(StreamPagesHold&&) = delete;
+  ~StreamPagesHold()
+  {
+    if (data_) stream_pages::release(data_);
+  }
+
+private:
+  const void* data_;
 };
 
 // A scene texture on the device: one image with mipmaps, viewed as sRGB (colour slots) and as
@@ -27,11 +46,17 @@ struct GpuTexture {
 };
 
 struct GpuScene {
-  Buffer vertices, indices, instances, lights, brdfParams;
+  // Before the buffers, so that the pages outlive the memory imported over them.
+  std::vector<StreamPagesHold> pages;
+  std::vector<GpuMesh> meshes;
+  // What a mesh without a tangent, uv or colour stream reads at every vertex (stride 0):
+  // kDefaultTangent, kDefaultColor and kDefaultUv at these offsets.
+  Buffer defaults;
+  static constexpr vk::DeviceSize kDefaultTangentOffset = 0, kDefaultColorOffset = 16, kDefaultUvOffset = 32;
+  Buffer instances, lights, brdfParams;
   std::vector<GpuTexture> textures;  // Scene::textures[i], then a white texel for absent textures
   // Per instance: texture indices (into `textures`) of base colour, metallic-roughness, normal, emissive.
   std::vector<std::array<uint32_t, 4>> instanceTextures;
-  std::vector<GpuMeshRange> meshes;
   std::vector<uint32_t> instanceMesh;     // mesh of each instance
   std::vector<bool> instanceDoubleSided;  // cull mode of each instance
   // Bytes between consecutive instances in `instances` and parameter sets in `brdfParams`, both

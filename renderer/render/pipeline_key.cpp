@@ -78,7 +78,7 @@ SceneFeatures sceneFeatures(const Scene& scene, const BrdfModel& model, uint32_t
   }
   for (const Mesh& mesh : scene.meshes)
     f.materialInputs |=
-      std::any_of(mesh.vertices.begin(), mesh.vertices.end(), [](const Vertex& v) { return v.color != glm::vec4(1.0f); });
+      std::any_of(mesh.colors.begin(), mesh.colors.end(), [](const glm::vec4& c) { return c != kDefaultColor; });
   return f;
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <tuple>
 
 #include <glm/gtc/packing.hpp>
 
@@ -36,7 +37,7 @@ constexpr size_t kPassesPerSubmit = 16;
 constexpr vk::Format kAovFormats[] = {vk::Format::eR32G32B32A32Sfloat, vk::Format::eR32G32B32A32Sfloat,
                                       vk::Format::eR32G32B32A32Sfloat, vk::Format::eR32G32Uint};
 // Set 0. The instance and its parameter set are dynamic uniform buffers (one record per draw); the
-// frame and the lights are uniform buffers; flat shading pulls its vertices from storage buffers.
+// frame and the lights are uniform buffers.
 struct SetBinding {
   uint32_t binding;
   vk::DescriptorType type;
@@ -45,8 +46,6 @@ constexpr SetBinding kBindings[] = {{SL_BINDING_FRAME, vk::DescriptorType::eUnif
                                     {SL_BINDING_INSTANCES, vk::DescriptorType::eUniformBufferDynamic},
                                     {SL_BINDING_LIGHTS, vk::DescriptorType::eUniformBuffer},
                                     {SL_BINDING_BRDF_PARAMS, vk::DescriptorType::eUniformBufferDynamic},
-                                    {SL_BINDING_INDICES, vk::DescriptorType::eStorageBuffer},
-                                    {SL_BINDING_VERTICES, vk::DescriptorType::eStorageBuffer},
                                     {SL_BINDING_BRDF_LOOPS, vk::DescriptorType::eStorageBuffer},
                                     {SL_BINDING_MEASURED, vk::DescriptorType::eStorageBuffer}};
 constexpr auto kStages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
@@ -56,18 +55,20 @@ constexpr auto kStages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagB
 vk::raii::Pipeline createPipeline(const vk::raii::Device& device, vk::PipelineLayout layout, const RasterPipelineKey& key,
                                   vk::ShaderModule vertex, vk::ShaderModule fragment)
 {
-  const vk::VertexInputBindingDescription binding{
-    .binding = 0, .stride = sizeof(Vertex), .inputRate = vk::VertexInputRate::eVertex};
-  const vk::VertexInputAttributeDescription attributes[] = {
-    {.location = 0, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, position)},
-    {.location = 1, .binding = 0, .format = vk::Format::eR32G32B32Sfloat, .offset = offsetof(Vertex, normal)},
-    {.location = 2, .binding = 0, .format = vk::Format::eR32G32B32A32Sfloat, .offset = offsetof(Vertex, tangent)},
-    {.location = 3, .binding = 0, .format = vk::Format::eR32G32Sfloat, .offset = offsetof(Vertex, uv)},
-    {.location = 4, .binding = 0, .format = vk::Format::eR32G32B32A32Sfloat, .offset = offsetof(Vertex, color)}};
+  // One binding per stream (Mesh), in the locations' order; the strides are set per draw, 0 where
+  // the mesh has no such stream and the draw reads GpuScene::defaults.
+  const vk::Format formats[] = {vk::Format::eR32G32B32Sfloat, vk::Format::eR32G32B32Sfloat, vk::Format::eR32G32B32A32Sfloat,
+                                vk::Format::eR32G32Sfloat, vk::Format::eR32G32B32A32Sfloat};
+  vk::VertexInputBindingDescription bindings[std::size(formats)];
+  vk::VertexInputAttributeDescription attributes[std::size(formats)];
+  for (uint32_t i = 0; i < std::size(formats); ++i) {
+    bindings[i] = {.binding = i, .stride = 0, .inputRate = vk::VertexInputRate::eVertex};
+    attributes[i] = {.location = i, .binding = i, .format = formats[i], .offset = 0};
+  }
   const bool pulled = key.variant.pullsVertices();
   const vk::PipelineVertexInputStateCreateInfo vertexInput{
-    .vertexBindingDescriptionCount = pulled ? 0u : 1u,
-    .pVertexBindingDescriptions = &binding,
+    .vertexBindingDescriptionCount = pulled ? 0u : uint32_t(std::size(bindings)),
+    .pVertexBindingDescriptions = bindings,
     .vertexAttributeDescriptionCount = pulled ? 0u : uint32_t(std::size(attributes)),
     .pVertexAttributeDescriptions = attributes};
   const vk::PipelineInputAssemblyStateCreateInfo inputAssembly{.topology = vk::PrimitiveTopology::eTriangleList};
@@ -95,8 +96,10 @@ vk::raii::Pipeline createPipeline(const vk::raii::Device& device, vk::PipelineLa
   std::vector<vk::PipelineColorBlendAttachmentState> blends(key.aovPass ? std::size(kAovFormats) : 1, blendAttachment);
   if (key.aovPass) blends.back().blendEnable = VK_FALSE;
   const vk::PipelineColorBlendStateCreateInfo blend{.attachmentCount = uint32_t(blends.size()), .pAttachments = blends.data()};
-  const vk::DynamicState dynamicStates[] = {vk::DynamicState::eViewport, vk::DynamicState::eScissor, vk::DynamicState::eCullMode};
-  const vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = uint32_t(std::size(dynamicStates)),
+  // A pulling variant has no vertex bindings, so no strides to set.
+  const vk::DynamicState dynamicStates[] = {vk::DynamicState::eViewport, vk::DynamicState::eScissor, vk::DynamicState::eCullMode,
+                                            vk::DynamicState::eVertexInputBindingStride};
+  const vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = uint32_t(std::size(dynamicStates)) - (pulled ? 1u : 0u),
                                                    .pDynamicStates = dynamicStates};
   const vk::PipelineRenderingCreateInfo rendering{.colorAttachmentCount = uint32_t(blends.size()),
                                                   .pColorAttachmentFormats = key.aovPass ? kAovFormats : &key.colorFormat,
@@ -119,6 +122,26 @@ vk::raii::Pipeline createPipeline(const vk::raii::Device& device, vk::PipelineLa
                                                            .pColorBlendState = &blend,
                                                            .pDynamicState = &dynamic,
                                                            .layout = layout});
+}
+
+// Binds a mesh's streams to the pipelines' five vertex bindings and its index stream; a stream
+// the mesh lacks is its default (GpuScene::defaults) at stride 0.
+void bindStreams(vk::CommandBuffer cmd, const GpuScene& scene, const GpuMesh& m)
+{
+  const vk::Buffer defaults = *scene.defaults.buffer;
+  auto pick = [&](const Buffer& b, vk::DeviceSize stride, vk::DeviceSize fallback) {
+    return *b.buffer ? std::tuple{*b.buffer, vk::DeviceSize(0), stride} : std::tuple{defaults, fallback, vk::DeviceSize(0)};
+  };
+  const std::tuple<vk::Buffer, vk::DeviceSize, vk::DeviceSize> streams[] = {
+    pick(m.positions, sizeof(glm::vec3), 0), pick(m.normals, sizeof(glm::vec3), 0),
+    pick(m.tangents, sizeof(glm::vec4), GpuScene::kDefaultTangentOffset),
+    pick(m.uvs, sizeof(glm::vec2), GpuScene::kDefaultUvOffset), pick(m.colors, sizeof(glm::vec4), GpuScene::kDefaultColorOffset)};
+  std::array<vk::Buffer, 5> buffers;
+  std::array<vk::DeviceSize, 5> offsets, strides;
+  for (size_t k = 0; k < 5; ++k)
+    std::tie(buffers[k], offsets[k], strides[k]) = streams[k];
+  cmd.bindVertexBuffers2(0, buffers, offsets, nullptr, strides);
+  cmd.bindIndexBuffer(*m.indices.buffer, 0, vk::IndexType::eUint32);
 }
 
 // Equal but for the baked viewpoint.
@@ -162,11 +185,24 @@ RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx), policy_(bakePoli
   materialSetLayout_ = vk::raii::DescriptorSetLayout(
     ctx.device(),
     vk::DescriptorSetLayoutCreateInfo{.bindingCount = uint32_t(textureBindings.size()), .pBindings = textureBindings.data()});
-  const vk::DescriptorSetLayout layouts[] = {*setLayout_, *materialSetLayout_};
+  const vk::DescriptorSetLayoutBinding meshBindings[] = {{.binding = SL_BINDING_INDICES,
+                                                          .descriptorType = vk::DescriptorType::eStorageBuffer,
+                                                          .descriptorCount = 1,
+                                                          .stageFlags = kStages},
+                                                         {.binding = SL_BINDING_POSITIONS,
+                                                          .descriptorType = vk::DescriptorType::eStorageBuffer,
+                                                          .descriptorCount = 1,
+                                                          .stageFlags = kStages}};
+  meshSetLayout_ = vk::raii::DescriptorSetLayout(
+    ctx.device(),
+    vk::DescriptorSetLayoutCreateInfo{.bindingCount = uint32_t(std::size(meshBindings)), .pBindings = meshBindings});
+  const vk::DescriptorSetLayout layouts[] = {*setLayout_, *materialSetLayout_, *meshSetLayout_};
   const vk::PushConstantRange push{.stageFlags = kStages, .offset = 0, .size = sizeof(gpu::GpuRasterPush)};
-  pipelineLayout_ = vk::raii::PipelineLayout(
-    ctx.device(), vk::PipelineLayoutCreateInfo{
-                    .setLayoutCount = 2, .pSetLayouts = layouts, .pushConstantRangeCount = 1, .pPushConstantRanges = &push});
+  pipelineLayout_ =
+    vk::raii::PipelineLayout(ctx.device(), vk::PipelineLayoutCreateInfo{.setLayoutCount = uint32_t(std::size(layouts)),
+                                                                        .pSetLayouts = layouts,
+                                                                        .pushConstantRangeCount = 1,
+                                                                        .pPushConstantRanges = &push});
   std::vector<vk::DescriptorPoolSize> sizes;
   for (const auto& [type, count] : typeCounts)
     sizes.push_back({type, count});
@@ -206,6 +242,7 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   measured_.set(model);
   writeSceneSet();
   writeMaterialSets();
+  writeMeshSets();
 }
 
 void RasterRenderer::writeSceneSet()
@@ -216,7 +253,6 @@ void RasterRenderer::writeSceneSet()
   // In kBindings' order; a dynamic buffer's range is one record.
   const vk::DescriptorBufferInfo infos[] = {info(frame_),          info(scene_->instances, sizeof(gpu::GpuInstance)),
                                             info(scene_->lights),  info(scene_->brdfParams, scene_->paramBytes),
-                                            info(scene_->indices), info(scene_->vertices),
                                             info(loops_.buffer()), info(measured_.buffer())};
   static_assert(std::size(infos) == std::size(kBindings));
   std::vector<vk::WriteDescriptorSet> writes;
@@ -265,6 +301,47 @@ void RasterRenderer::writeMaterialSets()
                                .descriptorType = vk::DescriptorType::eCombinedImageSampler,
                                .pImageInfo = &images[k]});
     ctx_.device().updateDescriptorSets(textureWrites, {});
+  }
+}
+
+void RasterRenderer::writeMeshSets()
+{
+  meshSets_ = vk::raii::DescriptorSets(nullptr);
+  meshPool_ = vk::raii::DescriptorPool(nullptr);
+  // Only meshes with triangles are drawn; each of those has both streams.
+  std::vector<vk::DescriptorSetLayout> setLayouts;
+  for (const GpuMesh& m : scene_->meshes)
+    if (m.indexCount > 0) setLayouts.push_back(*meshSetLayout_);
+  if (setLayouts.empty()) return;
+  const vk::DescriptorPoolSize size{vk::DescriptorType::eStorageBuffer, uint32_t(2 * setLayouts.size())};
+  meshPool_ = vk::raii::DescriptorPool(ctx_.device(),
+                                       vk::DescriptorPoolCreateInfo{.flags = vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
+                                                                    .maxSets = uint32_t(setLayouts.size()),
+                                                                    .poolSizeCount = 1,
+                                                                    .pPoolSizes = &size});
+  meshSets_ =
+    vk::raii::DescriptorSets(ctx_.device(), vk::DescriptorSetAllocateInfo{.descriptorPool = *meshPool_,
+                                                                          .descriptorSetCount = uint32_t(setLayouts.size()),
+                                                                          .pSetLayouts = setLayouts.data()});
+  meshSet_.assign(scene_->meshes.size(), 0);
+  uint32_t next = 0;
+  for (size_t i = 0; i < scene_->meshes.size(); ++i) {
+    const GpuMesh& m = scene_->meshes[i];
+    if (m.indexCount == 0) continue;
+    meshSet_[i] = next;
+    const vk::DescriptorBufferInfo infos[] = {{*m.indices.buffer, 0, VK_WHOLE_SIZE}, {*m.positions.buffer, 0, VK_WHOLE_SIZE}};
+    const vk::WriteDescriptorSet writes[] = {{.dstSet = *meshSets_[next],
+                                              .dstBinding = SL_BINDING_INDICES,
+                                              .descriptorCount = 1,
+                                              .descriptorType = vk::DescriptorType::eStorageBuffer,
+                                              .pBufferInfo = &infos[0]},
+                                             {.dstSet = *meshSets_[next],
+                                              .dstBinding = SL_BINDING_POSITIONS,
+                                              .descriptorCount = 1,
+                                              .descriptorType = vk::DescriptorType::eStorageBuffer,
+                                              .pBufferInfo = &infos[1]}};
+    ctx_.device().updateDescriptorSets(writes, {});
+    ++next;
   }
 }
 
@@ -410,20 +487,24 @@ void RasterRenderer::recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pi
   // pixels are drawn exactly as in the whole image.
   cmd.setViewport(0, vk::Viewport{0.0f, 0.0f, float(t.width), float(t.height), 0.0f, 1.0f});
   cmd.setScissor(0, area);
-  if (!pulled) {
-    cmd.bindVertexBuffers(0, *scene_->vertices.buffer, vk::DeviceSize(0));
-    cmd.bindIndexBuffer(*scene_->indices.buffer, 0, vk::IndexType::eUint32);
-  }
   // The sample at offset o from the pixels' centres is where the centres see the image moved by -o.
   const float jitterX = -2.0f * sample.offset.x / float(t.width), jitterY = -2.0f * sample.offset.y / float(t.height);
   std::optional<vk::CullModeFlags> cull;
-  std::optional<uint32_t> boundSet;
+  std::optional<uint32_t> boundSet, boundMesh;
   for (size_t g = 0; g < pipes.size(); ++g) {
     // Each group's pipeline; the bound sets and the cull mode stay (one pipeline layout).
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, pipes[g]);
     for (uint32_t i : groups_[g].instances) {
-      const GpuMeshRange& m = scene_->meshes[scene_->instanceMesh[i]];
+      const uint32_t mesh = scene_->instanceMesh[i];
+      const GpuMesh& m = scene_->meshes[mesh];
       if (m.indexCount == 0) continue;
+      if (boundMesh != mesh) {
+        if (pulled)
+          cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 2, *meshSets_[meshSet_[mesh]], {});
+        else
+          bindStreams(cmd, *scene_, m);
+      }
+      boundMesh = mesh;
       if (boundSet != instanceMaterialSet_[i])
         cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 1, *materialSets_[instanceMaterialSet_[i]],
                                {});
@@ -434,12 +515,12 @@ void RasterRenderer::recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pi
       // Dynamic offsets in binding order: the instance, then its parameter set.
       const uint32_t offsets[] = {uint32_t(i * scene_->instanceStride), uint32_t(i * scene_->paramStride)};
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);
-      const gpu::GpuRasterPush push{m.firstIndex, m.vertexOffset, jitterX, jitterY, sample.weight};
+      const gpu::GpuRasterPush push{jitterX, jitterY, sample.weight};
       cmd.pushConstants<gpu::GpuRasterPush>(*pipelineLayout_, kStages, 0, push);
       if (pulled)
         cmd.draw(m.indexCount, 1, 0, 0);
       else
-        cmd.drawIndexed(m.indexCount, 1, m.firstIndex, m.vertexOffset, 0);
+        cmd.drawIndexed(m.indexCount, 1, 0, 0, 0);
     }
   }
 }

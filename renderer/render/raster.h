@@ -122,6 +122,8 @@ private:
   };
   void writeSceneSet();
   void writeMaterialSets();
+  // One set per mesh: its index and position streams, which flat shading pulls its corners from.
+  void writeMeshSets();
   void writeFrameConstants(const Camera& camera, const RenderOptions& options);
   // How recorded passes end: more passes follow in another submission, nothing more (the frame
   // loop), a copy of `color` into readbackTo, or `color` made readable by the host (an image over
@@ -157,6 +159,7 @@ private:
   BakePolicy policy_;
   vk::raii::DescriptorSetLayout setLayout_{nullptr};
   vk::raii::DescriptorSetLayout materialSetLayout_{nullptr};
+  vk::raii::DescriptorSetLayout meshSetLayout_{nullptr};
   vk::raii::PipelineLayout pipelineLayout_{nullptr};
   vk::raii::DescriptorPool descriptorPool_{nullptr};
   vk::raii::DescriptorSet descriptorSet_{nullptr};
@@ -168,6 +171,9 @@ private:
   vk::raii::DescriptorPool materialPool_{nullptr};
   vk::raii::DescriptorSets materialSets_{nullptr};
   std::vector<uint32_t> instanceMaterialSet_;
+  vk::raii::DescriptorPool meshPool_{nullptr};
+  vk::raii::DescriptorSets meshSets_{nullptr};
+  std::vector<uint32_t> meshSet_;  // each mesh's set in meshSets_ (meshes with triangles)
   // The caches hold one model's modules and pipelines: setScene empties them for another model or
   // when sceneKey_ changes.
   std::optional<BrdfModel> model_;

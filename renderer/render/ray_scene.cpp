@@ -45,10 +45,12 @@ RayScene buildRayScene(const Scene& scene)
     const glm::mat3 linear(inst.transform);
     const glm::mat3 normalToWorld = glm::transpose(glm::inverse(linear));
     const uint32_t base = uint32_t(rs.vertices.size());
-    for (const Vertex& v : mesh.vertices) {
-      const glm::vec3 p = glm::vec3(inst.transform * glm::vec4(v.position, 1.0f));
-      rs.vertices.push_back({glm::vec4(p, v.uv.x), glm::vec4(normalToWorld * v.normal, v.uv.y),
-                             glm::vec4(linear * glm::vec3(v.tangent), v.tangent.w), v.color});
+    for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+      const glm::vec3 p = glm::vec3(inst.transform * glm::vec4(mesh.positions[v], 1.0f));
+      const glm::vec2 uv = mesh.uv(v);
+      const glm::vec4 tangent = mesh.tangent(v);
+      rs.vertices.push_back({glm::vec4(p, uv.x), glm::vec4(normalToWorld * mesh.normals[v], uv.y),
+                             glm::vec4(linear * glm::vec3(tangent), tangent.w), mesh.color(v)});
     }
     for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
       const uint32_t a = base + mesh.indices[t], b = base + mesh.indices[t + 1], c = base + mesh.indices[t + 2];

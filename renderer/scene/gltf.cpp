@@ -12,6 +12,10 @@
 #include <numeric>
 #include <optional>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -97,8 +101,53 @@ struct FsHooks {
 
 namespace {
 
-// Not zero-filled first: the read is the only touch of the file's copy.
-std::unique_ptr<uint8_t[]> readFile(const Context& ctx, const fs::path& file, size_t& bytesRead)
+// The file's bytes: mapped, so that the page cache's pages are read in place, with no copy and no
+// first-touched memory; read into memory where it cannot be mapped.
+class FileBytes {
+public:
+  FileBytes() = default;
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  ~FileBytes()
+  {
+    if (mapped_) munmap(const_cast<uint8_t*>(data_), size_);
+  }
+  std::span<const uint8_t> bytes() const { return {data_, size_}; }
+  bool mapped() const { return mapped_; }
+
+  static std::unique_ptr<FileBytes> map(const fs::path& file, size_t size)
+  {
+    auto f = std::make_unique<FileBytes>();
+    f->size_ = size;
+    if (size == 0) return f;
+    const int fd = open(file.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return nullptr;
+    void* p = mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    close(fd);
+    if (p == MAP_FAILED) return nullptr;
+    f->data_ = static_cast<const uint8_t*>(p);
+    f->mapped_ = true;
+    return f;
+  }
+  static std::unique_ptr<FileBytes> read(const fs::path& file, size_t size)
+  {
+    auto f = std::make_unique<FileBytes>();
+    f->copy_.reset(new uint8_t[std::max<size_t>(size, 1)]);  // not zero-filled: the read is its only touch
+    std::ifstream in(file, std::ios::binary);
+    if (!in || !in.read(reinterpret_cast<char*>(f->copy_.get()), std::streamsize(size))) return nullptr;
+    f->data_ = f->copy_.get();
+    f->size_ = size;
+    return f;
+  }
+
+private:
+  const uint8_t* data_ = nullptr;
+  size_t size_ = 0;
+  bool mapped_ = false;
+  std::unique_ptr<uint8_t[]> copy_;
+};
+
+std::unique_ptr<FileBytes> readFile(const Context& ctx, const fs::path& file)
 {
   std::error_code ec;
   const fs::file_status status = fs::status(file, ec);
@@ -108,10 +157,9 @@ std::unique_ptr<uint8_t[]> readFile(const Context& ctx, const fs::path& file, si
   if (ec) ctx.fail("", cat("cannot read: ", ec.message()));
   if (size > ctx.options.limits.maxFileBytes)
     ctx.fail("", cat(size, " bytes exceed the limit of ", ctx.options.limits.maxFileBytes));
-  std::unique_ptr<uint8_t[]> bytes(new uint8_t[std::max<uint64_t>(size, 1)]);
-  std::ifstream in(file, std::ios::binary);
-  if (!in || !in.read(reinterpret_cast<char*>(bytes.get()), std::streamsize(size))) ctx.fail("", "cannot read the file");
-  bytesRead = size_t(size);
+  std::unique_ptr<FileBytes> bytes = FileBytes::map(file, size_t(size));
+  if (!bytes) bytes = FileBytes::read(file, size_t(size));
+  if (!bytes) ctx.fail("", "cannot read the file");
   return bytes;
 }
 
@@ -274,6 +322,7 @@ private:
   struct Plan {
     size_t triangles = 0;
     uint64_t vertices = 0;
+    uint64_t vertexBytes = 0;  // the streams of one vertex
   };
   Plan plan(size_t m, size_t p) const
   {
@@ -286,6 +335,12 @@ private:
     Plan out;
     out.triangles = mode == TINYGLTF_MODE_TRIANGLES ? c / 3 : c >= 3 ? c - 2 : 0;
     out.vertices = prim.attributes.contains("NORMAL") ? vertexCount : uint64_t(out.triangles) * 3;
+    // Positions and normals; uvs, colours and tangents where the file has them, and tangents that
+    // are generated (from uvs).
+    const bool uvs = prim.attributes.contains("TEXCOORD_0");
+    out.vertexBytes = 2 * sizeof(glm::vec3) + (uvs ? sizeof(glm::vec2) : 0) +
+                      (prim.attributes.contains("COLOR_0") ? sizeof(glm::vec4) : 0) +
+                      (prim.attributes.contains("TANGENT") || uvs ? sizeof(glm::vec4) : 0);
     return out;
   }
 
@@ -306,7 +361,7 @@ private:
       for (size_t p = 0; p < model_.meshes[m].primitives.size(); ++p) {
         if (pre_.skippedPrimitives.contains({m, p})) continue;
         const Plan planned = plan(m, p);
-        sceneBytes += planned.vertices * sizeof(Vertex) + uint64_t(planned.triangles) * 3 * sizeof(uint32_t);
+        sceneBytes += planned.vertices * planned.vertexBytes + uint64_t(planned.triangles) * 3 * sizeof(uint32_t);
         if (sceneBytes > ctx_.options.limits.maxSceneBytes)
           ctx_.fail(at(at(at("meshes", m), "primitives"), p),
                     cat("the meshes need ", sceneBytes >> 20, " MiB of vertices and indices, over the limit of ",
@@ -334,23 +389,33 @@ private:
     }
   }
 
-  // Reads an attribute as floats, every value finite.
-  std::vector<float> attribute(const Context& ctx, const tinygltf::Primitive& prim, const char* semantic,
-                               const std::string& path) const
+  // Reads an attribute straight into out, one T per vertex (a VEC3 colour gets alpha 1), every
+  // value finite; out stays empty where the primitive has no such attribute.
+  template <class T>
+  void attribute(const Context& ctx, const tinygltf::Primitive& prim, const char* semantic, const std::string& path,
+                 Stream<T>& out) const
   {
     auto it = prim.attributes.find(semantic);
-    if (it == prim.attributes.end()) return {};
+    if (it == prim.attributes.end()) return;
     const std::string ap = at(at(path, "attributes"), semantic);
-    std::vector<float> values = readAccessorFloats(ctx, model_, it->second, ap);
-    const uint32_t comps = componentCount(model_.accessors[size_t(it->second)].type);
-    for (size_t i = 0; i < values.size(); ++i)
-      if (!std::isfinite(values[i]))
-        ctx.fail(ap,
-                 cat("element ", i / comps, " of accessors[", it->second, "] is ", std::isnan(values[i]) ? "NaN" : "infinite"));
-    return values;
+    const tinygltf::Accessor& a = model_.accessors[size_t(it->second)];
+    constexpr uint32_t stride = sizeof(T) / sizeof(float);
+    const uint32_t comps = componentCount(a.type);
+    out.resize(a.count);
+    float* f = reinterpret_cast<float*>(out.data());
+    readAccessorFloats(ctx, model_, it->second, ap, f, stride);
+    for (size_t i = 0; i < a.count; ++i) {
+      for (uint32_t c = 0; c < comps; ++c)
+        if (!std::isfinite(f[i * stride + c]))
+          ctx.fail(ap,
+                   cat("element ", i, " of accessors[", it->second, "] is ", std::isnan(f[i * stride + c]) ? "NaN" : "infinite"));
+      for (uint32_t c = comps; c < stride; ++c)
+        f[i * stride + c] = 1.0f;
+    }
   }
 
   // One primitive (a task of convertMeshes: reads only the model, writes only its own Context).
+  // Every stream is written once, where it stays: the device draws from the same pages.
   std::optional<Mesh> convertPrimitive(Context& ctx, size_t m, size_t p) const
   {
     const tinygltf::Primitive& prim = model_.meshes[m].primitives[p];
@@ -365,21 +430,8 @@ private:
       ctx.warn(path, "no POSITION attribute; skipped");
       return std::nullopt;
     }
-    const std::vector<float> positions = attribute(ctx, prim, "POSITION", path);
-    const size_t vertexCount = positions.size() / 3;
-
-    std::vector<uint32_t> corners;
-    if (prim.indices >= 0) {
-      corners = readAccessorIndices(ctx, model_, prim.indices, at(path, "indices"));
-      for (size_t k = 0; k < corners.size(); ++k)
-        if (corners[k] >= vertexCount)
-          ctx.fail(at(path, "indices"), cat("element ", k, " of accessors[", prim.indices, "] is ", corners[k],
-                                            ", not below the vertex count ", vertexCount));
-    } else {
-      corners.resize(vertexCount);
-      std::iota(corners.begin(), corners.end(), 0u);
-    }
-    const size_t c = corners.size();
+    const size_t vertexCount = model_.accessors[size_t(prim.attributes.at("POSITION"))].count;
+    const size_t c = prim.indices >= 0 ? model_.accessors[size_t(prim.indices)].count : vertexCount;
     size_t triangles = 0;
     if (mode == TINYGLTF_MODE_TRIANGLES) {
       triangles = c / 3;
@@ -387,93 +439,92 @@ private:
     } else {
       triangles = c >= 3 ? c - 2 : 0;
     }
+
+    Mesh mesh;
+    attribute(ctx, prim, "POSITION", path, mesh.positions);
+    // Triangle corners as vertex indices, strips and fans unrolled (spec 3.7.2.1); a list's
+    // corners are read straight into the index stream.
+    Stream<uint32_t> corners;
+    Stream<uint32_t>& tri = mode == TINYGLTF_MODE_TRIANGLES ? mesh.indices : corners;
+    tri.resize(c);
+    if (prim.indices >= 0) {
+      readAccessorIndices(ctx, model_, prim.indices, at(path, "indices"), tri.data());
+      for (size_t k = 0; k < c; ++k)
+        if (tri[k] >= vertexCount)
+          ctx.fail(at(path, "indices"), cat("element ", k, " of accessors[", prim.indices, "] is ", tri[k],
+                                            ", not below the vertex count ", vertexCount));
+    } else {
+      std::iota(tri.begin(), tri.end(), 0u);
+    }
     if (triangles == 0) {
       ctx.warn(path, "no triangles; skipped");
       return std::nullopt;
     }
-
-    const std::vector<float> normals = attribute(ctx, prim, "NORMAL", path);
-    const std::vector<float> uvs = attribute(ctx, prim, "TEXCOORD_0", path);
-    const std::vector<float> colors = attribute(ctx, prim, "COLOR_0", path);
-    const std::vector<float> tangents = attribute(ctx, prim, "TANGENT", path);
-    const uint32_t colorComps = colors.empty() ? 0 : uint32_t(colors.size() / vertexCount);
-    const bool flat = normals.empty();
-
-    // Triangle corners as vertex indices, strips and fans unrolled (spec 3.7.2.1); a list is its
-    // corners (without a copy).
-    std::vector<uint32_t> tri;
-    if (mode == TINYGLTF_MODE_TRIANGLES) {
-      corners.resize(triangles * 3);
-      tri = std::move(corners);
-    } else {
-      tri.resize(triangles * 3);
-    }
-    for (size_t t = 0; mode != TINYGLTF_MODE_TRIANGLES && t < triangles; ++t) {
-      size_t a = 3 * t, b = 3 * t + 1, d = 3 * t + 2;
-      if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-        a = t;
-        b = t + 1 + t % 2;
-        d = t + 2 - t % 2;
-      } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-        a = t + 1;
-        b = t + 2;
-        d = 0;
+    mesh.indices.resize(triangles * 3);
+    if (mode != TINYGLTF_MODE_TRIANGLES) {
+      for (size_t t = 0; t < triangles; ++t) {
+        size_t a = t, b = t + 1 + t % 2, d = t + 2 - t % 2;  // strip
+        if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+          a = t + 1;
+          b = t + 2;
+          d = 0;
+        }
+        mesh.indices[3 * t] = corners[a];
+        mesh.indices[3 * t + 1] = corners[b];
+        mesh.indices[3 * t + 2] = corners[d];
       }
-      tri[3 * t] = corners[a];
-      tri[3 * t + 1] = corners[b];
-      tri[3 * t + 2] = corners[d];
+      corners = {};
     }
 
-    Mesh mesh;
     mesh.name = model_.meshes[m].name.empty() ? path : cat(model_.meshes[m].name, "/", p);
     mesh.material = prim.material >= 0 ? uint32_t(prim.material) : *defaultMaterial_;
-    auto vertexFrom = [&](uint32_t i) {
-      Vertex v;
-      v.position = glm::vec3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
-      if (!flat) {
-        const glm::vec3 n(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
-        const float len = glm::length(n);
-        v.normal = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
-      }
-      if (!uvs.empty()) v.uv = glm::vec2(uvs[2 * i], uvs[2 * i + 1]);
-      if (colorComps) {
-        const float* col = &colors[size_t(colorComps) * i];
-        v.color = glm::vec4(col[0], col[1], col[2], colorComps == 4 ? col[3] : 1.0f);
-      }
-      if (!tangents.empty()) {
-        const glm::vec3 t(tangents[4 * i], tangents[4 * i + 1], tangents[4 * i + 2]);
-        const float len = glm::length(t);
-        v.tangent = glm::vec4(len > 0.0f ? t / len : glm::vec3(1.0f, 0.0f, 0.0f), tangents[4 * i + 3] < 0.0f ? -1.0f : 1.0f);
-      }
-      return v;
-    };
-    if (!flat) {
-      mesh.vertices.reserve(vertexCount);
-      for (uint32_t i = 0; i < vertexCount; ++i)
-        mesh.vertices.push_back(vertexFrom(i));
-      mesh.indices = std::move(tri);
-    } else {
-      // No normals: flat shading, so every triangle gets its own three vertices (spec 3.7.2.1).
-      mesh.vertices.reserve(tri.size());
-      for (size_t t = 0; t < triangles; ++t) {
-        Vertex v[3] = {vertexFrom(tri[3 * t]), vertexFrom(tri[3 * t + 1]), vertexFrom(tri[3 * t + 2])};
-        const glm::vec3 n = glm::cross(v[1].position - v[0].position, v[2].position - v[0].position);
-        const float len = glm::length(n);
-        const glm::vec3 normal = len > 0.0f && std::isfinite(len) ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
-        for (Vertex& vv : v) {
-          vv.normal = normal;
-          mesh.vertices.push_back(vv);
-        }
-      }
-      mesh.indices.resize(tri.size());
-      std::iota(mesh.indices.begin(), mesh.indices.end(), 0u);
+    attribute(ctx, prim, "NORMAL", path, mesh.normals);
+    attribute(ctx, prim, "TEXCOORD_0", path, mesh.uvs);
+    attribute(ctx, prim, "COLOR_0", path, mesh.colors);
+    attribute(ctx, prim, "TANGENT", path, mesh.tangents);
+    for (glm::vec3& n : mesh.normals) {
+      const float len = glm::length(n);
+      n = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
     }
-    if (!tangents.empty()) {
+    for (glm::vec4& t : mesh.tangents) {
+      const float len = glm::length(glm::vec3(t));
+      t = glm::vec4(len > 0.0f ? glm::vec3(t) / len : glm::vec3(1.0f, 0.0f, 0.0f), t.w < 0.0f ? -1.0f : 1.0f);
+    }
+    if (mesh.normals.empty()) flatten(mesh);
+    if (!mesh.tangents.empty()) {
       mesh.hasTangents = true;
-    } else if (ctx.options.generateTangents) {
+    } else if (ctx.options.generateTangents && !mesh.uvs.empty()) {
       generateTangents(mesh);
     }
     return mesh;
+  }
+
+  // No normals: flat shading, so every triangle gets its own three vertices with the face's
+  // normal (spec 3.7.2.1).
+  static void flatten(Mesh& mesh)
+  {
+    const Stream<uint32_t> tri = std::move(mesh.indices);
+    auto expand = [&tri](auto& stream) {
+      if (stream.empty()) return;
+      std::remove_reference_t<decltype(stream)> out(tri.size());
+      for (size_t k = 0; k < tri.size(); ++k)
+        out[k] = stream[tri[k]];
+      stream = std::move(out);
+    };
+    expand(mesh.positions);
+    expand(mesh.uvs);
+    expand(mesh.colors);
+    expand(mesh.tangents);
+    mesh.normals.resize(tri.size());
+    for (size_t k = 0; k < tri.size(); k += 3) {
+      const glm::vec3* v = &mesh.positions[k];
+      const glm::vec3 n = glm::cross(v[1] - v[0], v[2] - v[0]);
+      const float len = glm::length(n);
+      const glm::vec3 normal = len > 0.0f && std::isfinite(len) ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+      mesh.normals[k] = mesh.normals[k + 1] = mesh.normals[k + 2] = normal;
+    }
+    mesh.indices.resize(tri.size());
+    std::iota(mesh.indices.begin(), mesh.indices.end(), 0u);
   }
 
   static glm::mat4 localTransform(const tinygltf::Node& node)
@@ -741,9 +792,10 @@ Scene loadGltf(const std::filesystem::path& file, const GltfOptions& options)
   ctx.options = options;
   const std::filesystem::path parent = file.parent_path();
   ctx.baseDir = parent.empty() ? std::filesystem::path(".") : parent;
-  size_t size = 0;
-  const std::unique_ptr<uint8_t[]> bytes = gltf::readFile(ctx, file, size);
-  return gltf::load(std::span<const uint8_t>(bytes.get(), size), ctx);
+  const std::unique_ptr<gltf::FileBytes> bytes = gltf::readFile(ctx, file);
+  Scene scene = gltf::load(bytes->bytes(), ctx);
+  scene.mappedBytes = bytes->mapped() ? bytes->bytes().size() : 0;
+  return scene;
 }
 
 Scene loadGltfFromMemory(std::span<const uint8_t> bytes, const std::filesystem::path& name, const std::filesystem::path& baseDir,

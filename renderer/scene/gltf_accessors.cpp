@@ -152,23 +152,62 @@ uint64_t lastElementSize(int componentType, int type)
   return elementSize(componentType, type);
 }
 
+void readAccessorFloats(const Context& ctx, const tinygltf::Model& model, int accessor, const std::string& path, float* out,
+                        uint32_t stride)
+{
+  const tinygltf::Accessor& a = model.accessors.at(size_t(accessor));
+  const uint32_t comps = componentCount(a.type);
+  if (a.count == 0) return;
+  tinygltf::Accessor rest = a;  // what is left for the decoder below
+  if (a.bufferView < 0) {       // no bufferView: zeros (then sparse values)
+    for (size_t i = 0; i < a.count; ++i)
+      std::fill_n(out + i * stride, comps, 0.0f);
+  } else if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+    // Floats (no padding at any type) are copied as they are (the common case, and most of a large scene's bytes).
+    const tinygltf::BufferView& v = model.bufferViews.at(size_t(a.bufferView));
+    const uint64_t element = comps * sizeof(float), from = v.byteStride ? v.byteStride : element;
+    const uint8_t* base = viewBytes(ctx, model, a.bufferView, a.byteOffset, from * (a.count - 1) + element, path);
+    if (from == element && stride == comps)
+      std::memcpy(out, base, a.count * element);
+    else
+      for (size_t i = 0; i < a.count; ++i)
+        std::memcpy(out + i * stride, base + i * from, element);
+    rest.bufferView = -1;
+  }
+  forEachComponent(ctx, model, rest, path, [&](size_t i, uint32_t c, const uint8_t* p) {
+    out[i * stride + c] = decodeFloat(p, a.componentType, a.normalized);
+  });
+}
+
 std::vector<float> readAccessorFloats(const Context& ctx, const tinygltf::Model& model, int accessor, const std::string& path)
 {
   const tinygltf::Accessor& a = model.accessors.at(size_t(accessor));
   const uint32_t comps = componentCount(a.type);
-  std::vector<float> out(a.count * comps, 0.0f);  // no bufferView: zeros (then sparse values)
-  forEachComponent(ctx, model, a, path, [&](size_t i, uint32_t c, const uint8_t* p) {
-    out[i * comps + c] = decodeFloat(p, a.componentType, a.normalized);
-  });
+  std::vector<float> out(a.count * comps);
+  readAccessorFloats(ctx, model, accessor, path, out.data(), comps);
   return out;
 }
 
-std::vector<uint32_t> readAccessorIndices(const Context& ctx, const tinygltf::Model& model, int accessor, const std::string& path)
+void readAccessorIndices(const Context& ctx, const tinygltf::Model& model, int accessor, const std::string& path, uint32_t* out)
 {
   const tinygltf::Accessor& a = model.accessors.at(size_t(accessor));
-  std::vector<uint32_t> out(a.count, 0);
-  forEachComponent(ctx, model, a, path, [&](size_t i, uint32_t, const uint8_t* p) { out[i] = decodeUint(p, a.componentType); });
-  return out;
+  if (a.count == 0) return;
+  tinygltf::Accessor rest = a;
+  if (a.bufferView < 0) {
+    std::fill_n(out, a.count, 0u);
+  } else if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
+    const tinygltf::BufferView& v = model.bufferViews.at(size_t(a.bufferView));
+    const uint64_t from = v.byteStride ? v.byteStride : sizeof(uint32_t);
+    const uint8_t* base = viewBytes(ctx, model, a.bufferView, a.byteOffset, from * (a.count - 1) + sizeof(uint32_t), path);
+    if (from == sizeof(uint32_t))
+      std::memcpy(out, base, a.count * sizeof(uint32_t));
+    else
+      for (size_t i = 0; i < a.count; ++i)
+        std::memcpy(out + i, base + i * from, sizeof(uint32_t));
+    rest.bufferView = -1;
+  }
+  forEachComponent(ctx, model, rest, path,
+                   [&](size_t i, uint32_t, const uint8_t* p) { out[i] = decodeUint(p, a.componentType); });
 }
 
 }  // namespace shadelab::gltf

@@ -120,8 +120,12 @@ bool loadImage(tinygltf::Image* image, int index, std::string* err, std::string*
 // Every value of the accessor as float (normalized integers mapped per the spec, others cast),
 // `components` per element; sparse substitution applied. Ranges were checked by validateJson.
 std::vector<float> readAccessorFloats(const Context& ctx, const tinygltf::Model& model, int accessor, const std::string& path);
-std::vector<uint32_t> readAccessorIndices(const Context& ctx, const tinygltf::Model& model, int accessor,
-                                          const std::string& path);
+// The same into out, element i at out + i * stride (stride >= the accessor's components): where
+// the data is to stay, with no copy between. Dense floats are copied as they are.
+void readAccessorFloats(const Context& ctx, const tinygltf::Model& model, int accessor, const std::string& path, float* out,
+                        uint32_t stride);
+// The accessor's count of indices into out.
+void readAccessorIndices(const Context& ctx, const tinygltf::Model& model, int accessor, const std::string& path, uint32_t* out);
 uint32_t componentSize(int componentType);              // 0 when unknown
 uint32_t componentCount(int type);                      // tinygltf type code; 0 when unknown
 uint64_t elementSize(int componentType, int type);      // with the spec's matrix column padding

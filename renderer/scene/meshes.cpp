@@ -20,7 +20,10 @@ Mesh makeSphere(float radius, uint32_t rings, uint32_t material)
   mesh.hasTangents = true;
   mesh.sphereRadius = radius;
   const MeshSize size = sphereSize(rings);
-  mesh.vertices.reserve(size.vertices);
+  mesh.positions.reserve(size.vertices);
+  mesh.normals.reserve(size.vertices);
+  mesh.tangents.reserve(size.vertices);
+  mesh.uvs.reserve(size.vertices);
   mesh.indices.reserve(size.indices);
   // Each ring row has segments + 1 vertices so the seam carries both u = 0 and u = 1.
   for (uint32_t r = 0; r <= rings; ++r) {
@@ -28,12 +31,10 @@ Mesh makeSphere(float radius, uint32_t rings, uint32_t material)
     for (uint32_t s = 0; s <= segments; ++s) {
       const float phi = glm::two_pi<float>() * float(s) / float(segments);
       const glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
-      Vertex v;
-      v.position = radius * n;
-      v.normal = n;
-      v.tangent = glm::vec4(-std::sin(phi), 0.0f, -std::cos(phi), 1.0f);
-      v.uv = glm::vec2(float(s) / float(segments), float(r) / float(rings));
-      mesh.vertices.push_back(v);
+      mesh.positions.push_back(radius * n);
+      mesh.normals.push_back(n);
+      mesh.tangents.emplace_back(-std::sin(phi), 0.0f, -std::cos(phi), 1.0f);
+      mesh.uvs.emplace_back(float(s) / float(segments), float(r) / float(rings));
     }
   }
   const uint32_t row = segments + 1;
@@ -57,12 +58,10 @@ Mesh makePlane(float width, float height, uint32_t divisions, uint32_t material)
   for (uint32_t j = 0; j <= divisions; ++j) {
     for (uint32_t i = 0; i <= divisions; ++i) {
       const glm::vec2 t(float(i) / float(divisions), float(j) / float(divisions));
-      Vertex v;
-      v.position = glm::vec3((t.x - 0.5f) * width, (t.y - 0.5f) * height, 0.0f);
-      v.normal = glm::vec3(0.0f, 0.0f, 1.0f);
-      v.tangent = glm::vec4(1.0f, 0.0f, 0.0f, 1.0f);
-      v.uv = glm::vec2(t.x, 1.0f - t.y);
-      mesh.vertices.push_back(v);
+      mesh.positions.emplace_back((t.x - 0.5f) * width, (t.y - 0.5f) * height, 0.0f);
+      mesh.normals.emplace_back(0.0f, 0.0f, 1.0f);
+      mesh.tangents.emplace_back(1.0f, 0.0f, 0.0f, 1.0f);
+      mesh.uvs.emplace_back(t.x, 1.0f - t.y);
     }
   }
   const uint32_t row = divisions + 1;

@@ -13,7 +13,8 @@ Mesh makeSphere(float radius, uint32_t rings, uint32_t material = 0);
 // (the seam twice), 2 rings x (2 rings - 2) triangles (one per quad in the pole rows).
 struct MeshSize {
   uint64_t vertices = 0, indices = 0;
-  uint64_t vertexBytes() const { return vertices * sizeof(Vertex); }
+  // A built-in mesh has positions, normals, tangents and uvs.
+  uint64_t vertexBytes() const { return vertices * (2 * sizeof(glm::vec3) + sizeof(glm::vec4) + sizeof(glm::vec2)); }
   uint64_t indexBytes() const { return indices * sizeof(uint32_t); }
 };
 MeshSize sphereSize(uint32_t rings);

@@ -8,8 +8,8 @@ Bounds Scene::worldBounds() const
 {
   Bounds b{glm::vec3(std::numeric_limits<float>::max()), glm::vec3(-std::numeric_limits<float>::max())};
   for (const Instance& inst : instances) {
-    for (const Vertex& v : meshes[inst.mesh].vertices) {
-      const glm::vec3 p = glm::vec3(inst.transform * glm::vec4(v.position, 1.0f));
+    for (const glm::vec3& v : meshes[inst.mesh].positions) {
+      const glm::vec3 p = glm::vec3(inst.transform * glm::vec4(v, 1.0f));
       b.min = glm::min(b.min, p);
       b.max = glm::max(b.max, p);
     }

@@ -9,26 +9,37 @@
 
 #include <glm/glm.hpp>
 
+#include "scene/stream.h"
+
 namespace shadelab {
 
-struct Vertex {
-  glm::vec3 position{0.0f};
-  glm::vec3 normal{0.0f, 0.0f, 1.0f};
-  glm::vec4 tangent{1.0f, 0.0f, 0.0f, 1.0f};  // xyz tangent, w bitangent sign (glTF convention)
-  glm::vec2 uv{0.0f};
-  glm::vec4 color{1.0f};  // COLOR_0, multiplied into the base colour
-};
+// What a vertex is where a mesh has no stream of it (Mesh): the values the shaders and the ray
+// tracer use in its place.
+inline constexpr glm::vec4 kDefaultTangent{1.0f, 0.0f, 0.0f, 1.0f};
+inline constexpr glm::vec2 kDefaultUv{0.0f};
+inline constexpr glm::vec4 kDefaultColor{1.0f};
 
-// An indexed triangle list; every loader converts strips and fans to lists.
+// An indexed triangle list; every loader converts strips and fans to lists. One stream per vertex
+// attribute, each either empty (the file has none: its default above) or one value per position,
+// so a mesh holds what its file holds and the device draws from these very pages (scene/stream.h).
 struct Mesh {
   std::string name;
-  std::vector<Vertex> vertices;
-  std::vector<uint32_t> indices;  // size is a multiple of 3
-  uint32_t material = 0;          // index into Scene::materials
-  bool hasTangents = false;       // false: tangents were generated (or are arbitrary)
+  Stream<glm::vec3> positions;
+  Stream<glm::vec3> normals;   // unit length, one per position
+  Stream<glm::vec4> tangents;  // xyz tangent, w bitangent sign (glTF convention); or empty
+  Stream<glm::vec2> uvs;       // or empty
+  Stream<glm::vec4> colors;    // COLOR_0, multiplied into the base colour; or empty
+  Stream<uint32_t> indices;    // size is a multiple of 3
+  uint32_t material = 0;       // index into Scene::materials
+  bool hasTangents = false;    // false: tangents were generated (or are arbitrary)
   // Set where the mesh tessellates a sphere of this radius about the object's origin: the ray
   // tracer intersects the sphere itself (exact normals and silhouettes).
   std::optional<float> sphereRadius;
+
+  size_t vertexCount() const { return positions.size(); }
+  glm::vec4 tangent(size_t v) const { return tangents.empty() ? kDefaultTangent : tangents[v]; }
+  glm::vec2 uv(size_t v) const { return uvs.empty() ? kDefaultUv : uvs[v]; }
+  glm::vec4 color(size_t v) const { return colors.empty() ? kDefaultColor : colors[v]; }
 };
 
 // Decoded 8-bit RGBA texels; colour spaces are decided by the material slot that uses it.
@@ -113,6 +124,7 @@ struct Scene {
   std::vector<Light> lights;
   glm::vec3 ambientLight{0.0f};       // I_a, the ambient ("fake global") light, radiance
   std::vector<std::string> warnings;  // non-fatal notes from the loader, printed by the CLI
+  uint64_t mappedBytes = 0;           // the loader's file, where it was mapped rather than read
 
   Bounds worldBounds() const;
   // The material an instance is drawn with, or nullptr when its index is out of range.

@@ -17,13 +17,13 @@ glm::vec3 anyPerpendicular(const glm::vec3& n)
 
 void generateTangents(Mesh& mesh)
 {
-  std::vector<glm::vec3> tan(mesh.vertices.size(), glm::vec3(0.0f));
-  std::vector<glm::vec3> bitan(mesh.vertices.size(), glm::vec3(0.0f));
+  const size_t count = mesh.vertexCount();
+  std::vector<glm::vec3> tan(count, glm::vec3(0.0f));
+  std::vector<glm::vec3> bitan(count, glm::vec3(0.0f));
   for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
     const uint32_t i0 = mesh.indices[t], i1 = mesh.indices[t + 1], i2 = mesh.indices[t + 2];
-    const Vertex &v0 = mesh.vertices[i0], &v1 = mesh.vertices[i1], &v2 = mesh.vertices[i2];
-    const glm::vec3 e1 = v1.position - v0.position, e2 = v2.position - v0.position;
-    const glm::vec2 d1 = v1.uv - v0.uv, d2 = v2.uv - v0.uv;
+    const glm::vec3 e1 = mesh.positions[i1] - mesh.positions[i0], e2 = mesh.positions[i2] - mesh.positions[i0];
+    const glm::vec2 d1 = mesh.uv(i1) - mesh.uv(i0), d2 = mesh.uv(i2) - mesh.uv(i0);
     const float det = d1.x * d2.y - d2.x * d1.y;
     if (!(std::fabs(det) > 1e-20f)) continue;
     // Unnormalised: the sum weights each triangle by its area in UV-to-world terms.
@@ -36,14 +36,14 @@ void generateTangents(Mesh& mesh)
       bitan[i] += tdir;
     }
   }
-  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
-    Vertex& v = mesh.vertices[i];
-    const glm::vec3 n = v.normal;
+  mesh.tangents.resize(count);
+  for (size_t i = 0; i < count; ++i) {
+    const glm::vec3 n = mesh.normals[i];
     glm::vec3 t = tan[i] - n * glm::dot(n, tan[i]);
     const float len = glm::length(t);
     t = len > 1e-12f && std::isfinite(len) ? t / len : anyPerpendicular(n);
     const float w = glm::dot(glm::cross(n, t), bitan[i]) < 0.0f ? -1.0f : 1.0f;
-    v.tangent = glm::vec4(t, w);
+    mesh.tangents[i] = glm::vec4(t, w);
   }
   mesh.hasTangents = false;
 }

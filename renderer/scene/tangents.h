@@ -7,7 +7,7 @@
 
 namespace shadelab {
 
-// Fills Vertex::tangent for every vertex of `mesh`; vertices whose UVs are degenerate get any unit
+// Fills `mesh`.tangents, one per vertex; vertices whose UVs are degenerate get any unit
 // vector perpendicular to the normal. Sets mesh.hasTangents = false.
 void generateTangents(Mesh& mesh);
 

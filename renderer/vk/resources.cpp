@@ -39,10 +39,12 @@ namespace {
 
 constexpr auto kHostAllocation = vk::ExternalMemoryHandleTypeFlagBits::eHostAllocationEXT;
 
-bool importable(const Context& ctx, const void* data)
+vk::DeviceSize whole(vk::DeviceSize size, vk::DeviceSize granule) { return (size + granule - 1) / granule * granule; }
+
+bool importable(const Context& ctx, const void* data, vk::DeviceSize granule)
 {
   const vk::DeviceSize align = ctx.hostImportAlignment();
-  return align != 0 && kHostBlock % align == 0 && reinterpret_cast<uintptr_t>(data) % kHostBlock == 0;
+  return align != 0 && granule % align == 0 && reinterpret_cast<uintptr_t>(data) % granule == 0;
 }
 
 // Imports [data, data + size) as memory of one of typeBits that the host sees coherently.
@@ -60,14 +62,13 @@ std::optional<vk::raii::DeviceMemory> importMemory(const Context& ctx, void* dat
   return std::nullopt;
 }
 
-vk::DeviceSize wholeBlocks(vk::DeviceSize size) { return (size + kHostBlock - 1) / kHostBlock * kHostBlock; }
-
 }  // namespace
 
-std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::DeviceSize size, vk::BufferUsageFlags usage)
+std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::DeviceSize size, vk::BufferUsageFlags usage,
+                                       vk::DeviceSize granule)
 {
-  if (!importable(ctx, data)) return std::nullopt;
-  size = wholeBlocks(size);  // HostAllocator owns whole blocks
+  if (!importable(ctx, data, granule)) return std::nullopt;
+  size = whole(size, granule);  // the allocator owns whole granules
   const vk::ExternalMemoryBufferCreateInfo external{.handleTypes = kHostAllocation};
   Buffer b;
   b.size = size;
@@ -86,7 +87,7 @@ std::optional<Image> importHostImage(const Context& ctx, void* data, vk::Extent2
                                      vk::ImageUsageFlags usage, vk::FormatFeatureFlags features)
 {
   // Linear tiling is a CPU device's own layout; a GPU would draw into it slowly.
-  if (ctx.deviceInfo().type != vk::PhysicalDeviceType::eCpu || !importable(ctx, data) ||
+  if (ctx.deviceInfo().type != vk::PhysicalDeviceType::eCpu || !importable(ctx, data, kHostBlock) ||
       (ctx.physicalDevice().getFormatProperties(format).linearTilingFeatures & features) != features)
     return std::nullopt;
   const vk::PhysicalDeviceExternalImageFormatInfo externalInfo{.handleType = kHostAllocation};
@@ -120,7 +121,7 @@ std::optional<Image> importHostImage(const Context& ctx, void* data, vk::Extent2
   const vk::SubresourceLayout layout = img.image.getSubresourceLayout({vk::ImageAspectFlagBits::eColor, 0, 0});
   const vk::DeviceSize rowBytes = vk::DeviceSize(extent.width) * texelSize(format);
   const auto req = img.image.getMemoryRequirements();
-  const vk::DeviceSize size = wholeBlocks(rowBytes * extent.height);
+  const vk::DeviceSize size = whole(rowBytes * extent.height, kHostBlock);
   if (layout.offset != 0 || layout.rowPitch != rowBytes || req.size > size) return std::nullopt;
   auto memory = importMemory(ctx, data, size, req.memoryTypeBits);
   if (!memory) return std::nullopt;

@@ -89,10 +89,12 @@ struct HostAllocator {
 template <typename T>
 using HostVector = std::vector<T, HostAllocator<T>>;
 
-// A buffer over host memory [data, data + size) (VK_EXT_external_memory_host), or nullopt when
-// the device cannot import it: no extension, an alignment kHostBlock does not satisfy, or no
-// host-coherent memory type for it. The memory must outlive the buffer.
-std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::DeviceSize size, vk::BufferUsageFlags usage);
+// A buffer over host memory [data, data + size rounded up to whole granules)
+// (VK_EXT_external_memory_host), or nullopt when the device cannot import it: no extension, an
+// alignment `granule` does not satisfy, or no host-coherent memory type for it. The memory must
+// outlive the buffer.
+std::optional<Buffer> importHostMemory(const Context& ctx, void* data, vk::DeviceSize size, vk::BufferUsageFlags usage,
+                                       vk::DeviceSize granule = kHostBlock);
 
 // A linear colour image over host memory at data (whole rows, no padding), on CPU devices, where
 // linear is the device's own layout; nullopt elsewhere, or where the device cannot import it.

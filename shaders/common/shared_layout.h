@@ -63,21 +63,20 @@ using uvec4 = glm::uvec4;
 // A measured model's table (shaders/brdf/merl.glsl, brdf/merl.h), in every pipeline that evaluates
 // a model: a storage buffer of floats, a placeholder for analytic models.
 #define SL_BINDING_MEASURED 5
-#define SL_BINDING_INDICES 8
-#define SL_BINDING_VERTICES 9
 // Set 1 of the raster pipelines: the drawn material's textures, bound per draw (lavapipe cannot
 // index sampler arrays dynamically).
 #define SL_BINDING_BASE_COLOR_TEXTURE 0
 #define SL_BINDING_METALLIC_ROUGHNESS_TEXTURE 1
 #define SL_BINDING_NORMAL_TEXTURE 2
 #define SL_BINDING_EMISSIVE_TEXTURE 3
+// Set 2 of the raster pipelines: the drawn mesh's indices and positions (vec3s as floats), from
+// which flat shading pulls its face's corners; bound per mesh.
+#define SL_BINDING_INDICES 0
+#define SL_BINDING_POSITIONS 1
 
 // GpuInstance.indices.z: the material's alpha mode.
 #define SL_ALPHA_MODE_OPAQUE 0
 #define SL_ALPHA_MODE_MASK 1
-
-// Floats per vertex in the vertex buffer: position 3, normal 3, tangent 4, uv 2, colour 4.
-#define SL_VERTEX_FLOATS 16u
 
 struct GpuLight {
   vec4 positionType;    // xyz world position (point, spot), w type
@@ -93,13 +92,10 @@ struct GpuFrame {
   vec4 viewer;
 };
 
-// The push constants of both raster stages: where the drawn mesh starts in the index and vertex
-// buffers (flat shading pulls its vertices through them), and the pass's sample: the shift of clip
-// space's x and y per unit of w that moves the sample to the pixels' centres, and the sample's weight
-// (its filter weight over the sum of all passes'; 1 at one sample per pixel).
+// The push constants of both raster stages, the pass's sample: the shift of clip space's x and y
+// per unit of w that moves the sample to the pixels' centres, and the sample's weight (its filter
+// weight over the sum of all passes'; 1 at one sample per pixel).
 struct GpuRasterPush {
-  uint firstIndex;
-  int vertexOffset;
   float jitterX;
   float jitterY;
   float weight;
@@ -136,7 +132,7 @@ struct GpuLoopReport {
 static_assert(sizeof(GpuLight) == 4 * sizeof(vec4) && alignof(GpuLight) <= 16);
 static_assert(sizeof(GpuFrame) == 2 * sizeof(mat4) + sizeof(vec4));
 static_assert(sizeof(GpuInstance) == 2 * sizeof(mat4) + 8 * sizeof(vec4));
-static_assert(sizeof(GpuRasterPush) == 5 * sizeof(uint));
+static_assert(sizeof(GpuRasterPush) == 3 * sizeof(uint));
 static_assert(sizeof(GpuLoopReport) == 4 * sizeof(uint));
 }  // namespace shadelab::gpu
 #endif

@@ -14,14 +14,14 @@
 #include "raster/material.glsl"
 
 #if SL_SHADING == SL_SHADING_FLAT
-layout(std430, set = 0, binding = SL_BINDING_INDICES) readonly buffer SlIndexBlock { uint slIndices[]; };
-layout(std430, set = 0, binding = SL_BINDING_VERTICES) readonly buffer SlVertexBlock { float slVertexFloats[]; };
+layout(std430, set = 2, binding = SL_BINDING_INDICES) readonly buffer SlIndexBlock { uint slIndices[]; };
+layout(std430, set = 2, binding = SL_BINDING_POSITIONS) readonly buffer SlPositionBlock { float slPositionFloats[]; };
 
-// Object-space position of the draw's v-th vertex, pulled through the index buffer.
+// Object-space position of the draw's v-th vertex, pulled through the mesh's index stream.
 vec3 slFlatPosition(uint v)
 {
-  uint base = (slIndices[slPush.firstIndex + v] + uint(slPush.vertexOffset)) * SL_VERTEX_FLOATS;
-  return vec3(slVertexFloats[base], slVertexFloats[base + 1u], slVertexFloats[base + 2u]);
+  uint base = slIndices[v] * 3u;
+  return vec3(slPositionFloats[base], slPositionFloats[base + 1u], slPositionFloats[base + 2u]);
 }
 #else
 layout(location = 0) in vec3 inPosition;

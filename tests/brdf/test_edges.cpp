@@ -115,10 +115,8 @@ Scene grazingScene()
   s.materials.push_back(Material{});
   for (glm::vec3 normal : {glm::vec3(0.0f, 0.0f, 1.0f), glm::vec3(1.0f, 0.0f, c)}) {
     Mesh plane = makePlane(2.0f, 2.0f, 2);
-    for (Vertex& v : plane.vertices) {
-      v.normal = normal;
-      v.tangent = glm::vec4(0.0f, 1.0f, 0.0f, 1.0f);  // perpendicular to both normals
-    }
+    plane.normals.assign(plane.vertexCount(), normal);
+    plane.tangents.assign(plane.vertexCount(), glm::vec4(0.0f, 1.0f, 0.0f, 1.0f));  // perpendicular to both normals
     s.meshes.push_back(std::move(plane));
   }
   s.instances.push_back(Instance{.mesh = 0, .transform = glm::translate(glm::mat4(1.0f), glm::vec3(-1.05f, 0.0f, 0.0f))});

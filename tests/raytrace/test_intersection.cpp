@@ -42,7 +42,7 @@ Reference referenceOf(const Scene& scene)
       continue;
     }
     for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-      auto p = [&](size_t k) { return glm::dvec3(m * glm::dvec4(glm::dvec3(mesh.vertices[mesh.indices[t + k]].position), 1.0)); };
+      auto p = [&](size_t k) { return glm::dvec3(m * glm::dvec4(glm::dvec3(mesh.positions[mesh.indices[t + k]]), 1.0)); };
       r.triangles.push_back({p(0), p(1), p(2)});
     }
   }
@@ -181,9 +181,8 @@ Scene generatedScene()
   for (uint32_t i = 0; i < 2000; ++i) {
     const glm::vec3 c(pos(rng), pos(rng), pos(rng));
     for (int k = 0; k < 3; ++k) {
-      Vertex v;
-      v.position = c + glm::vec3(jitter(rng), jitter(rng), jitter(rng));
-      soup.vertices.push_back(v);
+      soup.positions.push_back(c + glm::vec3(jitter(rng), jitter(rng), jitter(rng)));
+      soup.normals.push_back(glm::vec3(0.0f, 0.0f, 1.0f));
       soup.indices.push_back(uint32_t(soup.indices.size()));
     }
   }

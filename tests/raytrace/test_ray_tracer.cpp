@@ -459,8 +459,9 @@ TEST_F(RayTracerTest, TexturesMatchTheRasterPath)
   m.emissiveTexture.texture = 0;
   s.materials = {m};
   Mesh quad = makePlane(2.0f, 2.0f, 1, 0);
-  for (Vertex& v : quad.vertices)
-    v.uv = v.uv * glm::vec2(1.5f, 1.0f) - glm::vec2(0.25f, 0.0f);  // past the edge: the wrap modes
+  ASSERT_EQ(quad.uvs.size(), quad.vertexCount());
+  for (glm::vec2& uv : quad.uvs)
+    uv = uv * glm::vec2(1.5f, 1.0f) - glm::vec2(0.25f, 0.0f);  // past the edge: the wrap modes
   s.meshes.push_back(quad);
   s.instances.push_back(Instance{.mesh = 0});
   Light sun;

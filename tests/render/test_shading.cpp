@@ -95,11 +95,11 @@ TEST_F(ShadingTest, FlatGivesEveryPixelOfAFaceTheSameValue)
   for (size_t f = 0; f + 2 < sphere.indices.size(); f += 3) {
     glm::vec2 p[3];
     for (int k = 0; k < 3; ++k) {
-      const glm::vec4 clip = cam.worldToClip * glm::vec4(sphere.vertices[sphere.indices[f + size_t(k)]].position, 1.0f);
+      const glm::vec4 clip = cam.worldToClip * glm::vec4(sphere.positions[sphere.indices[f + size_t(k)]], 1.0f);
       p[k] = (glm::vec2(clip) / clip.w * 0.5f + 0.5f) * glm::vec2(w, h);
     }
-    const glm::vec3 a = sphere.vertices[sphere.indices[f]].position, b = sphere.vertices[sphere.indices[f + 1]].position,
-                    c = sphere.vertices[sphere.indices[f + 2]].position;
+    const glm::vec3 a = sphere.positions[sphere.indices[f]], b = sphere.positions[sphere.indices[f + 1]],
+                    c = sphere.positions[sphere.indices[f + 2]];
     if (glm::dot(glm::cross(b - a, c - a), cam.position - (a + b + c) / 3.0f) <= 0.0f)
       continue;  // back faces are hidden behind front ones
     const float area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
@@ -158,8 +158,10 @@ TEST_F(ShadingTest, GouraudEqualsPhongForLambertOnAPlaneUnderADirectionalLight)
 TEST_F(ShadingTest, PhongFindsTheHighlightGouraudMisses)
 {
   Mesh tri;
-  for (glm::vec3 p : {glm::vec3(-4.0f, -3.0f, 0.0f), glm::vec3(4.0f, -3.0f, 0.0f), glm::vec3(0.0f, 5.0f, 0.0f)})
-    tri.vertices.push_back(Vertex{.position = p, .normal = {0, 0, 1}});
+  for (glm::vec3 p : {glm::vec3(-4.0f, -3.0f, 0.0f), glm::vec3(4.0f, -3.0f, 0.0f), glm::vec3(0.0f, 5.0f, 0.0f)}) {
+    tri.positions.push_back(p);
+    tri.normals.push_back(glm::vec3(0.0f, 0.0f, 1.0f));
+  }
   tri.indices = {0, 1, 2};
   Light point;
   point.position = glm::vec3(0.0f, 0.0f, 3.0f);

@@ -88,7 +88,7 @@ TEST(GltfSamples, BoxNumbers)
   const Scene s = loadGltf(*dir / "Box.gltf");
   ASSERT_EQ(s.meshes.size(), 1u);
   EXPECT_EQ(s.meshes[0].indices.size(), 36u);  // 12 triangles
-  EXPECT_EQ(s.meshes[0].vertices.size(), 24u);
+  EXPECT_EQ(s.meshes[0].vertexCount(), 24u);
   ASSERT_EQ(s.instances.size(), 1u);
   const Bounds b = s.worldBounds();
   for (int i = 0; i < 3; ++i) {
@@ -118,8 +118,9 @@ TEST(GltfSamples, TriangleNumbers)
     EXPECT_EQ(b.min, glm::vec3(0.0f));
     EXPECT_EQ(b.max, glm::vec3(1.0f, 1.0f, 0.0f));
     // No NORMAL: flat normals, the triangle faces +z.
-    for (const Vertex& v : s.meshes[0].vertices)
-      EXPECT_EQ(v.normal, glm::vec3(0.0f, 0.0f, 1.0f));
+    ASSERT_EQ(s.meshes[0].normals.size(), s.meshes[0].vertexCount());
+    for (const glm::vec3& n : s.meshes[0].normals)
+      EXPECT_EQ(n, glm::vec3(0.0f, 0.0f, 1.0f));
     ASSERT_EQ(s.materials.size(), 1u);  // the spec's default material
     EXPECT_EQ(s.materials[0].baseColor, glm::vec4(1.0f));
   }

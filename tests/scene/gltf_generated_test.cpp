@@ -60,7 +60,7 @@ TEST_P(GltfStorageTest, PrimitiveModesBecomeTriangleLists)
   auto corners = [&](const Mesh& m) {
     std::vector<glm::vec3> out;
     for (uint32_t i : m.indices)
-      out.push_back(m.vertices[i].position);
+      out.push_back(m.positions[i]);
     return out;
   };
   const std::vector<glm::vec3> list = corners(s.meshes[0]);  // TRIANGLES: 5 / 3 = 1 triangle
@@ -70,8 +70,9 @@ TEST_P(GltfStorageTest, PrimitiveModesBecomeTriangleLists)
   const std::vector<glm::vec3> fan = corners(s.meshes[2]);  // (1,2,0) (2,3,0) (3,4,0)
   EXPECT_EQ(fan, (std::vector<glm::vec3>{kRow[1], kRow[2], kRow[0], kRow[2], kRow[3], kRow[0], kRow[3], kRow[4], kRow[0]}));
   // Strip winding is consistent: every generated normal faces +z or is degenerate.
-  for (const Vertex& v : s.meshes[1].vertices)
-    EXPECT_GE(v.normal.z, 0.0f);
+  ASSERT_EQ(s.meshes[1].normals.size(), s.meshes[1].vertexCount());
+  for (const glm::vec3& n : s.meshes[1].normals)
+    EXPECT_GE(n.z, 0.0f);
   EXPECT_EQ(s.instances.size(), 3u);
 }
 
@@ -88,8 +89,8 @@ TEST_P(GltfStorageTest, NonIndexedAndEveryIndexType)
     w.setScene({w.addNode({{"mesh", w.addMesh(prim)}})});
     const Scene s = load(w);
     ASSERT_EQ(s.meshes.size(), 1u);
-    EXPECT_EQ(s.meshes[0].vertices.size(), 5u);  // NORMAL given: not de-indexed
-    EXPECT_EQ(s.meshes[0].indices, ct ? (std::vector<uint32_t>{4, 3, 2, 2, 1, 0}) : (std::vector<uint32_t>{0, 1, 2}));
+    EXPECT_EQ(s.meshes[0].vertexCount(), 5u);  // NORMAL given: not de-indexed
+    EXPECT_EQ(s.meshes[0].indices, ct ? (Stream<uint32_t>{4, 3, 2, 2, 1, 0}) : (Stream<uint32_t>{0, 1, 2}));
   }
 }
 
@@ -144,10 +145,10 @@ TEST_P(GltfStorageTest, EveryComponentTypeWithQuantization)
   for (size_t i = 0; i < cases.size(); ++i) {
     SCOPED_TRACE(i);
     // Flat normals: de-indexed in order, vertex 1 of the only triangle.
-    EXPECT_NEAR(s.meshes[i].vertices[1].position.x, cases[i].expect, 1e-6f);
+    EXPECT_NEAR(s.meshes[i].positions[1].x, cases[i].expect, 1e-6f);
   }
-  EXPECT_NEAR(s.meshes[2].vertices[2].position.x, 51.0f / 255.0f, 1e-6f);
-  EXPECT_NEAR(s.meshes[0].vertices[2].position.x, 64.0f / 127.0f, 1e-6f);
+  EXPECT_NEAR(s.meshes[2].positions[2].x, 51.0f / 255.0f, 1e-6f);
+  EXPECT_NEAR(s.meshes[0].positions[2].x, 64.0f / 127.0f, 1e-6f);
 }
 
 TEST_P(GltfStorageTest, TexcoordsColorsAndNormalizedIntegers)
@@ -165,15 +166,18 @@ TEST_P(GltfStorageTest, TexcoordsColorsAndNormalizedIntegers)
       w.addMesh({{"attributes", {{"POSITION", pos}, {"NORMAL", normalA}, {"TEXCOORD_0", uvA}, {"COLOR_0", colorA}}}})}})});
   const Scene s = load(w);
   const Mesh& m = s.meshes.at(0);
-  EXPECT_EQ(m.vertices[1].uv, glm::vec2(1.0f, 0.0f));
-  EXPECT_NEAR(m.vertices[2].uv.y, 32768.0f / 65535.0f, 1e-6f);
-  EXPECT_EQ(m.vertices[0].color, glm::vec4(1, 0, 0, 1));
-  EXPECT_NEAR(m.vertices[1].color.a, 128.0f / 255.0f, 1e-6f);
-  EXPECT_NEAR(m.vertices[2].color.b, 0.2f, 1e-6f);
+  ASSERT_EQ(m.uvs.size(), 3u);
+  ASSERT_EQ(m.colors.size(), 3u);
+  EXPECT_EQ(m.uvs[1], glm::vec2(1.0f, 0.0f));
+  EXPECT_NEAR(m.uvs[2].y, 32768.0f / 65535.0f, 1e-6f);
+  EXPECT_EQ(m.colors[0], glm::vec4(1, 0, 0, 1));
+  EXPECT_NEAR(m.colors[1].a, 128.0f / 255.0f, 1e-6f);
+  EXPECT_NEAR(m.colors[2].b, 0.2f, 1e-6f);
   // Tangents generated from the UVs: +x along u.
   EXPECT_FALSE(m.hasTangents);
-  EXPECT_NEAR(m.vertices[0].tangent.x, 1.0f, 1e-5f);
-  EXPECT_EQ(m.vertices[0].tangent.w, 1.0f);
+  ASSERT_EQ(m.tangents.size(), 3u);
+  EXPECT_NEAR(m.tangents[0].x, 1.0f, 1e-5f);
+  EXPECT_EQ(m.tangents[0].w, 1.0f);
 }
 
 TEST_P(GltfStorageTest, SparseAccessors)
@@ -197,12 +201,12 @@ TEST_P(GltfStorageTest, SparseAccessors)
               w.addNode({{"mesh", w.addMesh({{"attributes", {{"POSITION", zeros}, {"NORMAL", normals}}}, {"indices", idx}})}})});
   const Scene s = load(w);
   ASSERT_EQ(s.meshes.size(), 2u);
-  EXPECT_EQ(s.meshes[0].vertices[0].position, glm::vec3(0, 0, 0));
-  EXPECT_EQ(s.meshes[0].vertices[1].position, glm::vec3(2, 0, 0));
-  EXPECT_EQ(s.meshes[0].vertices[2].position, glm::vec3(0, 1, 0));
-  EXPECT_EQ(s.meshes[0].vertices[3].position, glm::vec3(0, 0, 7));
-  EXPECT_EQ(s.meshes[1].vertices[2].position, glm::vec3(0, 0, 0));
-  EXPECT_EQ(s.meshes[1].vertices[3].position, glm::vec3(0, 0, 7));
+  EXPECT_EQ(s.meshes[0].positions[0], glm::vec3(0, 0, 0));
+  EXPECT_EQ(s.meshes[0].positions[1], glm::vec3(2, 0, 0));
+  EXPECT_EQ(s.meshes[0].positions[2], glm::vec3(0, 1, 0));
+  EXPECT_EQ(s.meshes[0].positions[3], glm::vec3(0, 0, 7));
+  EXPECT_EQ(s.meshes[1].positions[2], glm::vec3(0, 0, 0));
+  EXPECT_EQ(s.meshes[1].positions[3], glm::vec3(0, 0, 7));
 }
 
 TEST_P(GltfStorageTest, InterleavedByteStride)
@@ -221,10 +225,11 @@ TEST_P(GltfStorageTest, InterleavedByteStride)
   w.setScene({w.addNode({{"mesh", w.addMesh({{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}})}})});
   const Scene s = load(w);
   const Mesh& m = s.meshes.at(0);
-  ASSERT_EQ(m.vertices.size(), 3u);
+  ASSERT_EQ(m.vertexCount(), 3u);
+  ASSERT_EQ(m.normals.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
-    EXPECT_EQ(m.vertices[i].position, p[i]);
-    EXPECT_EQ(m.vertices[i].normal, glm::vec3(0, 0, 1));
+    EXPECT_EQ(m.positions[i], p[i]);
+    EXPECT_EQ(m.normals[i], glm::vec3(0, 0, 1));
   }
 }
 
@@ -237,14 +242,15 @@ TEST_P(GltfStorageTest, MissingNormalsAreFlat)
   w.setScene({w.addNode({{"mesh", w.addMesh({{"attributes", {{"POSITION", pos}}}, {"indices", idx}})}})});
   const Scene s = load(w);
   const Mesh& m = s.meshes.at(0);
-  ASSERT_EQ(m.vertices.size(), 6u);  // de-indexed
-  EXPECT_EQ(m.indices, (std::vector<uint32_t>{0, 1, 2, 3, 4, 5}));
+  ASSERT_EQ(m.vertexCount(), 6u);  // de-indexed
+  ASSERT_EQ(m.normals.size(), 6u);
+  EXPECT_EQ(m.indices, (Stream<uint32_t>{0, 1, 2, 3, 4, 5}));
   for (int i = 0; i < 3; ++i)
-    EXPECT_EQ(m.vertices[size_t(i)].normal, glm::vec3(0, 0, 1));
+    EXPECT_EQ(m.normals[size_t(i)], glm::vec3(0, 0, 1));
   const glm::vec3 second =
     glm::normalize(glm::cross(glm::vec3(1, 0, 0) - glm::vec3(0, 1, 0), glm::vec3(1, 1, 1) - glm::vec3(0, 1, 0)));
   for (int i = 3; i < 6; ++i) {
-    EXPECT_NEAR(glm::distance(m.vertices[size_t(i)].normal, second), 0.0f, 1e-6f);
+    EXPECT_NEAR(glm::distance(m.normals[size_t(i)], second), 0.0f, 1e-6f);
   }
   EXPECT_NEAR(second.z, 1.0f / std::sqrt(3.0f), 1e-6f);
 }
@@ -513,9 +519,9 @@ TEST_P(GltfStorageTest, IntegralFloatsAreIntegers)
   const Scene floats = load(w);
   ASSERT_EQ(floats.meshes.size(), 1u);
   EXPECT_EQ(floats.meshes[0].indices, plain.meshes[0].indices);
-  ASSERT_EQ(floats.meshes[0].vertices.size(), plain.meshes[0].vertices.size());
-  for (size_t i = 0; i < plain.meshes[0].vertices.size(); ++i)
-    EXPECT_EQ(floats.meshes[0].vertices[i].position, plain.meshes[0].vertices[i].position);
+  ASSERT_EQ(floats.meshes[0].vertexCount(), plain.meshes[0].vertexCount());
+  for (size_t i = 0; i < plain.meshes[0].vertexCount(); ++i)
+    EXPECT_EQ(floats.meshes[0].positions[i], plain.meshes[0].positions[i]);
   w.doc["accessors"][0]["count"] = 5.5;
   testing::expectLoadError(w.write(dir, "half", GetParam()), {"accessors[0].count", "must be an integer, not"});
 }

@@ -185,7 +185,7 @@ TEST_F(GltfHostile, AccessorRangesAndCounts)
   {
     // Too many vertices for the scene limit (the limit made small to keep the test fast).
     GltfOptions options;
-    options.limits.maxSceneBytes = 100;
+    options.limits.maxSceneBytes = 64;  // the triangle needs 3 x 24 + 12 bytes
     expectLoadError(write(triangle()), {"meshes[0].primitives[0]", "over the limit"}, options);
   }
   {

@@ -37,15 +37,17 @@ TEST(GltfLarge, MillionTriangleGridLoads)
   const long rssAfter = peakRssKiB();
   ASSERT_EQ(s.meshes.size(), 1u);
   EXPECT_EQ(s.meshes[0].indices.size() / 3, size_t(n) * n * 2);
-  EXPECT_EQ(s.meshes[0].vertices.size(), size_t(v) * v);
+  EXPECT_EQ(s.meshes[0].vertexCount(), size_t(v) * v);
+  ASSERT_EQ(s.meshes[0].normals.size(), size_t(v) * v);
+  ASSERT_EQ(s.meshes[0].uvs.size(), size_t(v) * v);
   // Sampled vertices equal the grid as built in memory (GltfWriter::addRippleGrid).
+  const Mesh& m = s.meshes[0];
   for (const uint32_t i : {0u, 1u, v + 3, v * 357 + 100, v * v - 1}) {
     const float fx = float(i % v) / float(n), fy = float(i / v) / float(n);
-    const Vertex& vx = s.meshes[0].vertices[i];
-    EXPECT_EQ(vx.position, glm::vec3(fx * 10.0f - 5.0f, fy * 10.0f - 5.0f, 0.1f * std::sin(fx * 20.0f) * std::cos(fy * 20.0f)))
+    EXPECT_EQ(m.positions[i], glm::vec3(fx * 10.0f - 5.0f, fy * 10.0f - 5.0f, 0.1f * std::sin(fx * 20.0f) * std::cos(fy * 20.0f)))
       << i;
-    EXPECT_EQ(vx.normal, glm::vec3(0.0f, 0.0f, 1.0f)) << i;
-    EXPECT_EQ(vx.uv, glm::vec2(fx, fy)) << i;
+    EXPECT_EQ(m.normals[i], glm::vec3(0.0f, 0.0f, 1.0f)) << i;
+    EXPECT_EQ(m.uvs[i], glm::vec2(fx, fy)) << i;
   }
   EXPECT_EQ(std::vector<uint32_t>(s.meshes[0].indices.end() - 6, s.meshes[0].indices.end()),
             (std::vector<uint32_t>{v * v - v - 2, v * v - v - 1, v * v - 2, v * v - v - 1, v * v - 1, v * v - 2}));
@@ -55,8 +57,8 @@ TEST(GltfLarge, MillionTriangleGridLoads)
   std::printf(
     "  1M-triangle GLB: %zu triangles, %zu vertices, %.1f MiB file; load %.3f s (tangents generated); "
     "peak RSS %.1f MiB (%.1f MiB before loading)\n",
-    s.meshes[0].indices.size() / 3, s.meshes[0].vertices.size(), double(fileBytes) / 1048576.0, seconds,
-    double(rssAfter) / 1024.0, double(rssBefore) / 1024.0);
+    s.meshes[0].indices.size() / 3, s.meshes[0].vertexCount(), double(fileBytes) / 1048576.0, seconds, double(rssAfter) / 1024.0,
+    double(rssBefore) / 1024.0);
   EXPECT_LT(seconds, 30.0);
   std::filesystem::remove_all(file.parent_path());  // 27 MiB; do not leave it in the temp dir
 }

@@ -157,10 +157,10 @@ void checkTriangle(const Context& ctx, Scene s, const Camera& camera)
 {
   ASSERT_EQ(s.instances.size(), 1u);
   const Mesh& mesh = s.meshes[s.instances[0].mesh];
-  ASSERT_EQ(mesh.vertices.size(), 3u);  // (0,0,0), (1,0,0), (0,1,0) in both files
+  ASSERT_EQ(mesh.vertexCount(), 3u);  // (0,0,0), (1,0,0), (0,1,0) in both files
   glm::vec3 v[3];
   for (int i = 0; i < 3; ++i)
-    v[i] = glm::vec3(s.instances[0].transform * glm::vec4(mesh.vertices[size_t(i)].position, 1.0f));
+    v[i] = glm::vec3(s.instances[0].transform * glm::vec4(mesh.positions[size_t(i)], 1.0f));
   const RenderedImage img = renderScene(ctx, s, "ggx", camera);
   const CameraMatrices cam = cameraMatrices(camera, float(W) / float(H));
   const glm::vec3 inside = (v[0] + v[1] + v[2]) / 3.0f;
