@@ -1,0 +1,130 @@
+// A mesh's streams (scene/stream.h) on the device: where the device imports host memory the
+// buffers are the streams' own pages, which outlive the mesh while a buffer holds them; a stream a
+// mesh lacks reads its default at stride 0. Every path gives the same pixels as the others.
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "render/raster.h"
+#include "scene/builtin.h"
+#include "scene/meshes.h"
+#include "testing/gpu_fixture.h"
+
+using namespace shadelab;
+
+namespace {
+
+class Streams : public shadelab::testing::GpuTest {};
+
+constexpr Shading kShadings[] = {Shading::Flat, Shading::Gouraud, Shading::Phong};
+
+RenderedImage renderScene(const Context& ctx, const Scene& scene, Shading shading, const char* brdf = "ward")
+{
+  const BrdfModel model = resolveModel(brdf);
+  RasterRenderer r(ctx);
+  r.setScene(scene, model, instanceParams(scene, model));
+  return r.render(scene.cameras[0], RenderOptions{.width = 96, .height = 54, .shading = shading});
+}
+
+bool importsInPlace(const Context& ctx)
+{
+  const auto type = ctx.deviceInfo().type;
+  return ctx.hostImportAlignment() != 0 && kStreamPage % ctx.hostImportAlignment() == 0 &&
+         (type == vk::PhysicalDeviceType::eCpu || type == vk::PhysicalDeviceType::eIntegratedGpu);
+}
+
+TEST(StreamPages, AreWholePagesAndLiveWhileRetained)
+{
+  Stream<glm::vec3> s(1000);
+  for (size_t i = 0; i < s.size(); ++i)
+    s[i] = glm::vec3(float(i));
+  ASSERT_EQ(reinterpret_cast<uintptr_t>(s.data()) % kStreamPage, 0u);
+  const glm::vec3* pages = s.data();
+  EXPECT_EQ(stream_pages::retain(pages), 3 * kStreamPage);  // 12000 bytes
+  s = Stream<glm::vec3>();                                  // the vector lets go; the pages stay
+  EXPECT_EQ(pages[999], glm::vec3(999.0f));
+  stream_pages::release(pages);
+}
+
+TEST_F(Streams, TheDeviceDrawsFromTheStreamsThemselves)
+{
+  if (!importsInPlace(ctx())) GTEST_SKIP() << ctx().deviceInfo().name << " copies the streams (a GPU, or no import)";
+  const Scene scene = makeDefaultScene();
+  const BrdfModel model = resolveModel("lambert");
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  const GpuScene& g = r.gpuScene();
+  ASSERT_EQ(g.meshes.size(), scene.meshes.size());
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    EXPECT_EQ(g.meshes[m].positions.mapped, scene.meshes[m].positions.data()) << m;
+    EXPECT_EQ(g.meshes[m].normals.mapped, scene.meshes[m].normals.data()) << m;
+    EXPECT_EQ(g.meshes[m].tangents.mapped, scene.meshes[m].tangents.data()) << m;
+    EXPECT_EQ(g.meshes[m].uvs.mapped, scene.meshes[m].uvs.data()) << m;
+    EXPECT_EQ(g.meshes[m].indices.mapped, scene.meshes[m].indices.data()) << m;
+    EXPECT_FALSE(*g.meshes[m].colors.buffer) << "the built-in meshes have no colour stream";
+  }
+}
+
+TEST_F(Streams, ImportedAndCopiedStreamsDrawTheSamePixels)
+{
+  Context copied(ContextOptions{.validation = true, .device = ctx().deviceInfo().name, .hostImport = false});
+  const Scene scene = makeDefaultScene({.tessellation = 8});
+  for (Shading shading : kShadings) {
+    SCOPED_TRACE(static_cast<int>(shading));
+    const RenderedImage a = renderScene(ctx(), scene, shading), b = renderScene(copied, scene, shading);
+    ASSERT_EQ(a.rgba.size(), size_t(96) * 54 * 4);
+    EXPECT_EQ(a.rgba, b.rgba);
+  }
+  EXPECT_EQ(copied.validationLog().count, 0u);
+}
+
+TEST_F(Streams, TheSceneMayGoBeforeItsDeviceCopy)
+{
+  const Scene kept = makeDefaultScene({.tessellation = 8});
+  const BrdfModel model = resolveModel("blinn-phong");
+  const RenderOptions options{.width = 96, .height = 54};
+  RasterRenderer r(ctx());
+  {
+    const Scene gone = makeDefaultScene({.tessellation = 8});
+    r.setScene(gone, model, instanceParams(gone, model));
+  }
+  const RenderedImage after = r.render(kept.cameras[0], options);
+  ASSERT_EQ(after.rgba.size(), size_t(96) * 54 * 4);
+  r.setScene(kept, model, instanceParams(kept, model));
+  EXPECT_EQ(after.rgba, r.render(kept.cameras[0], options).rgba);
+}
+
+// Where a mesh has no tangent, uv or colour stream, every vertex reads kDefaultTangent, kDefaultUv
+// and kDefaultColor: the same pixels as streams that hold those values, at every shading, with an
+// anisotropic model (which reads the tangent).
+TEST_F(Streams, AMissingStreamIsItsDefaultAtEveryVertex)
+{
+  Scene lean = makeDefaultScene({.tessellation = 8});
+  for (Mesh& m : lean.meshes) {
+    m.tangents = {};
+    m.uvs = {};
+    m.colors = {};
+  }
+  Scene full = lean;
+  for (Mesh& m : full.meshes) {
+    m.tangents.assign(m.vertexCount(), kDefaultTangent);
+    m.uvs.assign(m.vertexCount(), kDefaultUv);
+    m.colors.assign(m.vertexCount(), kDefaultColor);
+  }
+  for (Shading shading : kShadings) {
+    SCOPED_TRACE(static_cast<int>(shading));
+    const RenderedImage a = renderScene(ctx(), lean, shading), b = renderScene(ctx(), full, shading);
+    EXPECT_EQ(a.rgba, b.rgba);
+    // Not a blank image: the spheres and the floor cover a good part of it.
+    ASSERT_EQ(a.rgba.size(), size_t(96) * 54 * 4);
+    size_t lit = 0;
+    for (size_t i = 0; i < a.rgba.size(); i += 4)
+      lit += a.rgba[i] > 0.0f;
+    EXPECT_GT(lit, a.rgba.size() / 16);
+  }
+}
+
+}  // namespace
