@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <future>
 #include <tuple>
 
@@ -33,6 +34,7 @@ namespace {
 constexpr vk::Format kDepthFormat = vk::Format::eD32Sfloat;
 // Anti-aliasing passes per submission: each submission waits within the device timeout.
 constexpr size_t kPassesPerSubmit = 16;
+constexpr uint64_t kCpuTrianglesPerRendering = 65536;
 // The AOV pass's targets (raster/aov.frag): position and depth, normal and u, albedo and v, ids.
 constexpr vk::Format kAovFormats[] = {vk::Format::eR32G32B32A32Sfloat, vk::Format::eR32G32B32A32Sfloat,
                                       vk::Format::eR32G32B32A32Sfloat, vk::Format::eR32G32Uint};
@@ -218,6 +220,10 @@ RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx), policy_(bakePoli
     queryPool_ =
       vk::raii::QueryPool(ctx.device(), vk::QueryPoolCreateInfo{.queryType = vk::QueryType::eTimestamp, .queryCount = 2});
   frame_ = createBuffer(ctx, sizeof(gpu::GpuFrame), vk::BufferUsageFlagBits::eUniformBuffer, MemoryUse::Upload);
+  // A CPU device bins a rendering's triangles before it rasterizes them, and lavapipe's bins grow
+  // to about 80 MiB for a million; a rendering of at most this many keeps them near 10 MiB, and
+  // is no slower (docs/gltf.md, "Large scenes").
+  if (ctx.deviceInfo().type == vk::PhysicalDeviceType::eCpu) trianglesPerRendering_ = kCpuTrianglesPerRendering;
 }
 
 RasterRenderer::~RasterRenderer() = default;
@@ -480,8 +486,9 @@ void RasterRenderer::writeFrameConstants(const Camera& camera, const RenderOptio
 }
 
 void RasterRenderer::recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, bool pulled,
-                                 const PassSample& sample, vk::Rect2D area)
+                                 const PassSample& sample, vk::Rect2D area, const std::function<void()>& resume)
 {
+  uint64_t sinceResume = 0;
   const Targets& t = *targets_;
   // The viewport is always the whole image's: a region is cut out by the scissor alone, so its
   // pixels are drawn exactly as in the whole image.
@@ -517,10 +524,15 @@ void RasterRenderer::recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pi
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);
       const gpu::GpuRasterPush push{jitterX, jitterY, sample.weight};
       cmd.pushConstants<gpu::GpuRasterPush>(*pipelineLayout_, kStages, 0, push);
+      if (resume && sinceResume >= trianglesPerRendering()) {
+        resume();
+        sinceResume = 0;
+      }
       if (pulled)
         cmd.draw(m.indexCount, 1, 0, 0);
       else
         cmd.drawIndexed(m.indexCount, 1, 0, 0, 0);
+      sinceResume += m.indexCount / 3;
     }
   }
 }
@@ -579,18 +591,38 @@ void RasterRenderer::recordPasses(vk::CommandBuffer cmd, const std::vector<vk::P
         .loadOp = clears ? vk::AttachmentLoadOp::eClear : vk::AttachmentLoadOp::eLoad,
         .storeOp = multisampled ? vk::AttachmentStoreOp::eDontCare : vk::AttachmentStoreOp::eStore,
         .clearValue = vk::ClearValue{.color = vk::ClearColorValue{.uint32 = std::array<uint32_t, 4>{0u, 0u, 0u, 0u}}}});
-    const vk::RenderingAttachmentInfo depthAttachment{
+    // A pass of more triangles than a CPU device bins at once is drawn in several renderings, each
+    // going on from the last one's colour and depth.
+    const bool resumes = scene_->triangleCount > trianglesPerRendering();
+    vk::RenderingAttachmentInfo depthAttachment{
       .imageView = *depth.view,
       .imageLayout = L::eDepthAttachmentOptimal,
       .loadOp = vk::AttachmentLoadOp::eClear,
-      .storeOp = vk::AttachmentStoreOp::eDontCare,
+      .storeOp = resumes ? vk::AttachmentStoreOp::eStore : vk::AttachmentStoreOp::eDontCare,
       .clearValue = vk::ClearValue{.depthStencil = vk::ClearDepthStencilValue{1.0f, 0}}};
-    cmd.beginRendering(vk::RenderingInfo{.renderArea = area,
-                                         .layerCount = 1,
-                                         .colorAttachmentCount = uint32_t(attachments.size()),
-                                         .pColorAttachments = attachments.data(),
-                                         .pDepthAttachment = &depthAttachment});
-    recordDraws(cmd, pipes, pulled, passes[pass], area);
+    if (resumes)
+      for (vk::RenderingAttachmentInfo& a : attachments)
+        a.storeOp = vk::AttachmentStoreOp::eStore;
+    const vk::RenderingInfo rendering{.renderArea = area,
+                                      .layerCount = 1,
+                                      .colorAttachmentCount = uint32_t(attachments.size()),
+                                      .pColorAttachments = attachments.data(),
+                                      .pDepthAttachment = &depthAttachment};
+    cmd.beginRendering(rendering);
+    const auto resume = [&] {
+      cmd.endRendering();
+      const vk::MemoryBarrier2 onward{.srcStageMask = P::eColorAttachmentOutput | kDepthStages,
+                                      .srcAccessMask = A::eColorAttachmentWrite | A::eDepthStencilAttachmentWrite,
+                                      .dstStageMask = P::eColorAttachmentOutput | kDepthStages,
+                                      .dstAccessMask = A::eColorAttachmentRead | A::eColorAttachmentWrite |
+                                                       A::eDepthStencilAttachmentRead | A::eDepthStencilAttachmentWrite};
+      cmd.pipelineBarrier2(vk::DependencyInfo{.memoryBarrierCount = 1, .pMemoryBarriers = &onward});
+      for (vk::RenderingAttachmentInfo& a : attachments)
+        a.loadOp = vk::AttachmentLoadOp::eLoad;
+      depthAttachment.loadOp = vk::AttachmentLoadOp::eLoad;
+      cmd.beginRendering(rendering);
+    };
+    recordDraws(cmd, pipes, pulled, passes[pass], area, resumes ? std::function<void()>(resume) : std::function<void()>());
     cmd.endRendering();
   }
   if (end == PassEnd::More) return;

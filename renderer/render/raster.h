@@ -92,6 +92,10 @@ public:
   // each with its own pipeline in which the two are constants. A scene with more distinct pairs
   // than this (the next setScene) is drawn as one group that reads them per draw. Default 4.
   void setMaxFactorGroups(uint32_t groups) { maxFactorGroups_ = groups; }
+  // A pass ends its rendering and begins it again on what it drew after this many triangles
+  // (65536 on CPU devices, whose binning memory grows with a rendering's triangles; else none).
+  void setTrianglesPerRendering(uint64_t triangles) { trianglesPerRendering_ = triangles; }
+  uint64_t trianglesPerRendering() const { return trianglesPerRendering_; }
 
   // Whether the viewpoint, the first lights and the draw groups' factors are baked into the
   // pipelines (the next setScene). Default: bakePolicyFor(ctx).
@@ -140,8 +144,10 @@ private:
   void submitPasses(const std::vector<vk::Pipeline>& pipes, const RenderOptions& options, std::span<const Image* const> colors,
                     std::span<const PassSample> samples, PassEnd end, std::span<const vk::Buffer> readbackTo, bool multisampled);
   // One pass's draws, every pixel's sample at `sample`.
+  // `resume`, where given, ends the rendering and begins it again on what was drawn, every
+  // trianglesPerRendering() triangles.
   void recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pipeline>& pipes, bool pulled, const PassSample& sample,
-                   vk::Rect2D area);
+                   vk::Rect2D area, const std::function<void()>& resume = {});
   // The AOV layers (raster/aov.frag) at the same samples, after the image's passes.
   AovImage renderAovs(const Camera& camera, const RenderOptions& options, std::vector<PassSample> samples);
   std::optional<double> readTimestamps() const;
@@ -180,6 +186,7 @@ private:
   RasterPipelineKey sceneKey_;  // what the scene sets: features and sceneConstants
   std::vector<DrawGroup> groups_;
   uint32_t maxFactorGroups_ = 4;
+  uint64_t trianglesPerRendering_ = UINT64_MAX;
   std::map<std::pair<CompileDefines, ModelMath>, Modules> modules_;
   std::unordered_map<RasterPipelineKey, vk::raii::Pipeline, RasterPipelineKeyHash> pipelines_;
   uint32_t pipelinesBuilt_ = 0;

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "render/aov.h"
 #include "render/raster.h"
 #include "scene/builtin.h"
 #include "scene/meshes.h"
@@ -124,6 +125,38 @@ TEST_F(Streams, AMissingStreamIsItsDefaultAtEveryVertex)
     for (size_t i = 0; i < a.rgba.size(); i += 4)
       lit += a.rgba[i] > 0.0f;
     EXPECT_GT(lit, a.rgba.size() / 16);
+  }
+}
+
+// On a CPU device a pass ends its rendering and begins it again every so many triangles, so that
+// the binning memory stays small: the same pixels as one rendering, at every shading, through
+// several accumulated passes, with 4x multisampling and for the AOV layers.
+TEST_F(Streams, APassInSeveralRenderingsDrawsWhatOneDraws)
+{
+  const Scene scene = makeDefaultScene({.tessellation = 16});
+  const BrdfModel model = resolveModel("ggx");
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  ASSERT_GT(r.gpuScene().triangleCount, 20000u);
+  struct Case {
+    const char* name;
+    RenderOptions options;
+  };
+  const Case cases[] = {{"flat", {.width = 96, .height = 54, .shading = Shading::Flat}},
+                        {"gouraud", {.width = 96, .height = 54, .shading = Shading::Gouraud}},
+                        {"phong, 4 passes", {.width = 96, .height = 54, .samplesPerPixel = 4, .filter = PixelFilter::Gaussian}},
+                        {"4x msaa", {.width = 96, .height = 54, .samplesPerPixel = 4, .filter = PixelFilter::Box}},
+                        {"aovs", {.width = 96, .height = 54, .aovs = 0xFFu}}};  // every layer
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    r.setTrianglesPerRendering(UINT64_MAX);
+    const RenderedImage one = r.render(scene.cameras[0], c.options);
+    r.setTrianglesPerRendering(1000);  // a resumed rendering about every draw
+    const RenderedImage several = r.render(scene.cameras[0], c.options);
+    ASSERT_EQ(one.rgba.size(), size_t(96) * 54 * 4);
+    EXPECT_EQ(one.rgba, several.rgba);
+    EXPECT_EQ(one.aovs.positionDepth, several.aovs.positionDepth);
+    EXPECT_EQ(one.aovs.ids, several.aovs.ids);
   }
 }
 
