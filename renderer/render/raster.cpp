@@ -34,7 +34,7 @@ namespace {
 constexpr vk::Format kDepthFormat = vk::Format::eD32Sfloat;
 // Anti-aliasing passes per submission: each submission waits within the device timeout.
 constexpr size_t kPassesPerSubmit = 16;
-constexpr uint64_t kCpuTrianglesPerRendering = 65536;
+constexpr uint64_t kCpuTrianglesPerRendering = 131072;
 // The AOV pass's targets (raster/aov.frag): position and depth, normal and u, albedo and v, ids.
 constexpr vk::Format kAovFormats[] = {vk::Format::eR32G32B32A32Sfloat, vk::Format::eR32G32B32A32Sfloat,
                                       vk::Format::eR32G32B32A32Sfloat, vk::Format::eR32G32Uint};
@@ -221,7 +221,7 @@ RasterRenderer::RasterRenderer(const Context& ctx) : ctx_(ctx), policy_(bakePoli
       vk::raii::QueryPool(ctx.device(), vk::QueryPoolCreateInfo{.queryType = vk::QueryType::eTimestamp, .queryCount = 2});
   frame_ = createBuffer(ctx, sizeof(gpu::GpuFrame), vk::BufferUsageFlagBits::eUniformBuffer, MemoryUse::Upload);
   // A CPU device bins a rendering's triangles before it rasterizes them, and lavapipe's bins grow
-  // to about 80 MiB for a million; a rendering of at most this many keeps them near 10 MiB, and
+  // to about 80 MiB for a million; a rendering of at most this many keeps them near 20 MiB, and
   // is no slower (docs/gltf.md, "Large scenes").
   if (ctx.deviceInfo().type == vk::PhysicalDeviceType::eCpu) trianglesPerRendering_ = kCpuTrianglesPerRendering;
 }

@@ -93,7 +93,7 @@ public:
   // than this (the next setScene) is drawn as one group that reads them per draw. Default 4.
   void setMaxFactorGroups(uint32_t groups) { maxFactorGroups_ = groups; }
   // A pass ends its rendering and begins it again on what it drew after this many triangles
-  // (65536 on CPU devices, whose binning memory grows with a rendering's triangles; else none).
+  // (131072 on CPU devices, whose binning memory grows with a rendering's triangles; else none).
   void setTrianglesPerRendering(uint64_t triangles) { trianglesPerRendering_ = triangles; }
   uint64_t trianglesPerRendering() const { return trianglesPerRendering_; }
 
