@@ -54,7 +54,7 @@ void runInfo(const InfoArgs& a)
   for (size_t i = 0; i < scene.meshes.size() && (a.verbose || i < 20); ++i) {
     const Mesh& m = scene.meshes[i];
     std::printf("  mesh %zu  %-32s %8zu triangles  material %u%s\n", i, m.name.c_str(), m.indices.size() / 3, m.material,
-                m.hasTangents ? "" : "  (tangents generated)");
+                m.hasTangents || m.tangents.empty() ? "" : "  (tangents generated)");
   }
   if (!a.verbose && scene.meshes.size() > 20) std::printf("  ... (%zu more; -v lists all)\n", scene.meshes.size() - 20);
 

@@ -721,43 +721,64 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
   loader.SetFsCallbacks(tinygltf::FsCallbacks{&FsHooks::exists, &FsHooks::expand, &FsHooks::read, &FsHooks::write, &fsState});
   loader.SetImageLoader(&loadImage, &imageState);
 
-  // The GLB's buffer stays where it is, in the file's bytes: tinygltf gets the JSON alone, with
-  // that buffer as a one-byte placeholder, so it does not copy the geometry (for a 97 MB scene,
-  // 97 MB less memory and 0.3 s). Where an image lies in it, tinygltf, which decodes images, keeps
-  // its copy.
-  auto imageInBuffer0 = [&] {
-    const Json* images = doc.contains("images") ? &doc["images"] : nullptr;
-    if (!images) return false;
+  // Buffers stay where they are: the GLB's BIN chunk in the file's bytes, and the files that
+  // buffers name, mapped. tinygltf gets the JSON with those buffers as one-byte placeholders, so it
+  // does not copy the geometry (for a 97 MB scene, 97 MB less memory and 0.3 s). Where an image
+  // lies in a buffer, tinygltf, which decodes images, keeps its copy of that one.
+  const size_t bufferCount = pre.bufferBytes.size();
+  std::vector<bool> imageIn(bufferCount, false);
+  if (const Json* images = doc.contains("images") ? &doc["images"] : nullptr)
     for (const Json& image : *images)
-      if (image.contains("bufferView") && doc["bufferViews"][image["bufferView"].get<size_t>()].value("buffer", 0) == 0)
-        return true;
-    return false;
-  };
-  const bool binInPlace = glb && glb->bin && !pre.bufferBytes.empty() && !pre.placeholderBuffer[0] &&
-                          !doc["buffers"][0].contains("uri") && !imageInBuffer0();
+      if (image.contains("bufferView"))
+        if (const size_t b = doc["bufferViews"][image["bufferView"].get<size_t>()].value("buffer", size_t(0)); b < bufferCount)
+          imageIn[b] = true;
+  std::vector<std::optional<std::span<const uint8_t>>> inPlace(bufferCount);
+  std::vector<std::unique_ptr<FileBytes>> mapped;
+  for (size_t b = 0; b < bufferCount; ++b) {
+    if (imageIn[b] || pre.placeholderBuffer[b]) continue;
+    const Json& buffer = doc["buffers"][b];
+    if (!buffer.contains("uri")) {
+      if (b == 0 && glb && glb->bin) inPlace[b] = glb->bin->first(size_t(pre.bufferBytes[0]));  // checkBuffers: it fits
+    } else if (const std::string uri = buffer["uri"].get<std::string>(); !isDataUri(uri)) {
+      const auto file = pre.allowedFiles.find(tinygltfDecodedUri(uri));
+      if (file == pre.allowedFiles.end()) continue;
+      if (auto bytes = FileBytes::map(file->second.path, size_t(pre.bufferBytes[b]))) {  // checkBuffers: it holds them
+        inPlace[b] = bytes->bytes();
+        mapped.push_back(std::move(bytes));
+      }
+    }
+  }
+  Json placed;
+  const bool anyInPlace = std::any_of(inPlace.begin(), inPlace.end(), [](const auto& p) { return p.has_value(); });
+  if (anyInPlace) {
+    placed = doc;
+    for (size_t b = 0; b < bufferCount; ++b)
+      if (inPlace[b]) {
+        placed["buffers"][b]["uri"] = "data:application/octet-stream;base64,AA==";
+        placed["buffers"][b]["byteLength"] = 1;
+      }
+  }
 
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
-  if (binInPlace) {
-    Json json = doc;
-    json["buffers"][0]["uri"] = "data:application/octet-stream;base64,AA==";
-    json["buffers"][0]["byteLength"] = 1;
-    const std::string text = json.dump();
-    ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), fsState.baseDir);
-  } else if (glb) {
-    if (pre.patched || !glb->canonical) {
-      const std::vector<uint8_t> rebuilt =
-        buildGlb(pre.patched ? doc.dump() : std::string(jsonBytes.begin(), jsonBytes.end()), glb->bin);
+  const bool binPlaced = glb && glb->bin && !pre.bufferBytes.empty() && inPlace[0] && !doc["buffers"][0].contains("uri");
+  if (glb && !binPlaced) {
+    if (anyInPlace || pre.patched || !glb->canonical) {
+      const std::vector<uint8_t> rebuilt = buildGlb(anyInPlace    ? placed.dump()
+                                                    : pre.patched ? doc.dump()
+                                                                  : std::string(jsonBytes.begin(), jsonBytes.end()),
+                                                    glb->bin);
       ok = loader.LoadBinaryFromMemory(&model, &err, &warn, rebuilt.data(), unsigned(rebuilt.size()), fsState.baseDir);
     } else {
       ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), glb->length, fsState.baseDir);
     }
+  } else if (anyInPlace || pre.patched) {
+    const std::string text = anyInPlace ? placed.dump() : doc.dump();
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), fsState.baseDir);
   } else {
-    const std::string patched = pre.patched ? doc.dump() : std::string();
-    ok = pre.patched ? loader.LoadASCIIFromString(&model, &err, &warn, patched.data(), unsigned(patched.size()), fsState.baseDir)
-                     : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(jsonBytes.data()),
-                                                  unsigned(jsonBytes.size()), fsState.baseDir);
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(jsonBytes.data()),
+                                    unsigned(jsonBytes.size()), fsState.baseDir);
   }
   if (!imageState.error.empty()) throw Error(imageState.error);
   if (!ok) {
@@ -766,8 +787,8 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
     ctx.fail("tinygltf", err.empty() ? "failed to load" : err);
   }
   for (size_t b = 0; b < model.buffers.size() && b < pre.bufferBytes.size(); ++b) {
-    if (b == 0 && binInPlace) {
-      ctx.bufferData.push_back(glb->bin->first(size_t(pre.bufferBytes[0])));  // checkBuffers: it fits
+    if (inPlace[b]) {
+      ctx.bufferData.push_back(*inPlace[b]);
       continue;
     }
     if (!pre.placeholderBuffer[b] && model.buffers[b].data.size() < pre.bufferBytes[b])
@@ -779,6 +800,8 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
 
   Scene scene = Converter(ctx, model, doc, pre).run();
   scene.warnings = std::move(ctx.warnings);
+  for (const auto& m : mapped)
+    scene.mappedBytes += m->bytes().size();
   return scene;
 }
 
@@ -794,7 +817,7 @@ Scene loadGltf(const std::filesystem::path& file, const GltfOptions& options)
   ctx.baseDir = parent.empty() ? std::filesystem::path(".") : parent;
   const std::unique_ptr<gltf::FileBytes> bytes = gltf::readFile(ctx, file);
   Scene scene = gltf::load(bytes->bytes(), ctx);
-  scene.mappedBytes = bytes->mapped() ? bytes->bytes().size() : 0;
+  scene.mappedBytes += bytes->mapped() ? bytes->bytes().size() : 0;
   return scene;
 }
 

@@ -124,7 +124,7 @@ struct Scene {
   std::vector<Light> lights;
   glm::vec3 ambientLight{0.0f};       // I_a, the ambient ("fake global") light, radiance
   std::vector<std::string> warnings;  // non-fatal notes from the loader, printed by the CLI
-  uint64_t mappedBytes = 0;           // the loader's file, where it was mapped rather than read
+  uint64_t mappedBytes = 0;           // the loader's files, where they were mapped rather than read
 
   Bounds worldBounds() const;
   // The material an instance is drawn with, or nullptr when its index is out of range.

@@ -63,5 +63,31 @@ TEST(GltfLarge, MillionTriangleGridLoads)
   std::filesystem::remove_all(file.parent_path());  // 27 MiB; do not leave it in the temp dir
 }
 
+// The geometry is read where it lies, in every storage: a GLB's BIN chunk and a .gltf's external
+// .bin are mapped (Scene::mappedBytes counts them), a data URI is decoded; all three give the same
+// streams.
+TEST(GltfLarge, BuffersAreReadWhereTheyLieInEveryStorage)
+{
+  testing::GltfWriter w;
+  w.setScene({w.addNode({{"mesh", w.addRippleGrid(40)}})});
+  const std::filesystem::path dir = testing::freshTempDir("in-place");
+  const std::filesystem::path glb = w.write(dir, "glb", testing::GltfStorage::Glb);
+  const std::filesystem::path gltf = w.write(dir, "external", testing::GltfStorage::ExternalBin);
+  const std::filesystem::path data = w.write(dir, "data", testing::GltfStorage::DataUri);
+  const Scene a = loadGltf(glb), b = loadGltf(gltf), c = loadGltf(data);
+  EXPECT_EQ(a.mappedBytes, std::filesystem::file_size(glb));
+  EXPECT_EQ(b.mappedBytes, std::filesystem::file_size(gltf) + std::filesystem::file_size(dir / "external.bin"));
+  EXPECT_EQ(c.mappedBytes, std::filesystem::file_size(data));  // the .gltf alone: its buffer is in the JSON
+  for (const Scene* s : {&b, &c}) {
+    ASSERT_EQ(s->meshes.size(), 1u);
+    EXPECT_EQ(s->meshes[0].positions, a.meshes[0].positions);
+    EXPECT_EQ(s->meshes[0].normals, a.meshes[0].normals);
+    EXPECT_EQ(s->meshes[0].uvs, a.meshes[0].uvs);
+    EXPECT_EQ(s->meshes[0].indices, a.meshes[0].indices);
+  }
+  EXPECT_EQ(a.meshes[0].indices.size(), size_t(40) * 40 * 6);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace shadelab
