@@ -118,7 +118,7 @@ struct Builder {
   }
 };
 
-void flatten(const Node& n, std::vector<gpu::GpuBvhNode>& out)
+void flatten(const Node& n, HostVector<gpu::GpuBvhNode>& out)
 {
   const size_t self = out.size();
   out.push_back({glm::vec4(n.box.lo, 0.0f), glm::vec4(n.box.hi, 0.0f), glm::uvec4(n.first, n.count, n.axis, 0u)});

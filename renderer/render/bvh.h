@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "common/ray_layout.h"
+#include "vk/resources.h"
 
 namespace shadelab {
 
@@ -30,7 +31,7 @@ struct Aabb {
 
 struct Bvh {
   // nodes[0] is the root; an interior node's left child follows it, link.x is its right child.
-  std::vector<gpu::GpuBvhNode> nodes;
+  HostVector<gpu::GpuBvhNode> nodes;  // the ray tracer's buffer on devices that import host memory
   // Leaf order: node.link.x and .y index this, which holds the input boxes' indices.
   std::vector<uint32_t> order;
   uint32_t depth = 0;  // the deepest leaf's depth, the root's being 1

@@ -21,9 +21,7 @@ public:
   StreamUpload(const Context& ctx, GpuScene& g) : ctx_(ctx), g_(g)
   {
     const vk::DeviceSize align = ctx.hostImportAlignment();
-    const auto type = ctx.deviceInfo().type;
-    inPlace_ = align != 0 && kStreamPage % align == 0 &&
-               (type == vk::PhysicalDeviceType::eCpu || type == vk::PhysicalDeviceType::eIntegratedGpu);
+    inPlace_ = align != 0 && kStreamPage % align == 0 && unifiedMemory(ctx);
   }
 
   template <class T>

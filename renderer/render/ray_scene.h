@@ -7,13 +7,15 @@
 
 #include "common/ray_layout.h"
 #include "scene/scene.h"
+#include "vk/resources.h"
 
 namespace shadelab {
 
+// Host memory the device imports where it can (HostVector): the ray tracer's buffers are these.
 struct RayScene {
-  std::vector<gpu::GpuBvhNode> nodes;
-  std::vector<gpu::GpuRayPrimitive> primitives;  // in BVH leaf order
-  std::vector<gpu::GpuRayVertex> vertices;
+  HostVector<gpu::GpuBvhNode> nodes;
+  HostVector<gpu::GpuRayPrimitive> primitives;  // in BVH leaf order
+  HostVector<gpu::GpuRayVertex> vertices;
   uint64_t triangles = 0, spheres = 0;
   uint32_t depth = 0;         // the BVH's
   double buildSeconds = 0.0;  // the BVH build alone

@@ -120,29 +120,42 @@ std::string tooLarge(const Context& ctx, const char* what, uint64_t bytes, const
          " MiB";
 }
 
-// A storage buffer holding `data`, refused beyond what one descriptor can reach.
-template <typename T>
-Buffer storageBuffer(const Context& ctx, const std::vector<T>& data, const char* what)
+// A buffer holding `data`: the scene's own memory where the device shares the host's and imports
+// it (no copy of the ray tracer's largest arrays: 570 MB for 4M triangles), else a copy. The
+// imported buffer is whole blocks; `limit` bounds what a descriptor of it reaches.
+template <typename T, typename A>
+Buffer sceneBuffer(const Context& ctx, const std::vector<T, A>& data, vk::BufferUsageFlags usage, uint64_t limit)
 {
-  const uint64_t bytes = uint64_t(data.size()) * sizeof(T);
-  if (bytes > ctx.limits().maxStorageBufferRange)
-    throw Error(tooLarge(ctx, what, bytes, "maxStorageBufferRange", ctx.limits().maxStorageBufferRange));
-  return createBufferWith<T>(ctx, std::span<const T>(data), vk::BufferUsageFlagBits::eStorageBuffer);
+  if constexpr (std::is_same_v<A, HostAllocator<T>>)
+    if (!data.empty() && unifiedMemory(ctx) && (data.size() * sizeof(T) + kHostBlock - 1) / kHostBlock * kHostBlock <= limit)
+      if (auto b = importHostMemory(ctx, const_cast<T*>(data.data()), data.size() * sizeof(T), usage)) return std::move(*b);
+  return createBufferWith<T>(ctx, std::span<const T>(data), usage);
+}
+
+// A storage buffer holding `data`, refused beyond what one descriptor can reach.
+template <typename T, typename A>
+Buffer storageBuffer(const Context& ctx, const std::vector<T, A>& data, const char* what)
+{
+  const uint64_t bytes = uint64_t(data.size()) * sizeof(T), limit = ctx.limits().maxStorageBufferRange;
+  if (bytes > limit) throw Error(tooLarge(ctx, what, bytes, "maxStorageBufferRange", limit));
+  return sceneBuffer(ctx, data, vk::BufferUsageFlagBits::eStorageBuffer, limit);
 }
 
 // A buffer of vec4-sized texels holding `data`, with an RGBA32F and an RGBA32UI view of it.
-template <typename T>
-Buffer texelBuffer(const Context& ctx, const std::vector<T>& data, const char* what, vk::raii::BufferView& floats,
+template <typename T, typename A>
+Buffer texelBuffer(const Context& ctx, const std::vector<T, A>& data, const char* what, vk::raii::BufferView& floats,
                    vk::raii::BufferView& uints)
 {
   static_assert(sizeof(T) % 16 == 0);
   const uint64_t bytes = uint64_t(data.size()) * sizeof(T), limit = uint64_t(ctx.limits().maxTexelBufferElements) * 16;
   if (bytes > limit) throw Error(tooLarge(ctx, what, bytes, "maxTexelBufferElements (16-byte texels)", limit));
-  Buffer b = createBufferWith<T>(ctx, std::span<const T>(data), vk::BufferUsageFlagBits::eUniformTexelBuffer);
+  Buffer b = sceneBuffer(ctx, data, vk::BufferUsageFlagBits::eUniformTexelBuffer, UINT64_MAX);
+  // The views cover the data (an imported buffer is whole blocks, an empty one 16 bytes).
+  const vk::DeviceSize range = std::max<vk::DeviceSize>(bytes, 16);
   for (auto [view, format] :
        {std::pair{&floats, vk::Format::eR32G32B32A32Sfloat}, std::pair{&uints, vk::Format::eR32G32B32A32Uint}})
-    *view =
-      vk::raii::BufferView(ctx.device(), vk::BufferViewCreateInfo{.buffer = *b.buffer, .format = format, .range = VK_WHOLE_SIZE});
+    *view = vk::raii::BufferView(ctx.device(),
+                                 vk::BufferViewCreateInfo{.buffer = *b.buffer, .format = format, .offset = 0, .range = range});
   return b;
 }
 
@@ -183,6 +196,12 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
     params.insert(params.end(), perInstance[i].begin(), perInstance[i].end());
   }
   uploadTextures(scene);
+  // The buffers may be imported over the last RayScene's memory (sceneBuffer): they go first.
+  for (vk::raii::BufferView* view : {&nodeView_, &nodeLinkView_, &primitiveView_, &primitiveIdView_})
+    *view = vk::raii::BufferView(nullptr);
+  nodes_ = Buffer();
+  primitives_ = Buffer();
+  vertices_ = Buffer();
   scene_ = buildRayScene(scene);
   nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", nodeView_, nodeLinkView_);
   primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", primitiveView_, primitiveIdView_);

@@ -4,6 +4,12 @@
 
 namespace shadelab {
 
+bool unifiedMemory(const Context& ctx)
+{
+  const auto type = ctx.deviceInfo().type;
+  return type == vk::PhysicalDeviceType::eCpu || type == vk::PhysicalDeviceType::eIntegratedGpu;
+}
+
 Buffer createBuffer(const Context& ctx, vk::DeviceSize size, vk::BufferUsageFlags usage, MemoryUse use)
 {
   Buffer b;
@@ -17,8 +23,7 @@ Buffer createBuffer(const Context& ctx, vk::DeviceSize size, vk::BufferUsageFlag
     case MemoryUse::Device: {
       // CPU and integrated devices share the host's memory: a mappable device-local type takes
       // uploads by memcpy, with no staging copy (and half the first-touched pages).
-      const bool unified =
-        ctx.deviceInfo().type == vk::PhysicalDeviceType::eCpu || ctx.deviceInfo().type == vk::PhysicalDeviceType::eIntegratedGpu;
+      const bool unified = unifiedMemory(ctx);
       type = ctx.findMemoryType(req.memoryTypeBits, M::eDeviceLocal, unified ? M::eHostVisible | M::eHostCoherent : M{});
       break;
     }

@@ -89,6 +89,10 @@ struct HostAllocator {
 template <typename T>
 using HostVector = std::vector<T, HostAllocator<T>>;
 
+// Whether the device's memory is the host's (a CPU or integrated device): there, a buffer over
+// host memory (importHostMemory) is as fast as one of its own.
+bool unifiedMemory(const Context& ctx);
+
 // A buffer over host memory [data, data + size rounded up to whole granules)
 // (VK_EXT_external_memory_host), or nullopt when the device cannot import it: no extension, an
 // alignment `granule` does not satisfy, or no host-coherent memory type for it. The memory must
