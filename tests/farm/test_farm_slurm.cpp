@@ -181,7 +181,8 @@ TEST_F(Slurm, ClusterRunsAJobAndItsDependent)
 TEST_F(Slurm, FourTilesMergeToTheLocalRender)
 {
   if (!renderSplits()) GTEST_SKIP() << "shadelab render has no --tile/--frames or there is no shadelab merge on this branch yet";
-  const std::string settings = " -W 160 -H 90";
+  // The layers watch every render, the Slurm tasks' and the local ones alike.
+  const std::string settings = " -W 160 -H 90 --validate";
   const auto submitted = Clock::now();
   const auto r =
     runShadelab("farm slurm --tiles 4 -o " + path("tiled.exr") + " --png " + path("tiled.png") + " --submit --" + settings);
@@ -206,7 +207,8 @@ TEST_F(Slurm, FourTilesMergeToTheLocalRender)
 TEST_F(Slurm, TurntableFramesEqualLocalFrames)
 {
   if (!renderSplits()) GTEST_SKIP() << "shadelab render has no --tile/--frames or there is no shadelab merge on this branch yet";
-  const std::string settings = " -W 160 -H 90";
+  // The layers watch every render, the Slurm tasks' and the local ones alike.
+  const std::string settings = " -W 160 -H 90 --validate";
   const auto r = runShadelab("farm slurm --frames 0:2 --orbit 30 -o " + path("turn.####.exr") + " --submit --" + settings);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const std::string id = jobId(r.out, "render job");
@@ -228,8 +230,9 @@ TEST_F(Slurm, TurntableFramesEqualLocalFrames)
 // --compare takes it with any number of others.
 TEST_F(Slurm, BenchOnEveryNodeThenOneTable)
 {
-  const auto r = runShadelab("farm slurm --bench --nodes 1 -o " + path("fleet") +
-                             " --submit -- -W 32 -H 32 --frames 3 --warmup 0 --tessellation 8 --brdf lambert --shading phong");
+  const auto r =
+    runShadelab("farm slurm --bench --nodes 1 -o " + path("fleet") +
+                " --submit -- -W 32 -H 32 --frames 3 --warmup 0 --tessellation 8 --brdf lambert --shading phong --validate");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const std::string id = jobId(r.out, "bench job");
   ASSERT_FALSE(id.empty()) << r.out;
