@@ -293,6 +293,8 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     m.colors = upload.stream(mesh.colors, U::eVertexBuffer);
     m.indices = upload.stream(mesh.indices, U::eIndexBuffer | U::eStorageBuffer);
     m.indexCount = uint32_t(mesh.indices.size());
+    m.vertexCount = uint32_t(mesh.vertexCount());
+    m.name = mesh.name;
   }
   upload.finish();
   std::array<float, 12> defaults{};

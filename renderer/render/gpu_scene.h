@@ -4,6 +4,7 @@
 
 #include <array>
 #include <optional>
+#include <string>
 #include <utility>
 
 #include "brdf/model_glsl.h"
@@ -17,8 +18,9 @@ namespace shadelab {
 // device that imports host memory and shares it (CPU, integrated), a buffer is the stream's own
 // pages (scene/stream.h): the scene's geometry exists once.
 struct GpuMesh {
+  std::string name;  // Mesh::name, for messages
   Buffer positions, normals, tangents, uvs, colors, indices;
-  uint32_t indexCount = 0;
+  uint32_t indexCount = 0, vertexCount = 0;
 };
 
 // Holds a stream's pages for a buffer imported over them (stream_pages::retain).

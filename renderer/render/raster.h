@@ -128,6 +128,8 @@ private:
   void writeMaterialSets();
   // One set per mesh: its index and position streams, which flat shading pulls its corners from.
   void writeMeshSets();
+  // Throws Error naming a drawn mesh whose index or position stream is beyond a storage buffer.
+  void checkPulledStreams() const;
   void writeFrameConstants(const Camera& camera, const RenderOptions& options);
   // How recorded passes end: more passes follow in another submission, nothing more (the frame
   // loop), a copy of `color` into readbackTo, or `color` made readable by the host (an image over

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "error.h"
 #include "render/aov.h"
 #include "render/raster.h"
 #include "scene/builtin.h"
@@ -157,6 +158,35 @@ TEST_F(Streams, APassInSeveralRenderingsDrawsWhatOneDraws)
     EXPECT_EQ(one.rgba, several.rgba);
     EXPECT_EQ(one.aovs.positionDepth, several.aovs.positionDepth);
     EXPECT_EQ(one.aovs.ids, several.aovs.ids);
+  }
+}
+
+// Flat shading pulls a mesh's positions through one storage buffer: a mesh past what one reaches
+// is refused by name, not drawn out of spec; the other shadings draw it.
+TEST_F(Streams, FlatShadingRefusesAMeshBeyondAStorageBuffer)
+{
+  const uint64_t limit = ctx().limits().maxStorageBufferRange;
+  if (limit > (uint64_t(1) << 28))
+    GTEST_SKIP() << ctx().deviceInfo().name << "'s storage buffers reach " << (limit >> 20) << " MiB, too many for a test";
+  Scene scene = makeDefaultScene({.tessellation = 4});
+  Mesh big;
+  big.name = "big";
+  big.positions.assign(limit / sizeof(glm::vec3) + 1, glm::vec3(0.0f));  // no normals: the default is read
+  big.indices = {0, 1, 2};
+  scene.meshes.push_back(std::move(big));
+  scene.instances.push_back(Instance{.mesh = uint32_t(scene.meshes.size() - 1), .node = "big"});
+  const BrdfModel model = resolveModel("lambert");
+  RasterRenderer r(ctx());
+  r.setScene(scene, model, instanceParams(scene, model));
+  const RenderOptions phong{.width = 32, .height = 18};
+  EXPECT_EQ(r.render(scene.cameras[0], phong).rgba.size(), size_t(32) * 18 * 4);
+  try {
+    r.render(scene.cameras[0], RenderOptions{.width = 32, .height = 18, .shading = Shading::Flat});
+    ADD_FAILURE() << "flat shading drew a mesh past maxStorageBufferRange";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("mesh 'big'"), std::string::npos) << what;
+    EXPECT_NE(what.find("maxStorageBufferRange"), std::string::npos) << what;
   }
 }
 
