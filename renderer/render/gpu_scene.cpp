@@ -18,11 +18,7 @@ namespace {
 // more than the draw. Elsewhere the streams go through one staging buffer, copied in one submission.
 class StreamUpload {
 public:
-  StreamUpload(const Context& ctx, GpuScene& g) : ctx_(ctx), g_(g)
-  {
-    const vk::DeviceSize align = ctx.hostImportAlignment();
-    inPlace_ = align != 0 && kStreamPage % align == 0 && unifiedMemory(ctx);
-  }
+  StreamUpload(const Context& ctx, GpuScene& g) : ctx_(ctx), g_(g), inPlace_(unifiedMemory(ctx)) {}
 
   template <class T>
   Buffer stream(const Stream<T>& s, vk::BufferUsageFlags usage)
@@ -74,7 +70,7 @@ private:
   };
   const Context& ctx_;
   GpuScene& g_;
-  bool inPlace_ = false;
+  bool inPlace_;  // where the import fails (no extension, another alignment) the stream is copied
   std::vector<Copy> copies_;
   vk::DeviceSize staged_ = 0;
 };

@@ -310,26 +310,11 @@ void RasterRenderer::writeMaterialSets()
   }
 }
 
-// Flat shading reads a drawn mesh's indices and positions through storage buffers, which one
-// descriptor reaches only up to maxStorageBufferRange.
-void RasterRenderer::checkPulledStreams() const
-{
-  const uint64_t limit = ctx_.limits().maxStorageBufferRange;
-  for (const GpuMesh& m : scene_->meshes) {
-    if (m.indexCount == 0) continue;
-    const uint64_t indices = uint64_t(m.indexCount) * sizeof(uint32_t), positions = uint64_t(m.vertexCount) * sizeof(glm::vec3);
-    if (indices > limit || positions > limit)
-      throw Error("mesh '" + m.name + "' has " + std::to_string(indices >> 20) + " MiB of indices and " +
-                  std::to_string(positions >> 20) + " MiB of positions; flat shading reads each through one storage buffer, " +
-                  "which " + ctx_.deviceInfo().name + " allows " + std::to_string(limit >> 20) +
-                  " MiB (maxStorageBufferRange): render it with --shading gouraud or phong, or split the mesh");
-  }
-}
-
 void RasterRenderer::writeMeshSets()
 {
   meshSets_ = vk::raii::DescriptorSets(nullptr);
   meshPool_ = vk::raii::DescriptorPool(nullptr);
+  pulledStreamsProblem_.clear();
   // Only meshes with triangles are drawn; each of those has both streams.
   std::vector<vk::DescriptorSetLayout> setLayouts;
   for (const GpuMesh& m : scene_->meshes)
@@ -351,12 +336,18 @@ void RasterRenderer::writeMeshSets()
     const GpuMesh& m = scene_->meshes[i];
     if (m.indexCount == 0) continue;
     meshSet_[i] = next;
-    // The streams' own bytes (an imported buffer is whole pages), at most what a descriptor reaches
-    // (checkPulledStreams refuses to draw a mesh past it).
+    // The streams' own bytes (an imported buffer is whole pages), at most what one descriptor
+    // reaches; flat shading refuses to draw a mesh past that (pulledStreamsProblem_).
     const uint64_t limit = ctx_.limits().maxStorageBufferRange;
-    const vk::DescriptorBufferInfo infos[] = {
-      {*m.indices.buffer, 0, std::min<uint64_t>(uint64_t(m.indexCount) * sizeof(uint32_t), limit)},
-      {*m.positions.buffer, 0, std::min<uint64_t>(uint64_t(m.vertexCount) * sizeof(glm::vec3), limit)}};
+    const uint64_t indices = uint64_t(m.indexCount) * sizeof(uint32_t), positions = uint64_t(m.vertexCount) * sizeof(glm::vec3);
+    if ((indices > limit || positions > limit) && pulledStreamsProblem_.empty())
+      pulledStreamsProblem_ = "mesh '" + m.name + "' has " + std::to_string(indices >> 20) + " MiB of indices and " +
+                              std::to_string(positions >> 20) +
+                              " MiB of positions; flat shading reads each through one storage buffer, which " +
+                              ctx_.deviceInfo().name + " allows " + std::to_string(limit >> 20) +
+                              " MiB (maxStorageBufferRange): render it with --shading gouraud or phong, or split the mesh";
+    const vk::DescriptorBufferInfo infos[] = {{*m.indices.buffer, 0, std::min(indices, limit)},
+                                              {*m.positions.buffer, 0, std::min(positions, limit)}};
     const vk::WriteDescriptorSet writes[] = {{.dstSet = *meshSets_[next],
                                               .dstBinding = SL_BINDING_INDICES,
                                               .descriptorCount = 1,
@@ -401,7 +392,7 @@ std::vector<vk::Pipeline> RasterRenderer::pipelines(const Variant& variant, vk::
                                                     const Camera& camera, bool aovPass, uint32_t samples)
 {
   if (!model_) throw Error("RasterRenderer: no scene set");
-  if (variant.pullsVertices()) checkPulledStreams();
+  if (variant.pullsVertices() && !pulledStreamsProblem_.empty()) throw Error(pulledStreamsProblem_);
   RasterPipelineKey pass = sceneKey_;
   pass.variant = variant;
   pass.colorFormat = colorFormat;

@@ -128,8 +128,6 @@ private:
   void writeMaterialSets();
   // One set per mesh: its index and position streams, which flat shading pulls its corners from.
   void writeMeshSets();
-  // Throws Error naming a drawn mesh whose index or position stream is beyond a storage buffer.
-  void checkPulledStreams() const;
   void writeFrameConstants(const Camera& camera, const RenderOptions& options);
   // How recorded passes end: more passes follow in another submission, nothing more (the frame
   // loop), a copy of `color` into readbackTo, or `color` made readable by the host (an image over
@@ -182,6 +180,8 @@ private:
   vk::raii::DescriptorPool meshPool_{nullptr};
   vk::raii::DescriptorSets meshSets_{nullptr};
   std::vector<uint32_t> meshSet_;  // each mesh's set in meshSets_ (meshes with triangles)
+  // Why flat shading cannot draw the scene (a mesh's stream past maxStorageBufferRange), or empty.
+  std::string pulledStreamsProblem_;
   // The caches hold one model's modules and pipelines: setScene empties them for another model or
   // when sceneKey_ changes.
   std::optional<BrdfModel> model_;

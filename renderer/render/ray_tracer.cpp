@@ -122,13 +122,14 @@ std::string tooLarge(const Context& ctx, const char* what, uint64_t bytes, const
 
 // A buffer holding `data`: the scene's own memory where the device shares the host's and imports
 // it (no copy of the ray tracer's largest arrays: 570 MB for 4M triangles), else a copy. The
-// imported buffer is whole blocks; `limit` bounds what a descriptor of it reaches.
+// imported buffer is whole blocks, which `limit` (what a descriptor of it reaches) must hold.
 template <typename T, typename A>
 Buffer sceneBuffer(const Context& ctx, const std::vector<T, A>& data, vk::BufferUsageFlags usage, uint64_t limit)
 {
   if constexpr (std::is_same_v<A, HostAllocator<T>>)
-    if (!data.empty() && unifiedMemory(ctx) && (data.size() * sizeof(T) + kHostBlock - 1) / kHostBlock * kHostBlock <= limit)
-      if (auto b = importHostMemory(ctx, const_cast<T*>(data.data()), data.size() * sizeof(T), usage)) return std::move(*b);
+    if (!data.empty() && unifiedMemory(ctx))
+      if (auto b = importHostMemory(ctx, const_cast<T*>(data.data()), data.size() * sizeof(T), usage); b && b->size <= limit)
+        return std::move(*b);
   return createBufferWith<T>(ctx, std::span<const T>(data), usage);
 }
 

@@ -390,10 +390,12 @@ private:
   }
 
   // Reads an attribute straight into out, one T per vertex (a VEC3 colour gets alpha 1), every
-  // value finite; out stays empty where the primitive has no such attribute.
-  template <class T>
-  void attribute(const Context& ctx, const tinygltf::Primitive& prim, const char* semantic, const std::string& path,
-                 Stream<T>& out) const
+  // value finite, then `finish` on each in the same pass; out stays empty where the primitive has
+  // no such attribute.
+  template <class T, class Finish = void (*)(T&)>
+  void attribute(
+    const Context& ctx, const tinygltf::Primitive& prim, const char* semantic, const std::string& path, Stream<T>& out,
+    Finish finish = [](T&) {}) const
   {
     auto it = prim.attributes.find(semantic);
     if (it == prim.attributes.end()) return;
@@ -411,6 +413,7 @@ private:
                    cat("element ", i, " of accessors[", it->second, "] is ", std::isnan(f[i * stride + c]) ? "NaN" : "infinite"));
       for (uint32_t c = comps; c < stride; ++c)
         f[i * stride + c] = 1.0f;
+      finish(out[i]);
     }
   }
 
@@ -478,18 +481,16 @@ private:
 
     mesh.name = model_.meshes[m].name.empty() ? path : cat(model_.meshes[m].name, "/", p);
     mesh.material = prim.material >= 0 ? uint32_t(prim.material) : *defaultMaterial_;
-    attribute(ctx, prim, "NORMAL", path, mesh.normals);
-    attribute(ctx, prim, "TEXCOORD_0", path, mesh.uvs);
-    attribute(ctx, prim, "COLOR_0", path, mesh.colors);
-    attribute(ctx, prim, "TANGENT", path, mesh.tangents);
-    for (glm::vec3& n : mesh.normals) {
+    attribute(ctx, prim, "NORMAL", path, mesh.normals, [](glm::vec3& n) {
       const float len = glm::length(n);
       n = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
-    }
-    for (glm::vec4& t : mesh.tangents) {
+    });
+    attribute(ctx, prim, "TEXCOORD_0", path, mesh.uvs);
+    attribute(ctx, prim, "COLOR_0", path, mesh.colors);
+    attribute(ctx, prim, "TANGENT", path, mesh.tangents, [](glm::vec4& t) {
       const float len = glm::length(glm::vec3(t));
       t = glm::vec4(len > 0.0f ? glm::vec3(t) / len : glm::vec3(1.0f, 0.0f, 0.0f), t.w < 0.0f ? -1.0f : 1.0f);
-    }
+    });
     if (mesh.normals.empty()) flatten(mesh);
     if (!mesh.tangents.empty()) {
       mesh.hasTangents = true;
@@ -734,11 +735,15 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
           imageIn[b] = true;
   std::vector<std::optional<std::span<const uint8_t>>> inPlace(bufferCount);
   std::vector<std::unique_ptr<FileBytes>> mapped;
+  bool binPlaced = false;  // the GLB's BIN chunk: tinygltf then gets the JSON alone
   for (size_t b = 0; b < bufferCount; ++b) {
     if (imageIn[b] || pre.placeholderBuffer[b]) continue;
     const Json& buffer = doc["buffers"][b];
     if (!buffer.contains("uri")) {
-      if (b == 0 && glb && glb->bin) inPlace[b] = glb->bin->first(size_t(pre.bufferBytes[0]));  // checkBuffers: it fits
+      if (b == 0 && glb && glb->bin) {
+        inPlace[b] = glb->bin->first(size_t(pre.bufferBytes[0]));  // checkBuffers: it fits
+        binPlaced = true;
+      }
     } else if (const std::string uri = buffer["uri"].get<std::string>(); !isDataUri(uri)) {
       const auto file = pre.allowedFiles.find(tinygltfDecodedUri(uri));
       if (file == pre.allowedFiles.end()) continue;
@@ -762,7 +767,6 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
-  const bool binPlaced = glb && glb->bin && !pre.bufferBytes.empty() && inPlace[0] && !doc["buffers"][0].contains("uri");
   if (glb && !binPlaced) {
     if (anyInPlace || pre.patched || !glb->canonical) {
       const std::vector<uint8_t> rebuilt = buildGlb(anyInPlace    ? placed.dump()
