@@ -431,7 +431,10 @@ void runRender(const RenderArgs& a)
     tracer.emplace(ctx);
     tracer->setScene(scene, model, params);
     const RayScene& rs = tracer->rayScene();
-    if (a.verbose)
+    if (a.verbose && tracer->tracesDirectly())
+      std::fprintf(stderr, "shadelab: %llu triangles and %llu spheres, each tested by every ray (no BVH)\n",
+                   (unsigned long long)rs.triangles, (unsigned long long)rs.spheres);
+    else if (a.verbose)
       std::fprintf(stderr, "shadelab: BVH of %llu triangles and %llu spheres: %zu nodes, depth %u, built in %.3f s\n",
                    (unsigned long long)rs.triangles, (unsigned long long)rs.spheres, rs.nodes.size(), rs.depth, rs.buildSeconds);
   }

@@ -46,11 +46,18 @@ std::string brdfModelGlsl(const BrdfModel& model, ModelMath math)
   if (!compat.loopLines.empty()) s += "#include \"common/loop_guard.glsl\"\n";
   // Raster pipelines bind the draw's set as a uniform buffer (llvmpipe reads those once per draw);
   // the evaluation pipelines index a storage buffer of sets per invocation.
-  s += "#ifdef SL_BRDF_PARAMS_UNIFORM\n";
+  // The ray tracer reads them as texels (SL_BRDF_PARAMS_TEXELS): llvmpipe gathers a texel per lane
+  // in one load, where it loads a storage buffer component by component.
+  s += "#if defined(SL_BRDF_PARAMS_UNIFORM)\n";
   s += "layout(std140, set = 0, binding = SL_BINDING_BRDF_PARAMS) uniform SlBrdfParamBlock { vec4 slBrdfParams[" +
        std::to_string(std::max<size_t>(model.params.size(), 1)) + "]; };\n";
+  s += "vec4 slBrdfParam(uint i) { return slBrdfParams[i]; }\n";
+  s += "#elif defined(SL_BRDF_PARAMS_TEXELS)\n";
+  s += "layout(set = 0, binding = SL_BINDING_BRDF_PARAMS) uniform samplerBuffer slBrdfParamTexels;\n";
+  s += "vec4 slBrdfParam(uint i) { return texelFetch(slBrdfParamTexels, int(i)); }\n";
   s += "#else\n";
   s += "layout(std430, set = 0, binding = SL_BINDING_BRDF_PARAMS) readonly buffer SlBrdfParamBlock { vec4 slBrdfParams[]; };\n";
+  s += "vec4 slBrdfParam(uint i) { return slBrdfParams[i]; }\n";
   s += "#endif\n";
   // A slot's w names the material quantity that sets it (a {map} tag id), 0 for its fixed value.
   // The raster pipelines also give each slot's tag as a specialisation constant, so the mapping
@@ -79,7 +86,7 @@ std::string brdfModelGlsl(const BrdfModel& model, ModelMath math)
     const BrdfParam& p = model.params[i];
     const std::string name = compat.compiledName(p.name);
     const std::string n = std::to_string(i);
-    const std::string slot = "slParam(slBrdfParams[base + " + n + "u], slParamTag" + n + ", vec3(slParamValue" + n +
+    const std::string slot = "slParam(slBrdfParam(base + " + n + "u), slParamTag" + n + ", vec3(slParamValue" + n +
                              "_0, slParamValue" + n + "_1, slParamValue" + n + "_2))";
     switch (p.type) {
       case ParamType::Float:

@@ -85,14 +85,21 @@ SceneFeatures sceneFeatures(const Scene& scene, const BrdfModel& model, uint32_t
 ConstantList sceneConstants(const GpuScene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance,
                             BakePolicy policy)
 {
-  ConstantList c = {{SL_SPEC_LIGHT_COUNT, scene.lightCount}};
+  return sceneConstants(scene.lightCount,
+                        policy == BakePolicy::Baked ? std::span(scene.bakedLights) : std::span<const gpu::GpuLight>(), model,
+                        perInstance);
+}
+
+ConstantList sceneConstants(uint32_t lightCount, std::span<const gpu::GpuLight> baked, const BrdfModel& model,
+                            const std::vector<ParamValues>& perInstance)
+{
+  ConstantList c = {{SL_SPEC_LIGHT_COUNT, lightCount}};
   static_assert(sizeof(gpu::GpuLight) == 16 * sizeof(float), "SL_SPEC_LIGHTS takes 16 floats per light");
-  if (policy == BakePolicy::Baked)
-    for (size_t i = 0; i < scene.bakedLights.size(); ++i) {
-      const auto* floats = reinterpret_cast<const float*>(&scene.bakedLights[i]);
-      for (uint32_t k = 0; k < 16; ++k)
-        c.emplace_back(SL_SPEC_LIGHTS + 16 * uint32_t(i) + k, std::bit_cast<uint32_t>(floats[k]));
-    }
+  for (size_t i = 0; i < baked.size(); ++i) {
+    const auto* floats = reinterpret_cast<const float*>(&baked[i]);
+    for (uint32_t k = 0; k < 16; ++k)
+      c.emplace_back(SL_SPEC_LIGHTS + 16 * uint32_t(i) + k, std::bit_cast<uint32_t>(floats[k]));
+  }
   // Per parameter: SL_MAP_PER_INSTANCE where instances disagree on its tag, SL_MAP_BAKED and the value
   // where every instance has the same fixed one, else the shared tag.
   for (size_t slot = 0; slot < model.params.size(); ++slot) {

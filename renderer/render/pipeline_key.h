@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,6 +15,7 @@
 #include <vulkan/vulkan_raii.hpp>
 
 #include "brdf/model_glsl.h"
+#include "common/shared_layout.h"
 #include "render/variant.h"
 #include "scene/scene.h"
 #include "vk/specialization.h"
@@ -78,6 +80,9 @@ SceneFeatures sceneFeatures(const Scene& scene, const BrdfModel& model, uint32_t
 // perInstance as given to uploadScene; its lights only under BakePolicy::Baked.
 ConstantList sceneConstants(const GpuScene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance,
                             BakePolicy policy);
+// The same from the light count and the lights to bake (the ray tracer's, which has no GpuScene).
+ConstantList sceneConstants(uint32_t lightCount, std::span<const gpu::GpuLight> baked, const BrdfModel& model,
+                            const std::vector<ParamValues>& perInstance);
 
 // The viewpoint as SL_SPEC_VIEWER and GpuFrame::viewer hold it: V at P is normalize(xyz - w P).
 glm::vec4 viewerOf(const Camera& camera);

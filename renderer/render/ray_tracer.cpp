@@ -10,6 +10,7 @@
 #include "common/material_map.h"
 #include "error.h"
 #include "render/camera.h"
+#include "render/pipeline_key.h"
 #include "shader/compiler.h"
 #include "vk/compute.h"
 
@@ -22,15 +23,16 @@ constexpr uint32_t kTileSize = 256;
 
 // Samples one dispatch takes: lavapipe ends a loop nest silently after 65535 iterations, counted over
 // all its loops, and a sample nests the path's segments, a trace per segment and light, and each
-// trace's node and leaf loops. Those are estimated at 8 per BVH level, and the samples kept to
-// half the limit; more samples per dispatch spare the tile's sums a load and a store per sample.
+// trace's loops: its node and leaf loops, estimated at 8 per BVH level, or without a BVH one
+// iteration per primitive. The samples are kept to half the limit; more samples per dispatch spare
+// the tile's sums a load and a store per sample.
 // The other half of lavapipe's limit is the model's loops' (SL_BRDF_LOOP_LIMIT in ray/raytrace.comp,
 // shaders/common/loop_guard.glsl), whose count is per invocation over all its samples. So a model
 // with loops takes one sample per dispatch.
-uint32_t samplesPerDispatch(uint32_t maxDepth, uint32_t lights, uint32_t bvhDepth, bool modelLoops)
+uint32_t samplesPerDispatch(uint32_t maxDepth, uint32_t lights, uint32_t perTrace, bool modelLoops)
 {
   if (modelLoops) return 1;
-  const uint64_t perSample = uint64_t(maxDepth) * (1 + lights) * 8 * std::max(bvhDepth, 1u);
+  const uint64_t perSample = uint64_t(maxDepth) * (1 + lights) * std::max(perTrace, 1u);
   return uint32_t(std::clamp<uint64_t>(32768 / perSample, 1, 16));
 }
 
@@ -45,47 +47,101 @@ bool packetsFor(const Context& ctx)
          (sub.supportedOperations & F::eArithmetic);
 }
 
-CompileOptions rayCompileOptions(const Context& ctx)
+// What a render program is compiled for besides the scene: the model's math, whether it writes
+// AOVs, and the render's shadow rays and output, which are specialisation constants so that
+// llvmpipe folds the branches on them.
+struct ProgramKey {
+  ModelMath math;
+  bool aovs, shadows;
+  uint32_t output;
+  auto operator<=>(const ProgramKey&) const = default;
+};
+
+// What the scene gives the programs.
+struct RayProgramScene {
+  bool refraction = false;  // a material transmits
+  bool textured = false;    // a material has a texture
+  bool alphaMask = false;   // a material's alphaMode is MASK
+  uint32_t bakedLights = 0;
+  ConstantList constants;
+  // Traced without the BVH (SL_RAY_DIRECT): at most SL_RAY_DIRECT_MAX primitives.
+  bool direct = false;
+  uint32_t directSpheres = 0, directTriangles = 0;
+};
+
+// Both programs' defines: the traversal's.
+CompileOptions rayCompileOptions(const Context& ctx, const RayProgramScene& scene)
 {
   CompileOptions options;
   options.defines.emplace_back("SL_RAY_PACKETS", packetsFor(ctx) ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_DIRECT", scene.direct ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_DIRECT_SPHERES", std::to_string(scene.directSpheres));
+  options.defines.emplace_back("SL_RAY_DIRECT_TRIANGLES", std::to_string(scene.directTriangles));
   return options;
 }
 
-// refraction: the scene has a transmissive material, so paths branch (SL_RAY_REFRACTION); textured:
-// a material has a texture (SL_RAY_TEXTURED; without, the lookups are compiled out); alphaMask: a
-// material's alphaMode is MASK, so triangle hits are tested against it (SL_RAY_ALPHA_MASK).
-ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, ModelMath math, uint32_t lightCount,
-                                  bool refraction, bool textured, bool alphaMask, bool aovs)
+// The primitives of a small scene as the direct traversal reads them, spheres first.
+gpu::GpuRayDirect directPrimitives(const RayScene& scene, RayProgramScene& program)
 {
-  CompileOptions options = rayCompileOptions(ctx);
-  options.defines.emplace_back("SL_RAY_ALPHA_MASK", alphaMask ? "1" : "0");
-  options.defines.emplace_back("SL_RAY_AOVS", aovs ? "1" : "0");
-  options.defines.emplace_back("SL_RAY_REFRACTION", refraction ? "1" : "0");
-  options.defines.emplace_back("SL_RAY_TEXTURED", textured ? "1" : "0");
-  options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model, math));
+  gpu::GpuRayDirect d{};
+  program.direct = scene.primitives.size() <= SL_RAY_DIRECT_MAX;
+  if (!program.direct) return d;
+  std::vector<uint32_t> order;
+  for (int spheres = 1; spheres >= 0; --spheres)
+    for (uint32_t i = 0; i < scene.primitives.size(); ++i) {
+      const gpu::GpuRayPrimitive& p = scene.primitives[i];
+      if ((p.ids.y == SL_RAY_SPHERE) != bool(spheres)) continue;
+      if (spheres)
+        d.spheres[program.directSpheres++] = p.a;
+      else {
+        d.triangles[3 * program.directTriangles] = p.a;
+        d.triangles[3 * program.directTriangles + 1] = p.b;
+        d.triangles[3 * program.directTriangles + 2] = p.c;
+        ++program.directTriangles;
+      }
+      order.push_back(i);
+    }
+  for (size_t k = 0; k < order.size(); ++k)
+    d.ids[k / 4][int(k % 4)] = order[k];
+  return d;
+}
+
+// The scene's features select the program's code: a transmissive material makes paths branch
+// (SL_RAY_REFRACTION), a texture compiles the lookups in (SL_RAY_TEXTURED), an alphaMode MASK
+// tests triangle hits against it (SL_RAY_ALPHA_MASK). `constants` holds the light count, the baked
+// lights and the parameters' tags and shared values, as the raster path's (sceneConstants).
+ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, const ProgramKey& key, const RayProgramScene& scene)
+{
+  CompileOptions options = rayCompileOptions(ctx, scene);
+  options.defines.emplace_back("SL_RAY_ALPHA_MASK", scene.alphaMask ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_AOVS", key.aovs ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_REFRACTION", scene.refraction ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_TEXTURED", scene.textured ? "1" : "0");
+  options.defines.emplace_back("SL_BAKED_LIGHTS", std::to_string(scene.bakedLights));
+  options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model, key.math));
   const CompileResult r = compileEmbedded("ray/raytrace.comp", ShaderStage::Compute, options);
   if (!r.ok()) throw Error("model '" + model.name + "' does not compile for the ray tracer:\n" + r.errorText());
-  // Every parameter follows its instance's slot (w: the {map} tag or none), as the raster path's
-  // SL_MAP_PER_INSTANCE does.
   SpecializationConstants constants;
-  constants.add(SL_SPEC_LIGHT_COUNT, lightCount);
-  for (size_t i = 0; i < model.params.size(); ++i)
-    constants.add(SL_SPEC_PARAM_TAGS + uint32_t(i), uint32_t(SL_MAP_PER_INSTANCE));
+  for (const auto& [id, bits] : scene.constants)
+    constants.add(id, bits);
+  constants.add(SL_SPEC_RAY_SHADOWS, key.shadows).add(SL_SPEC_RAY_OUTPUT, key.output);
   using T = vk::DescriptorType;
   return ComputeProgram(ctx, {.spirv = r.spirv,
                               .bindings = {{SL_BINDING_RAY_FRAME, T::eUniformBuffer},
+                                           {SL_BINDING_RAY_DIRECT, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_DIRECT_IDS, T::eUniformTexelBuffer},
                                            {SL_BINDING_LIGHTS, T::eUniformBuffer},
-                                           {SL_BINDING_INSTANCES},
-                                           {SL_BINDING_BRDF_PARAMS},
+                                           {SL_BINDING_INSTANCES, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_INSTANCE_UINTS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_BRDF_PARAMS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_NODES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_NODE_LINKS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVE_IDS, T::eUniformTexelBuffer},
-                                           {SL_BINDING_RAY_VERTICES},
+                                           {SL_BINDING_RAY_VERTICES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_TEXELS, T::eUniformTexelBuffer},
-                                           {SL_BINDING_RAY_TEXTURES},
-                                           {SL_BINDING_RAY_INSTANCE_TEXTURES},
+                                           {SL_BINDING_RAY_TEXTURES, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_INSTANCE_TEXTURES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_ACCUM},
                                            {SL_BINDING_RAY_IMAGE},
                                            {SL_BINDING_RAY_STATS},
@@ -97,13 +153,15 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, Mo
                               .constants = std::move(constants)});
 }
 
-ComputeProgram buildQueryProgram(const Context& ctx)
+ComputeProgram buildQueryProgram(const Context& ctx, const RayProgramScene& scene)
 {
-  const CompileResult r = compileEmbedded("ray/trace.comp", ShaderStage::Compute, rayCompileOptions(ctx));
+  const CompileResult r = compileEmbedded("ray/trace.comp", ShaderStage::Compute, rayCompileOptions(ctx, scene));
   if (!r.ok()) throw Error("ray/trace.comp does not compile:\n" + r.errorText());
   using T = vk::DescriptorType;
   return ComputeProgram(ctx, {.spirv = r.spirv,
-                              .bindings = {{SL_BINDING_RAY_NODES, T::eUniformTexelBuffer},
+                              .bindings = {{SL_BINDING_RAY_DIRECT, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_DIRECT_IDS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_NODES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_NODE_LINKS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVE_IDS, T::eUniformTexelBuffer},
@@ -133,19 +191,11 @@ Buffer sceneBuffer(const Context& ctx, const std::vector<T, A>& data, vk::Buffer
   return createBufferWith<T>(ctx, std::span<const T>(data), usage);
 }
 
-// A storage buffer holding `data`, refused beyond what one descriptor can reach.
-template <typename T, typename A>
-Buffer storageBuffer(const Context& ctx, const std::vector<T, A>& data, const char* what)
-{
-  const uint64_t bytes = uint64_t(data.size()) * sizeof(T), limit = ctx.limits().maxStorageBufferRange;
-  if (bytes > limit) throw Error(tooLarge(ctx, what, bytes, "maxStorageBufferRange", limit));
-  return sceneBuffer(ctx, data, vk::BufferUsageFlagBits::eStorageBuffer, limit);
-}
-
-// A buffer of vec4-sized texels holding `data`, with an RGBA32F and an RGBA32UI view of it.
+// A buffer of vec4-sized texels holding `data`, with an RGBA32F view of it and, where `uints` is
+// given, an RGBA32UI one.
 template <typename T, typename A>
 Buffer texelBuffer(const Context& ctx, const std::vector<T, A>& data, const char* what, vk::raii::BufferView& floats,
-                   vk::raii::BufferView& uints)
+                   vk::raii::BufferView* uints = nullptr)
 {
   static_assert(sizeof(T) % 16 == 0);
   const uint64_t bytes = uint64_t(data.size()) * sizeof(T), limit = uint64_t(ctx.limits().maxTexelBufferElements) * 16;
@@ -154,16 +204,18 @@ Buffer texelBuffer(const Context& ctx, const std::vector<T, A>& data, const char
   // The views cover the data (an imported buffer is whole blocks, an empty one 16 bytes).
   const vk::DeviceSize range = std::max<vk::DeviceSize>(bytes, 16);
   for (auto [view, format] :
-       {std::pair{&floats, vk::Format::eR32G32B32A32Sfloat}, std::pair{&uints, vk::Format::eR32G32B32A32Uint}})
-    *view = vk::raii::BufferView(ctx.device(),
-                                 vk::BufferViewCreateInfo{.buffer = *b.buffer, .format = format, .offset = 0, .range = range});
+       {std::pair{&floats, vk::Format::eR32G32B32A32Sfloat}, std::pair{uints, vk::Format::eR32G32B32A32Uint}})
+    if (view)
+      *view = vk::raii::BufferView(ctx.device(),
+                                   vk::BufferViewCreateInfo{.buffer = *b.buffer, .format = format, .offset = 0, .range = range});
   return b;
 }
 
 }  // namespace
 
 struct RayTracer::Programs {
-  std::map<std::pair<ModelMath, bool>, ComputeProgram> render;  // by math and whether it writes AOVs
+  RayProgramScene scene;
+  std::map<ProgramKey, ComputeProgram> render;
   std::optional<ComputeProgram> query;
 };
 
@@ -179,41 +231,47 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   std::vector<gpu::GpuLight> lights = gpuLights(scene);
   lightCount_ = uint32_t(lights.size());
   modelLoops_ = !brdfCompat(model).loopLines.empty();
-  lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
   paramsPerSet_ = uint32_t(model.params.size());
-  refraction_ = false;
-  textured_ = false;
-  alphaMask_ = false;
+  RayProgramScene features;
   std::vector<gpu::GpuInstance> instances;
   std::vector<glm::vec4> params;
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     instances.push_back(gpuInstance(scene, uint32_t(i)));
-    refraction_ = refraction_ || instances.back().optics.x > 0.0f;
-    textured_ = textured_ || glm::any(glm::notEqual(instances.back().textures, glm::uvec4(0u)));
-    alphaMask_ = alphaMask_ || instances.back().indices.z == SL_ALPHA_MODE_MASK;
+    features.refraction = features.refraction || instances.back().optics.x > 0.0f;
+    features.textured = features.textured || glm::any(glm::notEqual(instances.back().textures, glm::uvec4(0u)));
+    features.alphaMask = features.alphaMask || instances.back().indices.z == SL_ALPHA_MODE_MASK;
     if (perInstance[i].size() != paramsPerSet_)
       throw Error("RayTracer::setScene: instance " + std::to_string(i) + " has " + std::to_string(perInstance[i].size()) +
                   " parameters; model '" + model.name + "' has " + std::to_string(paramsPerSet_));
     params.insert(params.end(), perInstance[i].begin(), perInstance[i].end());
   }
+  // As the raster path bakes them (BakePolicy): the first lights on CPU devices, the parameters' tags
+  // and shared values everywhere.
+  features.bakedLights = bakePolicyFor(ctx_) == BakePolicy::Baked ? std::min<uint32_t>(lightCount_, SL_MAX_BAKED_LIGHTS) : 0u;
+  features.constants = sceneConstants(lightCount_, std::span(lights).first(features.bakedLights), model, perInstance);
+  lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
   uploadTextures(scene);
   // The buffers may be imported over the last RayScene's memory (sceneBuffer): they go first.
-  for (vk::raii::BufferView* view : {&nodeView_, &nodeLinkView_, &primitiveView_, &primitiveIdView_})
+  for (vk::raii::BufferView* view : {&nodeView_, &nodeLinkView_, &primitiveView_, &primitiveIdView_, &vertexView_})
     *view = vk::raii::BufferView(nullptr);
   nodes_ = Buffer();
   primitives_ = Buffer();
   vertices_ = Buffer();
   scene_ = buildRayScene(scene);
-  nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", nodeView_, nodeLinkView_);
-  primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", primitiveView_, primitiveIdView_);
-  vertices_ = storageBuffer(ctx_, scene_.vertices, "vertices");
-  instances_ = storageBuffer(ctx_, instances, "instances");
-  params_ = storageBuffer(ctx_, params, "parameter sets");
+  nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", nodeView_, &nodeLinkView_);
+  primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", primitiveView_, &primitiveIdView_);
+  vertices_ = texelBuffer(ctx_, scene_.vertices, "vertices", vertexView_);
+  direct_ = texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives(scene_, features)}, "direct primitives",
+                        directView_, &directIdView_);
+  instances_ = texelBuffer(ctx_, instances, "instances", instanceView_, &instanceUintView_);
+  params_ = texelBuffer(ctx_, params, "parameter sets", paramView_);
   lights_ = createBufferWith<gpu::GpuLight>(ctx_, lights, vk::BufferUsageFlagBits::eUniformBuffer);
   measured_.set(model);
   // The programs bake the model and the light count.
   model_ = model;
   programs_->render.clear();
+  programs_->query.reset();
+  programs_->scene = std::move(features);
 }
 
 void RayTracer::uploadTextures(const Scene& scene)
@@ -249,9 +307,12 @@ void RayTracer::uploadTextures(const Scene& scene)
   texelView_ = vk::raii::BufferView(
     ctx_.device(),
     vk::BufferViewCreateInfo{.buffer = *texels_.buffer, .format = vk::Format::eR8G8B8A8Unorm, .range = texels.size()});
-  textures_ = storageBuffer(ctx_, table, "texture table");
-  instanceTextures_ = storageBuffer(ctx_, slots, "instance textures");
+  vk::raii::BufferView unused{nullptr};
+  textures_ = texelBuffer(ctx_, table, "texture table", unused, &textureView_);
+  instanceTextures_ = texelBuffer(ctx_, slots, "instance textures", unused, &instanceTextureView_);
 }
+
+bool RayTracer::tracesDirectly() const { return programs_->scene.direct; }
 
 RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
 {
@@ -260,28 +321,26 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   checkSampling(o.samplesPerPixel, o.filter);
   if (o.maxDepth < 1 || o.maxDepth > kMaxRayDepth)
     throw UsageError("--max-depth " + std::to_string(o.maxDepth) + ": expected 1 to " + std::to_string(kMaxRayDepth));
-  const ModelMath math = o.nativeMath ? ModelMath::Native : ModelMath::Precise;
-  const bool aovs = o.aovs != 0;
-  auto found = programs_->render.find({math, aovs});
+  const uint32_t output = o.output == Output::Uv       ? SL_RAY_OUTPUT_UV
+                          : o.output == Output::Normal ? SL_RAY_OUTPUT_NORMAL
+                                                       : SL_RAY_OUTPUT_RADIANCE;
+  const ProgramKey key{
+    .math = o.nativeMath ? ModelMath::Native : ModelMath::Precise, .aovs = o.aovs != 0, .shadows = o.shadows, .output = output};
+  const bool aovs = key.aovs;
+  auto found = programs_->render.find(key);
   if (found == programs_->render.end())
-    found = programs_->render
-              .emplace(std::pair(math, aovs),
-                       buildRenderProgram(ctx_, *model_, math, lightCount_, refraction_, textured_, alphaMask_, aovs))
-              .first;
+    found = programs_->render.emplace(key, buildRenderProgram(ctx_, *model_, key, programs_->scene)).first;
   ComputeProgram& program = found->second;
 
   const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));
   const glm::dmat4 clipToCamera = glm::inverse(glm::dmat4(cam.projection));
-  const uint32_t output = o.output == Output::Uv       ? SL_RAY_OUTPUT_UV
-                          : o.output == Output::Normal ? SL_RAY_OUTPUT_NORMAL
-                                                       : SL_RAY_OUTPUT_RADIANCE;
   const gpu::GpuRayFrame frame{.clipToCamera = glm::mat4(clipToCamera),
                                .cameraToWorld = camera.cameraToWorld,
                                .eye = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f),
                                .forward = glm::vec4(cam.forward, 0.0f),
                                .image = glm::uvec4(o.width, o.height, o.samplesPerPixel, o.maxDepth),
                                .pixelFilter = filterParameters(o.filter),
-                               .options = glm::uvec4(o.shadows ? 1u : 0u, paramsPerSet_, o.seed, output)};
+                               .options = glm::uvec4(0u, paramsPerSet_, o.seed, 0u)};
   using U = vk::BufferUsageFlagBits;
   const Buffer frameBuffer = createBufferWith<gpu::GpuRayFrame>(ctx_, std::span(&frame, 1), U::eUniformBuffer);
   // The pixels rendered: the region's, in tiles from its corner (a pixel's value does not depend
@@ -299,17 +358,20 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   Buffer stats = createBuffer(ctx_, sizeof(gpu::GpuRayStats), U::eStorageBuffer, MemoryUse::Upload);
   std::memset(stats.mapped, 0, sizeof(gpu::GpuRayStats));
   program.bind(SL_BINDING_RAY_FRAME, frameBuffer);
+  program.bind(SL_BINDING_RAY_DIRECT, directView_);
+  program.bind(SL_BINDING_RAY_DIRECT_IDS, directIdView_);
   program.bind(SL_BINDING_LIGHTS, lights_);
-  program.bind(SL_BINDING_INSTANCES, instances_);
-  program.bind(SL_BINDING_BRDF_PARAMS, params_);
+  program.bind(SL_BINDING_INSTANCES, instanceView_);
+  program.bind(SL_BINDING_RAY_INSTANCE_UINTS, instanceUintView_);
+  program.bind(SL_BINDING_BRDF_PARAMS, paramView_);
   program.bind(SL_BINDING_RAY_NODES, nodeView_);
   program.bind(SL_BINDING_RAY_NODE_LINKS, nodeLinkView_);
   program.bind(SL_BINDING_RAY_PRIMITIVES, primitiveView_);
   program.bind(SL_BINDING_RAY_PRIMITIVE_IDS, primitiveIdView_);
-  program.bind(SL_BINDING_RAY_VERTICES, vertices_);
+  program.bind(SL_BINDING_RAY_VERTICES, vertexView_);
   program.bind(SL_BINDING_RAY_TEXELS, texelView_);
-  program.bind(SL_BINDING_RAY_TEXTURES, textures_);
-  program.bind(SL_BINDING_RAY_INSTANCE_TEXTURES, instanceTextures_);
+  program.bind(SL_BINDING_RAY_TEXTURES, textureView_);
+  program.bind(SL_BINDING_RAY_INSTANCE_TEXTURES, instanceTextureView_);
   program.bind(SL_BINDING_RAY_ACCUM, accum);
   program.bind(SL_BINDING_RAY_IMAGE, tile);
   program.bind(SL_BINDING_RAY_STATS, stats);
@@ -333,7 +395,9 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
     if (has(o.aovs, Aov::NonFinite)) aov.nonFinite.resize(pixels);
   }
   const uint32_t tilesX = (outW + tileW - 1) / tileW, tilesY = (outH + tileH - 1) / tileH;
-  const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, scene_.depth, modelLoops_);
+  const RayProgramScene& features = programs_->scene;
+  const uint32_t perTrace = features.direct ? features.directSpheres + features.directTriangles : 8 * scene_.depth;
+  const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, perTrace, modelLoops_);
   ctx_.setActivity("ray tracing with model " + model_->name);
   for (uint32_t ty = 0; ty < tilesY; ++ty) {
     for (uint32_t tx = 0; tx < tilesX; ++tx) {
@@ -384,7 +448,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
 std::vector<RayHit> RayTracer::trace(std::span<const Ray> rays, bool anyHit)
 {
   if (rays.empty()) return {};
-  if (!programs_->query) programs_->query.emplace(buildQueryProgram(ctx_));
+  if (!programs_->query) programs_->query.emplace(buildQueryProgram(ctx_, programs_->scene));
   ComputeProgram& program = *programs_->query;
   std::vector<gpu::GpuRayQuery> queries(rays.size());
   for (size_t i = 0; i < rays.size(); ++i)
@@ -395,6 +459,8 @@ std::vector<RayHit> RayTracer::trace(std::span<const Ray> rays, bool anyHit)
   // Written by the host and then by the device: coherent upload memory needs no flush either way.
   Buffer buffer = createBuffer(ctx_, bytes, vk::BufferUsageFlagBits::eStorageBuffer, MemoryUse::Upload);
   std::memcpy(buffer.mapped, queries.data(), bytes);
+  program.bind(SL_BINDING_RAY_DIRECT, directView_);
+  program.bind(SL_BINDING_RAY_DIRECT_IDS, directIdView_);
   program.bind(SL_BINDING_RAY_NODES, nodeView_);
   program.bind(SL_BINDING_RAY_NODE_LINKS, nodeLinkView_);
   program.bind(SL_BINDING_RAY_PRIMITIVES, primitiveView_);

@@ -69,6 +69,9 @@ public:
   std::vector<RayHit> trace(std::span<const Ray> rays, bool anyHit = false);
 
   const RayScene& rayScene() const { return scene_; }
+  // Whether every ray tests every primitive, without the BVH: scenes of at most SL_RAY_DIRECT_MAX
+  // primitives (docs/raytrace.md).
+  bool tracesDirectly() const;
 
 private:
   struct Programs;
@@ -80,14 +83,13 @@ private:
   std::optional<BrdfModel> model_;
   uint32_t paramsPerSet_ = 0;
   uint32_t lightCount_ = 0;
-  bool refraction_ = false;  // a material transmits
-  bool textured_ = false;    // a material has a texture
-  bool alphaMask_ = false;   // a material's alphaMode is MASK
   bool modelLoops_ = false;  // the model's code has loops (guarded: LoopReport)
-  Buffer nodes_, primitives_, vertices_, instances_, lights_, params_;
+  Buffer nodes_, primitives_, vertices_, instances_, lights_, params_, direct_;
   vk::raii::BufferView nodeView_{nullptr}, nodeLinkView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
+  vk::raii::BufferView vertexView_{nullptr}, instanceView_{nullptr}, instanceUintView_{nullptr}, paramView_{nullptr};
+  vk::raii::BufferView directView_{nullptr}, directIdView_{nullptr};
   Buffer texels_, textures_, instanceTextures_;
-  vk::raii::BufferView texelView_{nullptr};
+  vk::raii::BufferView texelView_{nullptr}, textureView_{nullptr}, instanceTextureView_{nullptr};
   std::unique_ptr<Programs> programs_;
 };
 

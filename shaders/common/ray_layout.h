@@ -28,6 +28,10 @@ using mat4 = glm::mat4;
 #define SL_BINDING_RAY_TEXELS 20
 #define SL_BINDING_RAY_TEXTURES 21
 #define SL_BINDING_RAY_INSTANCE_TEXTURES 22
+// The ray tracer reads the instances (SL_BINDING_INSTANCES), the vertices, the model's parameter sets
+// and the texture tables as texel buffers too: the instances' floats through an RGBA32F view, their
+// uvec4 members through this RGBA32UI one.
+#define SL_BINDING_RAY_INSTANCE_UINTS 24
 
 // GpuRayTexture.info.w: wrap S (bits 0-1) and T (bits 2-3) as Texture::Wrap, 16 for linear
 // magnification.
@@ -57,10 +61,25 @@ using mat4 = glm::mat4;
 // Rays waiting in a ray tree (scenes with transmission, SL_RAY_REFRACTION).
 #define SL_RAY_BRANCHES 8
 
+// Scenes of at most SL_RAY_DIRECT_MAX primitives are traced without the BVH (SL_RAY_DIRECT): every
+// ray tests every primitive in turn, read from a GpuRayDirect through an RGBA32F and an RGBA32UI view.
+// Below that size the BVH's traversal costs more than the tests it saves (docs/raytrace.md).
+#define SL_BINDING_RAY_DIRECT 23
+#define SL_BINDING_RAY_DIRECT_IDS 25
+#define SL_RAY_DIRECT_MAX 64
+// GpuRayDirect's texels: its triangles' first and its ids' first.
+#define SL_RAY_DIRECT_TRIANGLES_AT SL_RAY_DIRECT_MAX
+#define SL_RAY_DIRECT_IDS (4u * SL_RAY_DIRECT_MAX)
+
 // GpuRayPrimitive.ids.y for an analytic sphere (a triangle holds its first vertex index there).
 #define SL_RAY_SPHERE 0xffffffffu
 
-// What a render writes (GpuRayFrame.options.w), as RenderOptions::output.
+// Specialisation constants of the render program (ids free in shared_layout.h's list): whether it
+// traces shadow rays (bool), and what it writes (SL_RAY_OUTPUT_*).
+#define SL_SPEC_RAY_SHADOWS 8
+#define SL_SPEC_RAY_OUTPUT 9
+
+// What a render writes (SL_SPEC_RAY_OUTPUT), as RenderOptions::output.
 #define SL_RAY_OUTPUT_RADIANCE 0
 #define SL_RAY_OUTPUT_UV 1
 #define SL_RAY_OUTPUT_NORMAL 2
@@ -84,6 +103,15 @@ struct GpuRayPrimitive {
   uvec4 ids;
 };
 
+// The primitives of a directly traced scene, spheres then triangles (counts SL_RAY_DIRECT_SPHERES
+// and SL_RAY_DIRECT_TRIANGLES): a sphere is (centre, radius), a triangle three vec4s as
+// GpuRayPrimitive's a, b, c. ids[k / 4][k % 4] is the k-th one's index in the primitives (leaf order).
+struct GpuRayDirect {
+  vec4 spheres[SL_RAY_DIRECT_MAX];
+  vec4 triangles[3 * SL_RAY_DIRECT_MAX];
+  uvec4 ids[SL_RAY_DIRECT_MAX / 4];
+};
+
 // A world-space vertex: position (w: u), normal (w: v), tangent (w: bitangent sign), COLOR_0.
 struct GpuRayVertex {
   vec4 position;
@@ -99,7 +127,7 @@ struct GpuRayFrame {
   vec4 forward;      // xyz the view direction (orthographic rays)
   uvec4 image;       // x width, y height, z samples per pixel, w maximum depth (1: camera rays only)
   vec4 pixelFilter;  // x kind (SL_FILTER_*), y radius in pixels, z, w the kind's parameters
-  uvec4 options;     // x 1 for shadow rays, y paramsPerSet, z the sample pattern's seed, w output
+  uvec4 options;     // y paramsPerSet, z the sample pattern's seed (x, w unused)
 };
 
 // Push constants of the render program: one dispatch adds samples [firstSample, firstSample +
@@ -157,6 +185,7 @@ static_assert(sizeof(GpuRayPrimitive) == 64);
 static_assert(sizeof(GpuRayVertex) == 64);
 static_assert(sizeof(GpuRayFrame) == 2 * sizeof(mat4) + 5 * sizeof(vec4));
 static_assert(sizeof(GpuRayQuery) == 64);
+static_assert(sizeof(GpuRayDirect) == 16 * 17 * SL_RAY_DIRECT_MAX / 4);
 static_assert(sizeof(GpuRayPush) == 12 * sizeof(uint));
 }  // namespace shadelab::gpu
 #endif

@@ -1,12 +1,17 @@
 // Closest-hit and any-hit ray queries against the scene's BVH of triangles and analytic spheres
 // (render/bvh.h builds it; docs/raytrace.md). Every test is written so that a NaN rejects.
 // SL_RAY_PACKETS 1 (the including shader enables GL_KHR_shader_subgroup_vote and _arithmetic):
-// the subgroup traverses as one packet. SL_RAY_ALPHA_MASK 1 (the including shader defines
+// the subgroup traverses as one packet. SL_RAY_DIRECT 1: no BVH, every ray tests the
+// SL_RAY_DIRECT_SPHERES spheres and SL_RAY_DIRECT_TRIANGLES triangles of GpuRayDirect. SL_RAY_ALPHA_MASK 1 (the including shader defines
 // slRayAlphaPasses): a triangle hit where the material's alpha mask cuts the surface out is no hit.
 #ifndef SL_RAY_INTERSECT_GLSL
 #define SL_RAY_INTERSECT_GLSL
+#extension GL_EXT_control_flow_attributes : require
 #ifndef SL_RAY_ALPHA_MASK
 #define SL_RAY_ALPHA_MASK 0
+#endif
+#ifndef SL_RAY_DIRECT
+#define SL_RAY_DIRECT 0
 #endif
 
 // GpuBvhNode and GpuRayPrimitive arrays, one texel per vec4: 3 texels a node, 4 a primitive.
@@ -77,17 +82,55 @@ float slIntersectSphere(vec3 o, vec3 d, vec4 sphere, float tMin, float tMax)
   vec3 l = f - (b / a) * d;
   float r2 = sphere.w * sphere.w;
   float disc = r2 - dot(l, l);
-  if (!(disc >= 0.0))
-    return tMax;
-  float q = -b - (b >= 0.0 ? 1.0 : -1.0) * sqrt(a * disc);
+  float q = -b - (b >= 0.0 ? 1.0 : -1.0) * sqrt(max(a * disc, 0.0));
   float c = dot(f, f) - r2;
   float t0 = c / q, t1 = q / a;
   float near = min(t0, t1), far = max(t0, t1);
-  if (near > tMin && near < tMax)
-    return near;
-  return far > tMin && far < tMax ? far : tMax;
+  // One select, no branch: llvmpipe would run both sides of one anyway.
+  float t = near > tMin && near < tMax ? near : far > tMin && far < tMax ? far : tMax;
+  return disc >= 0.0 ? t : tMax;
 }
 
+#if SL_RAY_DIRECT
+// GpuRayDirect's texels: its floats and its ids.
+layout(set = 0, binding = SL_BINDING_RAY_DIRECT) uniform samplerBuffer slDirectTexels;
+layout(set = 0, binding = SL_BINDING_RAY_DIRECT_IDS) uniform usamplerBuffer slDirectIdTexels;
+
+uint slDirectId(uint k) { return texelFetch(slDirectIdTexels, int(SL_RAY_DIRECT_IDS + k / 4u))[k % 4u]; }
+
+// The closest primitive along o + t d with t in (tMin, tMax), every primitive tested (a shadow
+// ray's any hit is the closest: the loops have no exit to take). Loops, not unrolled code: llvmpipe
+// compiles the shader at every run, and unrolled it took longer to compile than it saved.
+bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
+{
+  hit.t = tMax;
+  hit.barycentrics = vec2(0.0);
+  hit.primitive = 0u;
+  uint closest = 0u;
+  [[dont_unroll]] for (uint i = 0u; i < SL_RAY_DIRECT_SPHERES; ++i) {
+    float t = slIntersectSphere(o, d, texelFetch(slDirectTexels, int(i)), tMin, hit.t);
+    bool closer = t < hit.t;
+    hit.t = closer ? t : hit.t;
+    closest = closer ? i : closest;
+  }
+  [[dont_unroll]] for (uint i = 0u; i < SL_RAY_DIRECT_TRIANGLES; ++i) {
+    int at = int(SL_RAY_DIRECT_TRIANGLES_AT + 3u * i);
+    GpuRayPrimitive p = GpuRayPrimitive(texelFetch(slDirectTexels, at), texelFetch(slDirectTexels, at + 1),
+                                        texelFetch(slDirectTexels, at + 2), uvec4(0u));
+    vec2 uv;
+    float t = slIntersectTriangle(o, d, p, tMin, hit.t, uv);
+    bool closer = t < hit.t;
+#if SL_RAY_ALPHA_MASK
+    closer = closer && slRayAlphaPasses(slPrimitive(slDirectId(SL_RAY_DIRECT_SPHERES + i)), uv);
+#endif
+    hit.t = closer ? t : hit.t;
+    hit.barycentrics = closer ? uv : hit.barycentrics;
+    closest = closer ? SL_RAY_DIRECT_SPHERES + i : closest;
+  }
+  hit.primitive = slDirectId(closest);
+  return hit.t < tMax;
+}
+#else
 // The closest primitive along o + t d with t in (tMin, tMax), or with anyHit the first found (shadow
 // rays). Returns false on a miss.
 bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
@@ -151,6 +194,7 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
   }
   return found;
 }
+#endif
 
 // Where a ray leaving P on the side of normal Ng starts: P moved along Ng by a few ulps of its
 // coordinates, integer arithmetic on the float bits (Wachter and Binder, Ray Tracing Gems, chapter 6),

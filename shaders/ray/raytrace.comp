@@ -13,6 +13,7 @@ layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) i
 // The traversal's loops take up to half of lavapipe's 65535 (samplesPerDispatch in ray_tracer.cpp):
 // a model's loops get the other half.
 #define SL_BRDF_LOOP_LIMIT 32000u
+#define SL_BRDF_PARAMS_TEXELS
 #include "common/math.glsl"
 #include "sl_brdf_model.glsl"
 #include "common/lighting.glsl"
@@ -24,12 +25,34 @@ layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) i
 #include "raster/material.glsl"
 
 layout(std140, set = 0, binding = SL_BINDING_RAY_FRAME) uniform SlRayFrameBlock { GpuRayFrame slRay; };
-layout(std430, set = 0, binding = SL_BINDING_INSTANCES) readonly buffer SlInstanceBlock { GpuInstance slInstances[]; };
-layout(std430, set = 0, binding = SL_BINDING_RAY_VERTICES) readonly buffer SlVertexBlock { GpuRayVertex slVertices[]; };
+// The instances and the vertices as texels (vec4s): llvmpipe gathers a texel per lane in one load,
+// where it loads a storage buffer component by component, lane by lane.
+layout(set = 0, binding = SL_BINDING_INSTANCES) uniform samplerBuffer slInstanceTexels;
+layout(set = 0, binding = SL_BINDING_RAY_INSTANCE_UINTS) uniform usamplerBuffer slInstanceUintTexels;
+layout(set = 0, binding = SL_BINDING_RAY_VERTICES) uniform samplerBuffer slVertexTexels;
 layout(std430, set = 0, binding = SL_BINDING_RAY_ACCUM) buffer SlAccumBlock { vec4 slAccum[]; };
 layout(std430, set = 0, binding = SL_BINDING_RAY_IMAGE) writeonly buffer SlImageBlock { vec4 slImage[]; };
 layout(std430, set = 0, binding = SL_BINDING_RAY_STATS) buffer SlStatsBlock { GpuRayStats slStats; };
 layout(push_constant) uniform SlRayPushBlock { GpuRayPush slPush; };
+layout(constant_id = SL_SPEC_RAY_SHADOWS) const bool slRayShadows = true;
+layout(constant_id = SL_SPEC_RAY_OUTPUT) const uint slRayOutput = SL_RAY_OUTPUT_RADIANCE;
+
+GpuInstance slInstance(uint i)
+{
+  int t = 16 * int(i);
+#define SL_F(k) texelFetch(slInstanceTexels, t + k)
+  return GpuInstance(mat4(SL_F(0), SL_F(1), SL_F(2), SL_F(3)), mat4(SL_F(4), SL_F(5), SL_F(6), SL_F(7)), SL_F(8), SL_F(9),
+                     SL_F(10), SL_F(11), texelFetch(slInstanceUintTexels, t + 12), SL_F(13),
+                     texelFetch(slInstanceUintTexels, t + 14), SL_F(15));
+#undef SL_F
+}
+
+GpuRayVertex slVertex(uint i)
+{
+  int t = 4 * int(i);
+  return GpuRayVertex(texelFetch(slVertexTexels, t), texelFetch(slVertexTexels, t + 1), texelFetch(slVertexTexels, t + 2),
+                      texelFetch(slVertexTexels, t + 3));
+}
 
 // A triangle's uv at barycentric weights w of its vertices.
 vec2 slRayUv(GpuRayVertex a, GpuRayVertex b, GpuRayVertex c, vec3 w)
@@ -43,15 +66,15 @@ vec2 slRayUv(GpuRayVertex a, GpuRayVertex b, GpuRayVertex c, vec3 w)
 // cutoff cuts the surface out, for camera, secondary and shadow rays alike.
 bool slRayAlphaPasses(GpuRayPrimitive p, vec2 uv)
 {
-  GpuInstance inst = slInstances[p.ids.x];
+  GpuInstance inst = slInstance(p.ids.x);
   if (inst.indices.z != SL_ALPHA_MODE_MASK)
     return true;
-  GpuRayVertex a = slVertices[p.ids.y], b = slVertices[p.ids.z], c = slVertices[p.ids.w];
+  GpuRayVertex a = slVertex(p.ids.y), b = slVertex(p.ids.z), c = slVertex(p.ids.w);
   vec3 w = vec3(1.0 - uv.x - uv.y, uv);
   vec4 color = w.x * a.color + w.y * b.color + w.z * c.color;
 #if SL_RAY_TEXTURED
   uvec4 shaded = slSlotTextures;  // the slots of the point being shaded, if any
-  slSlotTextures = slInstanceTextures[p.ids.x];
+  slSlotTextures = slInstanceTextureSlots(p.ids.x);
   float alpha = slBaseColor(inst, slRayUv(a, b, c, w), color).a;
   slSlotTextures = shaded;
 #else
@@ -67,7 +90,7 @@ vec3 slShadedNg = vec3(0.0, 0.0, 1.0);
 
 bool slLightVisible(GpuLight light, vec3 P, vec3 L)
 {
-  if (slRay.options.x == 0u)
+  if (!slRayShadows)
     return true;
   vec3 o = slOffsetRay(P, dot(slShadedNg, L) >= 0.0 ? slShadedNg : -slShadedNg);
   float tMax = int(light.positionType.w) == SL_LIGHT_DIRECTIONAL ? 3.0e38 : distance(light.positionType.xyz, o);
@@ -102,7 +125,7 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     s.Ng = slNormalizeOr(s.P - p.a.xyz, vec3(0.0, 0.0, 1.0));
     s.N = s.Ng;
     // makeSphere's parametrisation in the object's frame: u along phi, v from the +y pole.
-    GpuInstance inst = slInstances[s.instance];
+    GpuInstance inst = slInstance(s.instance);
     vec3 m = slNormalizeOr(transpose(mat3(inst.normalToWorld)) * s.N, vec3(0.0, 1.0, 0.0));
     float phi = atan(-m.z, m.x);
     phi = phi < 0.0 ? phi + 2.0 * SL_PI : phi;
@@ -111,7 +134,7 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     s.Y = cross(s.N, s.X);
     s.color = vec4(1.0);
   } else {
-    GpuRayVertex a = slVertices[p.ids.y], b = slVertices[p.ids.z], c = slVertices[p.ids.w];
+    GpuRayVertex a = slVertex(p.ids.y), b = slVertex(p.ids.z), c = slVertex(p.ids.w);
     vec3 w = vec3(1.0 - h.barycentrics.x - h.barycentrics.y, h.barycentrics);
     s.P = p.a.xyz + h.barycentrics.x * p.b.xyz + h.barycentrics.y * p.c.xyz;
     s.Ng = slNormalizeOr(cross(p.b.xyz, p.c.xyz), vec3(0.0, 0.0, 1.0));
@@ -171,9 +194,9 @@ void slScatter(SlSurface s, vec3 d, GpuInstance inst, vec3 unlit, out vec3 local
 // and returns the instance and the point's ambient term plus emission.
 GpuInstance slUseMaterial(inout SlSurface s, out vec3 unlit)
 {
-  GpuInstance inst = slInstances[s.instance];
+  GpuInstance inst = slInstance(s.instance);
 #if SL_RAY_TEXTURED
-  slSlotTextures = slInstanceTextures[s.instance];
+  slSlotTextures = slInstanceTextureSlots(s.instance);
   slSetMaterial(inst, s.uv, slBaseColor(inst, s.uv, s.color));
   unlit = slUnlit(inst, s.uv);
   if (inst.textures.z != 0u) {
@@ -254,9 +277,9 @@ vec4 slRadiance(vec2 pixelPosition)
     SlSurface s = slSurfaceAt(h, o, d);
     if (depth == 1u) {
       coverage = 1.0;
-      if (slRay.options.w == SL_RAY_OUTPUT_UV)
+      if (slRayOutput == SL_RAY_OUTPUT_UV)
         return vec4(s.uv, 0.0, 1.0);
-      if (slRay.options.w == SL_RAY_OUTPUT_NORMAL)
+      if (slRayOutput == SL_RAY_OUTPUT_NORMAL)
         return vec4(s.N * 0.5 + 0.5, 1.0);
     }
     vec3 unlit;

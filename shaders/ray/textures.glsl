@@ -5,8 +5,11 @@
 #define SL_RAY_TEXTURES_GLSL
 
 layout(set = 0, binding = SL_BINDING_RAY_TEXELS) uniform samplerBuffer slTexels;
-layout(std430, set = 0, binding = SL_BINDING_RAY_TEXTURES) readonly buffer SlTextureBlock { GpuRayTexture slTextures[]; };
-layout(std430, set = 0, binding = SL_BINDING_RAY_INSTANCE_TEXTURES) readonly buffer SlInstanceTextureBlock { uvec4 slInstanceTextures[]; };
+// The texture table and each instance's slots as texels (uvec4s), gathered a texel per lane.
+layout(set = 0, binding = SL_BINDING_RAY_TEXTURES) uniform usamplerBuffer slTextureTexels;
+layout(set = 0, binding = SL_BINDING_RAY_INSTANCE_TEXTURES) uniform usamplerBuffer slInstanceTextureTexels;
+
+uvec4 slInstanceTextureSlots(uint instance) { return texelFetch(slInstanceTextureTexels, int(instance)); }
 
 // The shaded instance's textures, by slot (slUseMaterial sets them).
 uvec4 slSlotTextures = uvec4(0u);
@@ -36,7 +39,7 @@ vec4 slTexel(GpuRayTexture t, int x, int y, bool srgb)
 // Slot 0 (base colour) and 3 (emissive) hold sRGB colour.
 vec4 slRaySample(uint slot, vec2 uv)
 {
-  GpuRayTexture t = slTextures[slSlotTextures[slot]];
+  GpuRayTexture t = GpuRayTexture(texelFetch(slTextureTexels, int(slSlotTextures[slot])));
   bool srgb = slot == 0u || slot == 3u;
   int w = int(t.info.y), h = int(t.info.z);
   uint wrapS = t.info.w & 3u, wrapT = (t.info.w >> 2u) & 3u;

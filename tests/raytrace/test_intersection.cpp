@@ -11,6 +11,7 @@
 #include <tbb/parallel_for.h>
 
 #include "render/ray_tracer.h"
+#include "scene/builtin.h"
 #include "scene/gltf.h"
 #include "scene/meshes.h"
 #include "testing/corpus.h"
@@ -154,7 +155,8 @@ void expectSameHits(const std::vector<Ray>& rays, const std::vector<RayHit>& gpu
 
 class Intersection : public shadelab::testing::GpuTest {
 protected:
-  void compareWithBruteForce(const Scene& scene, size_t rayCount, const std::string& what)
+  // Returns whether the tracer tested every primitive without its BVH (RayTracer::tracesDirectly).
+  bool compareWithBruteForce(const Scene& scene, size_t rayCount, const std::string& what)
   {
     RayTracer tracer(ctx());
     tracer.setScene(scene, resolveModel("lambert"),
@@ -165,6 +167,7 @@ protected:
     std::vector<RefHit> expected(rays.size());
     tbb::parallel_for(size_t(0), rays.size(), [&](size_t i) { expected[i] = bruteForce(ref, rays[i]); });
     expectSameHits(rays, gpu, expected, what);
+    return tracer.tracesDirectly();
   }
 };
 
@@ -202,7 +205,29 @@ Scene generatedScene()
 
 TEST_F(Intersection, GeneratedMeshesAndSpheresMatchBruteForce)
 {
-  compareWithBruteForce(generatedScene(), 100000, "generated scene");
+  EXPECT_FALSE(compareWithBruteForce(generatedScene(), 100000, "generated scene")) << "traced through its BVH";
+}
+
+// Up to SL_RAY_DIRECT_MAX primitives every ray tests every one, without the BVH: the default
+// scene's 25 analytic spheres and back plane, and 30 random triangles through them.
+TEST_F(Intersection, ASmallSceneWithoutItsBvhMatchesBruteForce)
+{
+  Scene s = makeDefaultScene();
+  Mesh soup;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> pos(-2.5f, 2.5f), jitter(-0.6f, 0.6f);
+  for (uint32_t i = 0; i < 30; ++i) {
+    const glm::vec3 c(pos(rng), pos(rng), 0.5f * pos(rng));
+    for (int k = 0; k < 3; ++k) {
+      soup.positions.push_back(c + glm::vec3(jitter(rng), jitter(rng), jitter(rng)));
+      soup.normals.push_back(glm::vec3(0.0f, 0.0f, 1.0f));
+      soup.indices.push_back(uint32_t(soup.indices.size()));
+    }
+  }
+  s.meshes.push_back(soup);
+  s.instances.push_back(Instance{.mesh = uint32_t(s.meshes.size() - 1), .material = 0});
+  ASSERT_LE(25 + 2 + 30, SL_RAY_DIRECT_MAX);
+  EXPECT_TRUE(compareWithBruteForce(s, 100000, "default scene and 30 triangles")) << "traced without a BVH";
 }
 
 TEST_F(Intersection, CorpusMeshesMatchBruteForce)
