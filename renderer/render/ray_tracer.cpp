@@ -18,8 +18,9 @@ namespace shadelab {
 
 namespace {
 
-// Pixels per side of a tile: one submission, waited on with the device timeout, then progress.
-constexpr uint32_t kTileSize = 256;
+// Pixels per side of a tile: one submission, waited on with the device timeout, then progress. Each
+// submission costs lavapipe some 6 ms beyond the shader's work (docs/raytrace.md).
+constexpr uint32_t kTileSize = 512;
 
 // Samples one dispatch takes: lavapipe ends a loop nest silently after 65535 iterations, counted over
 // all its loops, and a sample nests the path's segments, a trace per segment and light, and each
@@ -62,7 +63,6 @@ struct RayProgramScene {
   bool refraction = false;  // a material transmits
   bool textured = false;    // a material has a texture
   bool alphaMask = false;   // a material's alphaMode is MASK
-  uint32_t bakedLights = 0;
   ConstantList constants;
   // Traced without the BVH (SL_RAY_DIRECT): at most SL_RAY_DIRECT_MAX primitives.
   bool direct = false;
@@ -108,8 +108,8 @@ gpu::GpuRayDirect directPrimitives(const RayScene& scene, RayProgramScene& progr
 
 // The scene's features select the program's code: a transmissive material makes paths branch
 // (SL_RAY_REFRACTION), a texture compiles the lookups in (SL_RAY_TEXTURED), an alphaMode MASK
-// tests triangle hits against it (SL_RAY_ALPHA_MASK). `constants` holds the light count, the baked
-// lights and the parameters' tags and shared values, as the raster path's (sceneConstants).
+// tests triangle hits against it (SL_RAY_ALPHA_MASK). `constants` holds the light count and the
+// parameters' tags and shared values, as the raster path's (sceneConstants).
 ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, const ProgramKey& key, const RayProgramScene& scene)
 {
   CompileOptions options = rayCompileOptions(ctx, scene);
@@ -117,7 +117,6 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, co
   options.defines.emplace_back("SL_RAY_AOVS", key.aovs ? "1" : "0");
   options.defines.emplace_back("SL_RAY_REFRACTION", scene.refraction ? "1" : "0");
   options.defines.emplace_back("SL_RAY_TEXTURED", scene.textured ? "1" : "0");
-  options.defines.emplace_back("SL_BAKED_LIGHTS", std::to_string(scene.bakedLights));
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model, key.math));
   const CompileResult r = compileEmbedded("ray/raytrace.comp", ShaderStage::Compute, options);
   if (!r.ok()) throw Error("model '" + model.name + "' does not compile for the ray tracer:\n" + r.errorText());
@@ -245,10 +244,11 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
                   " parameters; model '" + model.name + "' has " + std::to_string(paramsPerSet_));
     params.insert(params.end(), perInstance[i].begin(), perInstance[i].end());
   }
-  // As the raster path bakes them (BakePolicy): the first lights on CPU devices, the parameters' tags
-  // and shared values everywhere.
-  features.bakedLights = bakePolicyFor(ctx_) == BakePolicy::Baked ? std::min<uint32_t>(lightCount_, SL_MAX_BAKED_LIGHTS) : 0u;
-  features.constants = sceneConstants(lightCount_, std::span(lights).first(features.bakedLights), model, perInstance);
+  // The parameters' tags and shared values are constants, as on the raster path. Its lights are
+  // not: each baked light inlines the model and a shadow ray's trace once more, and on lavapipe that
+  // larger program cost more to build at every run than its folded constants saved (1.31 against
+  // 1.48 s of the default scene's draw).
+  features.constants = sceneConstants(lightCount_, {}, model, perInstance);
   lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
   uploadTextures(scene);
   // The buffers may be imported over the last RayScene's memory (sceneBuffer): they go first.
