@@ -35,6 +35,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(TBB CONFIG REQUIRED)
+find_package(ZLIB REQUIRED)
 
 if(SHADELAB_SANITIZE)
   # No vptr check: Debian builds glslang without RTTI, which that check needs to link.

@@ -32,7 +32,7 @@ target_include_directories(shadelab_renderer PUBLIC
 target_link_libraries(shadelab_renderer
   PUBLIC shadelab::scene shadelab::core Vulkan::Vulkan glm::glm
   PRIVATE shadelab::warnings glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
-          SPIRV-Tools-static OpenEXR::OpenEXR nlohmann_json::nlohmann_json Threads::Threads TBB::tbb)
+          SPIRV-Tools-static OpenEXR::OpenEXR nlohmann_json::nlohmann_json Threads::Threads TBB::tbb ZLIB::ZLIB)
 target_include_directories(shadelab_renderer SYSTEM PRIVATE /usr/include/stb)
 target_precompile_headers(shadelab_renderer PUBLIC $<$<COMPILE_LANGUAGE:CXX>:<vulkan/vulkan_raii.hpp$<ANGLE-R>>)
 

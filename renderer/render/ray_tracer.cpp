@@ -354,7 +354,6 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   // Per pixel: the sums (and the AOVs' sums), and the filtered pixel (and its AOVs), ray_layout.h.
   const uint32_t accumVec4s = aovs ? SL_RAY_ACCUM_VEC4S_AOVS : 2, imageVec4s = aovs ? SL_RAY_IMAGE_VEC4S_AOVS : 1;
   const Buffer accum = createBuffer(ctx_, tilePixels * accumVec4s * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Device);
-  const Buffer tile = createBuffer(ctx_, tilePixels * imageVec4s * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Readback);
   Buffer stats = createBuffer(ctx_, sizeof(gpu::GpuRayStats), U::eStorageBuffer, MemoryUse::Upload);
   std::memset(stats.mapped, 0, sizeof(gpu::GpuRayStats));
   program.bind(SL_BINDING_RAY_FRAME, frameBuffer);
@@ -373,7 +372,6 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_RAY_TEXTURES, textureView_);
   program.bind(SL_BINDING_RAY_INSTANCE_TEXTURES, instanceTextureView_);
   program.bind(SL_BINDING_RAY_ACCUM, accum);
-  program.bind(SL_BINDING_RAY_IMAGE, tile);
   program.bind(SL_BINDING_RAY_STATS, stats);
   program.bind(SL_BINDING_BRDF_LOOPS, loops_.buffer());
   program.bind(SL_BINDING_MEASURED, measured_.buffer());
@@ -384,6 +382,18 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   image.height = outH;
   image.rgba.resize(size_t(outW) * outH * 4);
   const size_t pixels = size_t(outW) * outH;
+  // The last dispatch of each tile writes its pixels into the image itself where the device imports
+  // host memory: no copy, and the pages are first touched by the device's threads, not the host's
+  // one. With AOVs, or without the import, into the tile's own buffer, copied out after each tile.
+  std::optional<Buffer> intoImage;
+  if (!aovs)
+    if (auto b = importHostMemory(ctx_, image.rgba.data(), image.rgba.size() * sizeof(float), U::eStorageBuffer);
+        b && b->size <= ctx_.limits().maxStorageBufferRange)
+      intoImage = std::move(*b);
+  const Buffer tile = intoImage
+                        ? Buffer()
+                        : createBuffer(ctx_, tilePixels * imageVec4s * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Readback);
+  program.bind(SL_BINDING_RAY_IMAGE, intoImage ? *intoImage : tile);
   AovImage& aov = image.aovs;
   if (aovs) {
     aov.width = outW;
@@ -415,11 +425,15 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
                                            .tileHeight = h,
                                            .firstSample = s,
                                            .sampleCount = n,
-                                           .last = s + n == o.samplesPerPixel ? 1u : 0u});
+                                           .last = s + n == o.samplesPerPixel ? 1u : 0u,
+                                           .imageFirst = intoImage ? y0 * outW + x0 : 0u,
+                                           .imageStride = intoImage ? outW : w});
         }
         shaderWritesToHost(cmd);
       });
       loops_.check(*model_, {"pixel", "pixels"});
+      if (o.progress) o.progress(double(ty * tilesX + tx + 1) / double(tilesX * tilesY));
+      if (intoImage) continue;
       invalidateForHost(ctx_, tile);
       const auto* src = static_cast<const glm::vec4*>(tile.mapped);
       for (uint32_t y = 0; y < h; ++y) {
@@ -438,7 +452,6 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
           if (!aov.nonFinite.empty()) aov.nonFinite[i] = p[4].z;
         }
       }
-      if (o.progress) o.progress(double(ty * tilesX + tx + 1) / double(tilesX * tilesY));
     }
   }
   image.nonFiniteCount = static_cast<const gpu::GpuRayStats*>(stats.mapped)->nonFinitePixels;

@@ -132,8 +132,10 @@ struct GpuRayFrame {
 
 // Push constants of the render program: one dispatch adds samples [firstSample, firstSample +
 // sampleCount) of every pixel of a tile to the tile's sums (SL_BINDING_RAY_ACCUM, two vec4 per
-// pixel); the last one writes the filtered pixels (SL_BINDING_RAY_IMAGE, one vec4 per pixel of the
-// tile). baseX and baseY are ComputeProgram's (ComputeProgramInfo::basePushOffset).
+// pixel); the last one writes the filtered pixels (SL_BINDING_RAY_IMAGE): the tile's pixel (x, y)
+// at imageFirst + y imageStride + x, in SL_RAY_IMAGE_VEC4S per pixel. That buffer is the tile's
+// own, or without AOVs, where the device imports host memory, the rendered image itself. baseX and
+// baseY are ComputeProgram's (ComputeProgramInfo::basePushOffset).
 struct GpuRayPush {
   uint baseX;
   uint baseY;
@@ -144,9 +146,9 @@ struct GpuRayPush {
   uint firstSample;
   uint sampleCount;
   uint last;  // 1 in the tile's last dispatch
+  uint imageFirst;
+  uint imageStride;
   uint pad0;
-  uint pad1;
-  uint pad2;
 };
 
 // x the first texel in SL_BINDING_RAY_TEXELS, y width, z height, w wrap and filter.

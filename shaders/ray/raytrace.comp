@@ -385,7 +385,7 @@ void main()
   float norm = abs(extra.x) > 1e-6 ? 1.0 / extra.x : 0.0;
   vec4 value = sum * norm;
   value = vec4(max(value.rgb, vec3(0.0)), clamp(value.a, 0.0, 1.0));
-  uint out0 = SL_IMAGE_VEC4S * slot;
+  uint out0 = SL_IMAGE_VEC4S * (slPush.imageFirst + local.y * slPush.imageStride + local.x);
   slImage[out0] = slIsFinite(value.rgb) ? value : vec4(0.0, 0.0, 0.0, value.a);
 #if SL_RAY_AOVS
   for (uint k = 0u; k < 3u; ++k) {
