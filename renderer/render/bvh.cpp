@@ -121,11 +121,13 @@ struct Builder {
 void flatten(const Node& n, HostVector<gpu::GpuBvhNode>& out)
 {
   const size_t self = out.size();
-  out.push_back({glm::vec4(n.box.lo, 0.0f), glm::vec4(n.box.hi, 0.0f), glm::uvec4(n.first, n.count, n.axis, 0u)});
-  if (!n.left) return;
-  out[self].link.y = 0;
+  if (!n.left) {
+    out.push_back(bvhNode(n.box.lo, n.box.hi, n.first, n.count, n.axis));
+    return;
+  }
+  out.push_back({});
   flatten(*n.left, out);
-  out[self].link.x = uint32_t(out.size());
+  out[self] = bvhNode(n.box.lo, n.box.hi, uint32_t(out.size()), 0, n.axis);
   flatten(*n.right, out);
 }
 
@@ -135,7 +137,7 @@ Bvh buildBvh(std::span<const Aabb> boxes)
 {
   Bvh bvh;
   if (boxes.empty()) {
-    bvh.nodes.push_back({glm::vec4(3.0e38f), glm::vec4(-3.0e38f), glm::uvec4(0u, 0u, 0u, 0u)});
+    bvh.nodes.push_back(bvhNode(glm::vec3(3.0e38f), glm::vec3(-3.0e38f), 0, 0, 0));
     bvh.depth = 1;
     return bvh;
   }

@@ -64,6 +64,7 @@ struct RayProgramScene {
   bool textured = false;    // a material has a texture
   bool alphaMask = false;   // a material's alphaMode is MASK
   ConstantList constants;
+  bool spheres = true, triangles = true;  // the scene has them (SL_RAY_SPHERES, SL_RAY_TRIANGLES)
   // Traced without the BVH (SL_RAY_DIRECT): at most SL_RAY_DIRECT_MAX primitives.
   bool direct = false;
   uint32_t directSpheres = 0, directTriangles = 0;
@@ -77,6 +78,8 @@ CompileOptions rayCompileOptions(const Context& ctx, const RayProgramScene& scen
   options.defines.emplace_back("SL_RAY_DIRECT", scene.direct ? "1" : "0");
   options.defines.emplace_back("SL_RAY_DIRECT_SPHERES", std::to_string(scene.directSpheres));
   options.defines.emplace_back("SL_RAY_DIRECT_TRIANGLES", std::to_string(scene.directTriangles));
+  options.defines.emplace_back("SL_RAY_SPHERES", scene.spheres ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_TRIANGLES", scene.triangles ? "1" : "0");
   return options;
 }
 
@@ -134,7 +137,6 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, co
                                            {SL_BINDING_RAY_INSTANCE_UINTS, T::eUniformTexelBuffer},
                                            {SL_BINDING_BRDF_PARAMS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_NODES, T::eUniformTexelBuffer},
-                                           {SL_BINDING_RAY_NODE_LINKS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVE_IDS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_VERTICES, T::eUniformTexelBuffer},
@@ -161,7 +163,6 @@ ComputeProgram buildQueryProgram(const Context& ctx, const RayProgramScene& scen
                               .bindings = {{SL_BINDING_RAY_DIRECT, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_DIRECT_IDS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_NODES, T::eUniformTexelBuffer},
-                                           {SL_BINDING_RAY_NODE_LINKS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVE_IDS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_QUERIES}},
@@ -252,15 +253,17 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
   uploadTextures(scene);
   // The buffers may be imported over the last RayScene's memory (sceneBuffer): they go first.
-  for (vk::raii::BufferView* view : {&nodeView_, &nodeLinkView_, &primitiveView_, &primitiveIdView_, &vertexView_})
+  for (vk::raii::BufferView* view : {&nodeView_, &primitiveView_, &primitiveIdView_, &vertexView_})
     *view = vk::raii::BufferView(nullptr);
   nodes_ = Buffer();
   primitives_ = Buffer();
   vertices_ = Buffer();
   scene_ = buildRayScene(scene);
-  nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", nodeView_, &nodeLinkView_);
+  nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", nodeView_);
   primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", primitiveView_, &primitiveIdView_);
   vertices_ = texelBuffer(ctx_, scene_.vertices, "vertices", vertexView_);
+  features.spheres = scene_.spheres > 0;
+  features.triangles = scene_.triangles > 0;
   direct_ = texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives(scene_, features)}, "direct primitives",
                         directView_, &directIdView_);
   instances_ = texelBuffer(ctx_, instances, "instances", instanceView_, &instanceUintView_);
@@ -364,7 +367,6 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_RAY_INSTANCE_UINTS, instanceUintView_);
   program.bind(SL_BINDING_BRDF_PARAMS, paramView_);
   program.bind(SL_BINDING_RAY_NODES, nodeView_);
-  program.bind(SL_BINDING_RAY_NODE_LINKS, nodeLinkView_);
   program.bind(SL_BINDING_RAY_PRIMITIVES, primitiveView_);
   program.bind(SL_BINDING_RAY_PRIMITIVE_IDS, primitiveIdView_);
   program.bind(SL_BINDING_RAY_VERTICES, vertexView_);
@@ -475,7 +477,6 @@ std::vector<RayHit> RayTracer::trace(std::span<const Ray> rays, bool anyHit)
   program.bind(SL_BINDING_RAY_DIRECT, directView_);
   program.bind(SL_BINDING_RAY_DIRECT_IDS, directIdView_);
   program.bind(SL_BINDING_RAY_NODES, nodeView_);
-  program.bind(SL_BINDING_RAY_NODE_LINKS, nodeLinkView_);
   program.bind(SL_BINDING_RAY_PRIMITIVES, primitiveView_);
   program.bind(SL_BINDING_RAY_PRIMITIVE_IDS, primitiveIdView_);
   program.bind(SL_BINDING_RAY_QUERIES, buffer);

@@ -85,7 +85,7 @@ private:
   uint32_t lightCount_ = 0;
   bool modelLoops_ = false;  // the model's code has loops (guarded: LoopReport)
   Buffer nodes_, primitives_, vertices_, instances_, lights_, params_, direct_;
-  vk::raii::BufferView nodeView_{nullptr}, nodeLinkView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
+  vk::raii::BufferView nodeView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
   vk::raii::BufferView vertexView_{nullptr}, instanceView_{nullptr}, instanceUintView_{nullptr}, paramView_{nullptr};
   vk::raii::BufferView directView_{nullptr}, directIdView_{nullptr};
   Buffer texels_, textures_, instanceTextures_;

@@ -16,12 +16,11 @@ using mat4 = glm::mat4;
 // Descriptor bindings of the ray-tracing programs (set 0). The frame, the lights, the instances and
 // the model's parameter sets use the raster pipelines' numbers (shared_layout.h).
 #define SL_BINDING_RAY_FRAME 10
-// The nodes and the primitives are read as texel buffers, each through two views of its buffer:
-// RGBA32F for the floats, RGBA32UI for the integers (llvmpipe fetches texels with vector gathers;
-// storage buffers it loads lane by lane, component by component).
+// The nodes and the primitives are read as texel buffers: the nodes through an RGBA32F view, the
+// primitives through that and an RGBA32UI view for their ids (llvmpipe fetches texels with vector
+// gathers; storage buffers it loads lane by lane, component by component).
 #define SL_BINDING_RAY_NODES 11
 #define SL_BINDING_RAY_PRIMITIVES 12
-#define SL_BINDING_RAY_NODE_LINKS 18
 #define SL_BINDING_RAY_PRIMITIVE_IDS 19
 // The scene's textures: every texel of every texture in one RGBA8 texel buffer, a GpuRayTexture per
 // texture (the last one a white texel), and per instance the textures of its four material slots.
@@ -84,12 +83,15 @@ using mat4 = glm::mat4;
 #define SL_RAY_OUTPUT_UV 1
 #define SL_RAY_OUTPUT_NORMAL 2
 
-// A BVH node: the box, and in link x the right child (interior; the left child follows the node)
-// or the first primitive (leaf), y the primitive count (0: interior), z the split axis.
+// A BVH node in two texels: the box, and as uint bits in lo.w the right child (interior; the left
+// child follows the node) or the first primitive (leaf), in hi.w the primitive count (0: interior)
+// below SL_BVH_AXIS_SHIFT and the split axis above it. Two fetches a node, not three: on llvmpipe
+// each fetch is a call.
+#define SL_BVH_AXIS_SHIFT 30u
+#define SL_BVH_COUNT_MASK ((1u << SL_BVH_AXIS_SHIFT) - 1u)
 struct GpuBvhNode {
   vec4 lo;
   vec4 hi;
-  uvec4 link;
 };
 
 // A primitive in BVH leaf order. Triangle: a = p0, b = p1 - p0, c = p2 - p0 (world space), (a.w, b.w,
@@ -182,7 +184,7 @@ struct GpuRayQueryPush {
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(GpuBvhNode) == 48);
+static_assert(sizeof(GpuBvhNode) == 32);
 static_assert(sizeof(GpuRayPrimitive) == 64);
 static_assert(sizeof(GpuRayVertex) == 64);
 static_assert(sizeof(GpuRayFrame) == 2 * sizeof(mat4) + 5 * sizeof(vec4));

@@ -13,17 +13,24 @@
 #ifndef SL_RAY_DIRECT
 #define SL_RAY_DIRECT 0
 #endif
+// Whether the scene has analytic spheres and triangles: a leaf tests only the kinds there are
+// (llvmpipe would run both tests for every primitive).
+#ifndef SL_RAY_SPHERES
+#define SL_RAY_SPHERES 1
+#endif
+#ifndef SL_RAY_TRIANGLES
+#define SL_RAY_TRIANGLES 1
+#endif
 
-// GpuBvhNode and GpuRayPrimitive arrays, one texel per vec4: 3 texels a node, 4 a primitive.
+// GpuBvhNode and GpuRayPrimitive arrays, one texel per vec4: 2 texels a node, 4 a primitive.
 layout(set = 0, binding = SL_BINDING_RAY_NODES) uniform samplerBuffer slNodeTexels;
-layout(set = 0, binding = SL_BINDING_RAY_NODE_LINKS) uniform usamplerBuffer slNodeLinkTexels;
 layout(set = 0, binding = SL_BINDING_RAY_PRIMITIVES) uniform samplerBuffer slPrimitiveTexels;
 layout(set = 0, binding = SL_BINDING_RAY_PRIMITIVE_IDS) uniform usamplerBuffer slPrimitiveIdTexels;
 
 GpuBvhNode slNode(uint i)
 {
-  int t = 3 * int(i);
-  return GpuBvhNode(texelFetch(slNodeTexels, t), texelFetch(slNodeTexels, t + 1), texelFetch(slNodeLinkTexels, t + 2));
+  int t = 2 * int(i);
+  return GpuBvhNode(texelFetch(slNodeTexels, t), texelFetch(slNodeTexels, t + 1));
 }
 
 GpuRayPrimitive slPrimitive(uint i)
@@ -161,12 +168,19 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
     if (!enter)
       continue;
 #endif
-    if (node.link.y != 0u) {
-      for (uint i = node.link.x; i < node.link.x + node.link.y; ++i) {
+    uint link = floatBitsToUint(node.lo.w), count = floatBitsToUint(node.hi.w) & SL_BVH_COUNT_MASK;
+    if (count != 0u) {
+      for (uint i = link; i < link + count; ++i) {
         GpuRayPrimitive p = slPrimitive(i);
         vec2 uv = vec2(0.0);
+#if SL_RAY_SPHERES && SL_RAY_TRIANGLES
         float t = p.ids.y == SL_RAY_SPHERE ? slIntersectSphere(o, d, p.a, tMin, hit.t)
                                            : slIntersectTriangle(o, d, p, tMin, hit.t, uv);
+#elif SL_RAY_SPHERES
+        float t = slIntersectSphere(o, d, p.a, tMin, hit.t);
+#else
+        float t = slIntersectTriangle(o, d, p, tMin, hit.t, uv);
+#endif
 #if SL_RAY_ALPHA_MASK
         if (t < hit.t && p.ids.y != SL_RAY_SPHERE && !slRayAlphaPasses(p, uv))
           t = hit.t;
@@ -182,12 +196,13 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
       }
     } else {
       // The nearer child on top, so it is visited first and shortens the ray for the other.
+      uint axis = floatBitsToUint(node.hi.w) >> SL_BVH_AXIS_SHIFT;
 #if SL_RAY_PACKETS
-      bool negative = subgroupAdd(d[node.link.z]) < 0.0;
+      bool negative = subgroupAdd(d[axis]) < 0.0;
 #else
-      bool negative = d[node.link.z] < 0.0;
+      bool negative = d[axis] < 0.0;
 #endif
-      uint left = id + 1u, right = node.link.x;
+      uint left = id + 1u, right = link;
       stack[top++] = negative ? left : right;
       stack[top++] = negative ? right : left;
     }

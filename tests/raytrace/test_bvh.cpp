@@ -23,15 +23,16 @@ size_t check(const Bvh& bvh, std::span<const Aabb> boxes, uint32_t id, uint32_t 
 {
   const gpu::GpuBvhNode& n = bvh.nodes.at(id);
   EXPECT_LT(depth, uint32_t(SL_RAY_STACK_SIZE));
-  if (n.link.y != 0) {
-    for (uint32_t i = n.link.x; i < n.link.x + n.link.y; ++i) {
+  if (nodeCount(n) != 0) {
+    for (uint32_t i = nodeLink(n); i < nodeLink(n) + nodeCount(n); ++i) {
       const uint32_t p = bvh.order.at(i);
       EXPECT_TRUE(contains(n, boxes[p])) << "leaf " << id << " does not contain primitive " << p;
       ++seen.at(p);
     }
-    return n.link.y;
+    return nodeCount(n);
   }
-  const uint32_t left = id + 1, right = n.link.x;
+  EXPECT_LT(nodeAxis(n), 3u);
+  const uint32_t left = id + 1, right = nodeLink(n);
   EXPECT_GT(right, left);
   EXPECT_TRUE(contains(n, boxOf(bvh.nodes.at(left))));
   EXPECT_TRUE(contains(n, boxOf(bvh.nodes.at(right))));
