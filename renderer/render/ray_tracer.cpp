@@ -83,11 +83,12 @@ CompileOptions rayCompileOptions(const Context& ctx, const RayProgramScene& scen
   return options;
 }
 
-// The primitives of a small scene as the direct traversal reads them, spheres first.
-gpu::GpuRayDirect directPrimitives(const RayScene& scene, RayProgramScene& program)
+// The primitives of a scene of at most `limit` primitives as the direct traversal reads them,
+// spheres first.
+gpu::GpuRayDirect directPrimitives(const RayScene& scene, uint32_t limit, RayProgramScene& program)
 {
   gpu::GpuRayDirect d{};
-  program.direct = scene.primitives.size() <= SL_RAY_DIRECT_MAX;
+  program.direct = scene.primitives.size() <= limit;
   if (!program.direct) return d;
   std::vector<uint32_t> order;
   for (int spheres = 1; spheres >= 0; --spheres)
@@ -219,7 +220,14 @@ struct RayTracer::Programs {
   std::optional<ComputeProgram> query;
 };
 
-RayTracer::RayTracer(const Context& ctx) : ctx_(ctx), loops_(ctx), measured_(ctx), programs_(std::make_unique<Programs>()) {}
+RayTracer::RayTracer(const Context& ctx, uint32_t directLimit)
+    : ctx_(ctx),
+      directLimit_(std::min<uint32_t>(directLimit, SL_RAY_DIRECT_MAX)),
+      loops_(ctx),
+      measured_(ctx),
+      programs_(std::make_unique<Programs>())
+{
+}
 
 RayTracer::~RayTracer() = default;
 
@@ -264,8 +272,8 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   vertices_ = texelBuffer(ctx_, scene_.vertices, "vertices", vertexView_);
   features.spheres = scene_.spheres > 0;
   features.triangles = scene_.triangles > 0;
-  direct_ = texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives(scene_, features)}, "direct primitives",
-                        directView_, &directIdView_);
+  direct_ = texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives(scene_, directLimit_, features)},
+                        "direct primitives", directView_, &directIdView_);
   instances_ = texelBuffer(ctx_, instances, "instances", instanceView_, &instanceUintView_);
   params_ = texelBuffer(ctx_, params, "parameter sets", paramView_);
   lights_ = createBufferWith<gpu::GpuLight>(ctx_, lights, vk::BufferUsageFlagBits::eUniformBuffer);

@@ -51,7 +51,9 @@ struct RayHit {
 
 class RayTracer {
 public:
-  explicit RayTracer(const Context& ctx);
+  // Scenes of at most `directLimit` primitives (SL_RAY_DIRECT_MAX at most) are traced without their
+  // BVH; tests pass 0 to trace every scene through it.
+  explicit RayTracer(const Context& ctx, uint32_t directLimit = SL_RAY_DIRECT_MAX);
   ~RayTracer();
   RayTracer(const RayTracer&) = delete;
   RayTracer& operator=(const RayTracer&) = delete;
@@ -77,6 +79,7 @@ private:
   struct Programs;
   void uploadTextures(const Scene& scene);
   const Context& ctx_;
+  uint32_t directLimit_;
   LoopReport loops_;
   MeasuredBuffer measured_;  // a measured model's table (SL_BINDING_MEASURED)
   RayScene scene_;

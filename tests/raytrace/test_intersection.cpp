@@ -208,6 +208,21 @@ TEST_F(Intersection, GeneratedMeshesAndSpheresMatchBruteForce)
   EXPECT_FALSE(compareWithBruteForce(generatedScene(), 100000, "generated scene")) << "traced through its BVH";
 }
 
+// Analytic spheres alone, more than SL_RAY_DIRECT_MAX: a BVH whose leaves test spheres only.
+TEST_F(Intersection, ManySpheresAloneThroughTheBvhMatchBruteForce)
+{
+  Scene s;
+  s.materials.push_back(Material{});
+  s.meshes.push_back(makeSphere(0.3f, 8));
+  for (int x = 0; x < 5; ++x)
+    for (int y = 0; y < 5; ++y)
+      for (int z = 0; z < 4; ++z)
+        s.instances.push_back(
+          Instance{.mesh = 0, .transform = glm::translate(glm::mat4(1.0f), glm::vec3(float(x), float(y), float(z)) * 0.8f)});
+  ASSERT_GT(s.instances.size(), size_t(SL_RAY_DIRECT_MAX));
+  EXPECT_FALSE(compareWithBruteForce(s, 100000, "100 analytic spheres")) << "traced through its BVH";
+}
+
 // Up to SL_RAY_DIRECT_MAX primitives every ray tests every one, without the BVH: the default
 // scene's 25 analytic spheres and back plane, and 30 random triangles through them.
 TEST_F(Intersection, ASmallSceneWithoutItsBvhMatchesBruteForce)

@@ -3,6 +3,7 @@
 // Fresnel's weight, agreement with the raster path, and the anti-aliasing's determinism and
 // convergence.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <functional>
 
@@ -86,13 +87,30 @@ Scene floorAndSphere(glm::vec3 centre, float r)
 
 class RayTracerTest : public shadelab::testing::GpuTest {
 protected:
+  // The scenes here are small enough to be traced without their BVH: each is rendered that way and
+  // through its BVH, and the two images must be the same, bit for bit.
+  RenderedImage render(const Scene& scene, const BrdfModel& model, const std::vector<ParamValues>& params, const Camera& camera,
+                       const RayRenderOptions& options)
+  {
+    RayTracer direct(ctx()), bvh(ctx(), 0);
+    direct.setScene(scene, model, params);
+    bvh.setScene(scene, model, params);
+    EXPECT_TRUE(direct.tracesDirectly());
+    EXPECT_FALSE(bvh.tracesDirectly());
+    RenderedImage a = direct.render(camera, options);
+    const RenderedImage b = bvh.render(camera, options);
+    size_t differ = 0;
+    for (size_t i = 0; i < a.rgba.size(); ++i)
+      differ += std::bit_cast<uint32_t>(a.rgba[i]) != std::bit_cast<uint32_t>(b.rgba[i]);
+    EXPECT_EQ(differ, 0u) << "channels that differ between the direct and the BVH traversal";
+    EXPECT_EQ(a.nonFiniteCount, b.nonFiniteCount);
+    return a;
+  }
   RenderedImage render(const Scene& scene, const std::string& modelName, const RayRenderOptions& options,
                        const Camera* camera = nullptr)
   {
     const BrdfModel model = resolveModel(modelName);
-    RayTracer tracer(ctx());
-    tracer.setScene(scene, model, instanceParams(scene, model));
-    return tracer.render(camera ? *camera : scene.cameras.at(0), options);
+    return render(scene, model, instanceParams(scene, model), camera ? *camera : scene.cameras.at(0), options);
   }
 };
 
@@ -477,9 +495,7 @@ TEST_F(RayTracerTest, TexturesMatchTheRasterPath)
   RasterRenderer raster(ctx());
   raster.setScene(s, model, params);
   const RenderedImage a = raster.render(camera, RenderOptions{.width = w, .height = h});
-  RayTracer tracer(ctx());
-  tracer.setScene(s, model, params);
-  const RenderedImage b = tracer.render(camera, {.width = w, .height = h, .maxDepth = 1, .shadows = false});
+  const RenderedImage b = render(s, model, params, camera, {.width = w, .height = h, .maxDepth = 1, .shadows = false});
   size_t compared = 0;
   for (uint32_t y = 1; y + 1 < h; ++y)
     for (uint32_t x = 1; x + 1 < w; ++x) {
@@ -531,9 +547,7 @@ TEST_F(RayTracerTest, AlphaMasksCutOutWhatTheRasterPathCutsOutForEveryRay)
   RasterRenderer raster(ctx());
   raster.setScene(s, model, params);
   const RenderedImage a = raster.render(camera, RenderOptions{.width = w, .height = h});
-  RayTracer tracer(ctx());
-  tracer.setScene(s, model, params);
-  const RenderedImage b = tracer.render(camera, {.width = w, .height = h, .maxDepth = 1, .shadows = true});
+  const RenderedImage b = render(s, model, params, camera, {.width = w, .height = h, .maxDepth = 1, .shadows = true});
   // 1: the red quad, 0: the green wall.
   auto surface = [](glm::vec4 c) { return c.r > c.g ? 1 : 0; };
   size_t holes = 0, cells = 0;
