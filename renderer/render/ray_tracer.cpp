@@ -192,10 +192,10 @@ Buffer sceneBuffer(const Context& ctx, const std::vector<T, A>& data, vk::Buffer
   return createBufferWith<T>(ctx, std::span<const T>(data), usage);
 }
 
-// A buffer of vec4-sized texels holding `data`, with an RGBA32F view of it and, where `uints` is
-// given, an RGBA32UI one.
+// A buffer of vec4-sized texels holding `data`, with the views of it that are asked for: RGBA32F
+// into `floats`, RGBA32UI into `uints`.
 template <typename T, typename A>
-Buffer texelBuffer(const Context& ctx, const std::vector<T, A>& data, const char* what, vk::raii::BufferView& floats,
+Buffer texelBuffer(const Context& ctx, const std::vector<T, A>& data, const char* what, vk::raii::BufferView* floats,
                    vk::raii::BufferView* uints = nullptr)
 {
   static_assert(sizeof(T) % 16 == 0);
@@ -205,7 +205,7 @@ Buffer texelBuffer(const Context& ctx, const std::vector<T, A>& data, const char
   // The views cover the data (an imported buffer is whole blocks, an empty one 16 bytes).
   const vk::DeviceSize range = std::max<vk::DeviceSize>(bytes, 16);
   for (auto [view, format] :
-       {std::pair{&floats, vk::Format::eR32G32B32A32Sfloat}, std::pair{uints, vk::Format::eR32G32B32A32Uint}})
+       {std::pair{floats, vk::Format::eR32G32B32A32Sfloat}, std::pair{uints, vk::Format::eR32G32B32A32Uint}})
     if (view)
       *view = vk::raii::BufferView(ctx.device(),
                                    vk::BufferViewCreateInfo{.buffer = *b.buffer, .format = format, .offset = 0, .range = range});
@@ -267,15 +267,15 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   primitives_ = Buffer();
   vertices_ = Buffer();
   scene_ = buildRayScene(scene);
-  nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", nodeView_);
-  primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", primitiveView_, &primitiveIdView_);
-  vertices_ = texelBuffer(ctx_, scene_.vertices, "vertices", vertexView_);
+  nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", &nodeView_);
+  primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", &primitiveView_, &primitiveIdView_);
+  vertices_ = texelBuffer(ctx_, scene_.vertices, "vertices", &vertexView_);
   features.spheres = scene_.spheres > 0;
   features.triangles = scene_.triangles > 0;
   direct_ = texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives(scene_, directLimit_, features)},
-                        "direct primitives", directView_, &directIdView_);
-  instances_ = texelBuffer(ctx_, instances, "instances", instanceView_, &instanceUintView_);
-  params_ = texelBuffer(ctx_, params, "parameter sets", paramView_);
+                        "direct primitives", &directView_, &directIdView_);
+  instances_ = texelBuffer(ctx_, instances, "instances", &instanceView_, &instanceUintView_);
+  params_ = texelBuffer(ctx_, params, "parameter sets", &paramView_);
   lights_ = createBufferWith<gpu::GpuLight>(ctx_, lights, vk::BufferUsageFlagBits::eUniformBuffer);
   measured_.set(model);
   // The programs bake the model and the light count.
@@ -318,9 +318,8 @@ void RayTracer::uploadTextures(const Scene& scene)
   texelView_ = vk::raii::BufferView(
     ctx_.device(),
     vk::BufferViewCreateInfo{.buffer = *texels_.buffer, .format = vk::Format::eR8G8B8A8Unorm, .range = texels.size()});
-  vk::raii::BufferView unused{nullptr};
-  textures_ = texelBuffer(ctx_, table, "texture table", unused, &textureView_);
-  instanceTextures_ = texelBuffer(ctx_, slots, "instance textures", unused, &instanceTextureView_);
+  textures_ = texelBuffer(ctx_, table, "texture table", nullptr, &textureView_);
+  instanceTextures_ = texelBuffer(ctx_, slots, "instance textures", nullptr, &instanceTextureView_);
 }
 
 bool RayTracer::tracesDirectly() const { return programs_->scene.direct; }

@@ -2,8 +2,9 @@
 // (render/bvh.h builds it; docs/raytrace.md). Every test is written so that a NaN rejects.
 // SL_RAY_PACKETS 1 (the including shader enables GL_KHR_shader_subgroup_vote and _arithmetic):
 // the subgroup traverses as one packet. SL_RAY_DIRECT 1: no BVH, every ray tests the
-// SL_RAY_DIRECT_SPHERES spheres and SL_RAY_DIRECT_TRIANGLES triangles of GpuRayDirect. SL_RAY_ALPHA_MASK 1 (the including shader defines
-// slRayAlphaPasses): a triangle hit where the material's alpha mask cuts the surface out is no hit.
+// SL_RAY_DIRECT_SPHERES spheres and SL_RAY_DIRECT_TRIANGLES triangles of GpuRayDirect.
+// SL_RAY_ALPHA_MASK 1 (the including shader defines slRayAlphaPasses): a triangle hit where the
+// material's alpha mask cuts the surface out is no hit.
 #ifndef SL_RAY_INTERSECT_GLSL
 #define SL_RAY_INTERSECT_GLSL
 #extension GL_EXT_control_flow_attributes : require
@@ -105,9 +106,10 @@ layout(set = 0, binding = SL_BINDING_RAY_DIRECT_IDS) uniform usamplerBuffer slDi
 
 uint slDirectId(uint k) { return texelFetch(slDirectIdTexels, int(SL_RAY_DIRECT_IDS + k / 4u))[k % 4u]; }
 
-// The closest primitive along o + t d with t in (tMin, tMax), every primitive tested (a shadow
-// ray's any hit is the closest: the loops have no exit to take). Loops, not unrolled code: llvmpipe
-// compiles the shader at every run, and unrolled it took longer to compile than it saved.
+// The closest primitive along o + t d with t in (tMin, tMax), every primitive tested: a shadow
+// ray's (anyHit) is its closest, because on llvmpipe an exit from the loop cost more than it saved.
+// Loops, not unrolled code: llvmpipe builds the program in every process, and unrolled it built
+// and ran slower (docs/raytrace.md).
 bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
 {
   hit.t = tMax;
