@@ -46,8 +46,8 @@ std::string brdfModelGlsl(const BrdfModel& model, ModelMath math)
   if (!compat.loopLines.empty()) s += "#include \"common/loop_guard.glsl\"\n";
   // Raster pipelines bind the draw's set as a uniform buffer (llvmpipe reads those once per draw);
   // the evaluation pipelines index a storage buffer of sets per invocation.
-  // The ray tracer reads them as texels (SL_BRDF_PARAMS_TEXELS): llvmpipe gathers a texel per lane
-  // in one load, where it loads a storage buffer component by component.
+  // The ray tracer reads them as texels (SL_BRDF_PARAMS_TEXELS): llvmpipe fetches a texel for all
+  // lanes in one call, where it loads a storage buffer component by component.
   s += "#if defined(SL_BRDF_PARAMS_UNIFORM)\n";
   s += "layout(std140, set = 0, binding = SL_BINDING_BRDF_PARAMS) uniform SlBrdfParamBlock { vec4 slBrdfParams[" +
        std::to_string(std::max<size_t>(model.params.size(), 1)) + "]; };\n";

@@ -753,33 +753,34 @@ Scene load(std::span<const uint8_t> bytes, Context& ctx)
       }
     }
   }
-  Json placed;
-  const bool anyInPlace = std::any_of(inPlace.begin(), inPlace.end(), [](const auto& p) { return p.has_value(); });
-  if (anyInPlace) {
-    placed = doc;
+  // The JSON tinygltf reads, where it is not the file's own: the placed buffers as placeholders,
+  // or what the preflight patched.
+  std::optional<std::string> rewritten;
+  if (std::any_of(inPlace.begin(), inPlace.end(), [](const auto& p) { return p.has_value(); })) {
+    Json placed = doc;
     for (size_t b = 0; b < bufferCount; ++b)
       if (inPlace[b]) {
         placed["buffers"][b]["uri"] = "data:application/octet-stream;base64,AA==";
         placed["buffers"][b]["byteLength"] = 1;
       }
+    rewritten = placed.dump();
+  } else if (pre.patched) {
+    rewritten = doc.dump();
   }
 
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
   if (glb && !binPlaced) {
-    if (anyInPlace || pre.patched || !glb->canonical) {
-      const std::vector<uint8_t> rebuilt = buildGlb(anyInPlace    ? placed.dump()
-                                                    : pre.patched ? doc.dump()
-                                                                  : std::string(jsonBytes.begin(), jsonBytes.end()),
-                                                    glb->bin);
+    if (rewritten || !glb->canonical) {
+      const std::vector<uint8_t> rebuilt =
+        buildGlb(rewritten ? *rewritten : std::string(jsonBytes.begin(), jsonBytes.end()), glb->bin);
       ok = loader.LoadBinaryFromMemory(&model, &err, &warn, rebuilt.data(), unsigned(rebuilt.size()), fsState.baseDir);
     } else {
       ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), glb->length, fsState.baseDir);
     }
-  } else if (anyInPlace || pre.patched) {
-    const std::string text = anyInPlace ? placed.dump() : doc.dump();
-    ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), fsState.baseDir);
+  } else if (rewritten) {
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, rewritten->data(), unsigned(rewritten->size()), fsState.baseDir);
   } else {
     ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(jsonBytes.data()),
                                     unsigned(jsonBytes.size()), fsState.baseDir);

@@ -25,8 +25,8 @@ layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) i
 #include "raster/material.glsl"
 
 layout(std140, set = 0, binding = SL_BINDING_RAY_FRAME) uniform SlRayFrameBlock { GpuRayFrame slRay; };
-// The instances and the vertices as texels (vec4s): llvmpipe gathers a texel per lane in one load,
-// where it loads a storage buffer component by component, lane by lane.
+// The instances and the vertices as texels (vec4s): llvmpipe fetches a texel for all lanes in one
+// call, where it loads a storage buffer component by component, lane by lane.
 layout(set = 0, binding = SL_BINDING_INSTANCES) uniform samplerBuffer slInstanceTexels;
 layout(set = 0, binding = SL_BINDING_RAY_INSTANCE_UINTS) uniform usamplerBuffer slInstanceUintTexels;
 layout(set = 0, binding = SL_BINDING_RAY_VERTICES) uniform samplerBuffer slVertexTexels;

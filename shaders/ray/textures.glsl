@@ -5,7 +5,7 @@
 #define SL_RAY_TEXTURES_GLSL
 
 layout(set = 0, binding = SL_BINDING_RAY_TEXELS) uniform samplerBuffer slTexels;
-// The texture table and each instance's slots as texels (uvec4s), gathered a texel per lane.
+// The texture table and each instance's slots as texels (uvec4s), as raytrace.comp reads its buffers.
 layout(set = 0, binding = SL_BINDING_RAY_TEXTURES) uniform usamplerBuffer slTextureTexels;
 layout(set = 0, binding = SL_BINDING_RAY_INSTANCE_TEXTURES) uniform usamplerBuffer slInstanceTextureTexels;
 
