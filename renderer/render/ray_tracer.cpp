@@ -11,6 +11,7 @@
 #include "error.h"
 #include "render/camera.h"
 #include "render/pipeline_key.h"
+#include "render/ray_culling.h"
 #include "shader/compiler.h"
 #include "vk/compute.h"
 
@@ -133,6 +134,8 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, co
                               .bindings = {{SL_BINDING_RAY_FRAME, T::eUniformBuffer},
                                            {SL_BINDING_RAY_DIRECT, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_DIRECT_IDS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_LIGHT_CELLS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_CAMERA_CELLS, T::eUniformTexelBuffer},
                                            {SL_BINDING_LIGHTS, T::eUniformBuffer},
                                            {SL_BINDING_INSTANCES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_INSTANCE_UINTS, T::eUniformTexelBuffer},
@@ -272,8 +275,16 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   vertices_ = texelBuffer(ctx_, scene_.vertices, "vertices", &vertexView_);
   features.spheres = scene_.spheres > 0;
   features.triangles = scene_.triangles > 0;
-  direct_ = texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives(scene_, directLimit_, features)},
-                        "direct primitives", &directView_, &directIdView_);
+  directPrimitives_ = directPrimitives(scene_, directLimit_, features);
+  direct_ =
+    texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives_}, "direct primitives", &directView_, &directIdView_);
+  // A directly traced scene's shadow rays test only their light buffer cell's candidates.
+  LightCells cells{.texels = {glm::uvec4(0u)}, .resolution = 1};
+  if (features.direct)
+    cells =
+      lightCells({directPrimitives_, features.directSpheres, features.directTriangles}, std::span(lights).first(lightCount_));
+  lightCells_ = texelBuffer(ctx_, cells.texels, "light buffers", nullptr, &lightCellView_);
+  lightCellSide_ = cells.resolution;
   instances_ = texelBuffer(ctx_, instances, "instances", &instanceView_, &instanceUintView_);
   params_ = texelBuffer(ctx_, params, "parameter sets", &paramView_);
   lights_ = createBufferWith<gpu::GpuLight>(ctx_, lights, vk::BufferUsageFlagBits::eUniformBuffer);
@@ -342,22 +353,29 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
     found = programs_->render.emplace(key, buildRenderProgram(ctx_, *model_, key, programs_->scene)).first;
   ComputeProgram& program = found->second;
 
-  const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));
-  const glm::dmat4 clipToCamera = glm::inverse(glm::dmat4(cam.projection));
-  const gpu::GpuRayFrame frame{.clipToCamera = glm::mat4(clipToCamera),
-                               .cameraToWorld = camera.cameraToWorld,
-                               .eye = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f),
-                               .forward = glm::vec4(cam.forward, 0.0f),
-                               .image = glm::uvec4(o.width, o.height, o.samplesPerPixel, o.maxDepth),
-                               .pixelFilter = filterParameters(o.filter),
-                               .options = glm::uvec4(0u, paramsPerSet_, o.seed, 0u)};
-  using U = vk::BufferUsageFlagBits;
-  const Buffer frameBuffer = createBufferWith<gpu::GpuRayFrame>(ctx_, std::span(&frame, 1), U::eUniformBuffer);
   // The pixels rendered: the region's, in tiles from its corner (a pixel's value does not depend
   // on its tile).
   const PixelRegion region = o.region.value_or(PixelRegion{0, 0, o.width, o.height});
   if (region.x1 > o.width || region.y1 > o.height || region.x0 >= region.x1 || region.y0 >= region.y1)
     throw Error("RayTracer::render: the region is empty or outside the image");
+  const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));
+  const glm::dmat4 clipToCamera = glm::inverse(glm::dmat4(cam.projection));
+  gpu::GpuRayFrame frame{.clipToCamera = glm::mat4(clipToCamera),
+                         .cameraToWorld = camera.cameraToWorld,
+                         .eye = glm::vec4(cam.position, cam.perspective ? 1.0f : 0.0f),
+                         .forward = glm::vec4(cam.forward, 0.0f),
+                         .image = glm::uvec4(o.width, o.height, o.samplesPerPixel, o.maxDepth),
+                         .pixelFilter = filterParameters(o.filter),
+                         .options = glm::uvec4(0u, paramsPerSet_, o.seed, 0u)};
+  // A directly traced scene's camera rays test only their pixel block's candidates.
+  const RayProgramScene& features = programs_->scene;
+  CameraCells blocks{.texels = {glm::uvec4(0u)}};
+  if (features.direct) blocks = cameraCells({directPrimitives_, features.directSpheres, features.directTriangles}, frame, region);
+  frame.cull = glm::uvec4(blocks.firstX, blocks.firstY, blocks.countX, lightCellSide_);
+  vk::raii::BufferView blockView{nullptr};
+  const Buffer blockCells = texelBuffer(ctx_, blocks.texels, "camera blocks", nullptr, &blockView);
+  using U = vk::BufferUsageFlagBits;
+  const Buffer frameBuffer = createBufferWith<gpu::GpuRayFrame>(ctx_, std::span(&frame, 1), U::eUniformBuffer);
   const uint32_t outW = region.width(), outH = region.height();
   const uint32_t tileW = std::min(outW, kTileSize), tileH = std::min(outH, kTileSize);
   const vk::DeviceSize tilePixels = vk::DeviceSize(tileW) * tileH;
@@ -369,6 +387,8 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_RAY_FRAME, frameBuffer);
   program.bind(SL_BINDING_RAY_DIRECT, directView_);
   program.bind(SL_BINDING_RAY_DIRECT_IDS, directIdView_);
+  program.bind(SL_BINDING_RAY_LIGHT_CELLS, lightCellView_);
+  program.bind(SL_BINDING_RAY_CAMERA_CELLS, blockView);
   program.bind(SL_BINDING_LIGHTS, lights_);
   program.bind(SL_BINDING_INSTANCES, instanceView_);
   program.bind(SL_BINDING_RAY_INSTANCE_UINTS, instanceUintView_);
@@ -414,7 +434,6 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
     if (has(o.aovs, Aov::NonFinite)) aov.nonFinite.resize(pixels);
   }
   const uint32_t tilesX = (outW + tileW - 1) / tileW, tilesY = (outH + tileH - 1) / tileH;
-  const RayProgramScene& features = programs_->scene;
   const uint32_t perTrace = features.direct ? features.directSpheres + features.directTriangles : 8 * scene_.depth;
   const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, perTrace, modelLoops_);
   ctx_.setActivity("ray tracing with model " + model_->name);

@@ -91,6 +91,10 @@ private:
   vk::raii::BufferView nodeView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
   vk::raii::BufferView vertexView_{nullptr}, instanceView_{nullptr}, instanceUintView_{nullptr}, paramView_{nullptr};
   vk::raii::BufferView directView_{nullptr}, directIdView_{nullptr};
+  gpu::GpuRayDirect directPrimitives_{};  // what direct_ holds
+  Buffer lightCells_;                     // the lights' candidates (render/ray_culling.h)
+  vk::raii::BufferView lightCellView_{nullptr};
+  uint32_t lightCellSide_ = 1;
   Buffer texels_, textures_, instanceTextures_;
   vk::raii::BufferView texelView_{nullptr}, textureView_{nullptr}, instanceTextureView_{nullptr};
   std::unique_ptr<Programs> programs_;

@@ -124,6 +124,8 @@ vec3 slIncident(GpuLight light, vec3 P, out vec3 L)
 #endif
 #if SL_SHADOW_RAYS
 bool slLightVisible(GpuLight light, vec3 P, vec3 L);
+// The index of the light slLightVisible is asked about.
+uint slShadowLight = 0u;
 #endif
 
 // Adds light's contribution to sum. Not tested for NaN and Inf here: slShade tests the total once.
@@ -177,8 +179,12 @@ vec3 slShadeToward(vec3 P, vec3 N, vec3 X, vec3 Y, vec3 V, vec3 unlit)
 #if SL_BAKED_LIGHTS > 7
     SL_ADD_BAKED(7)
 #endif
-    for (uint i = SL_BAKED_LIGHTS; i < slLightCount; ++i)
+    for (uint i = SL_BAKED_LIGHTS; i < slLightCount; ++i) {
+#if SL_SHADOW_RAYS
+      slShadowLight = i;
+#endif
       slAddLight(slLights[i], P, N, V, X, Y, lit);
+    }
   }
   // One test per point, not one per light, and the ambient term added after it: on lavapipe each
   // test and branch costs more than its arithmetic (docs/bench.md).

@@ -70,6 +70,18 @@ using mat4 = glm::mat4;
 #define SL_RAY_DIRECT_TRIANGLES_AT SL_RAY_DIRECT_MAX
 #define SL_RAY_DIRECT_IDS (4u * SL_RAY_DIRECT_MAX)
 
+// A directly traced scene's camera and shadow rays test only their candidates (render/ray_culling.h):
+// a uvec4 of bits, the spheres' in x (0-31) and y (32-63), the triangles' in z and w.
+// SL_BINDING_RAY_LIGHT_CELLS: two header texels per light (a directional light's grid axes in cells
+// per unit, w the offset, as float bits), then per light SL_RAY_CULL_FACES N^2 cells (N =
+// GpuRayFrame.cull.w): a point or spot light's cube of N x N cells per face (+x, -x, +y, -y, +z, -z)
+// around it, a directional light's grid of 2N x 2N across it. SL_BINDING_RAY_CAMERA_CELLS: a cell
+// per block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK pixels, row by row from GpuRayFrame.cull.xy.
+#define SL_BINDING_RAY_LIGHT_CELLS 26
+#define SL_BINDING_RAY_CAMERA_CELLS 27
+#define SL_RAY_CULL_BLOCK 16
+#define SL_RAY_CULL_FACES 6
+
 // GpuRayPrimitive.ids.y for an analytic sphere (a triangle holds its first vertex index there).
 #define SL_RAY_SPHERE 0xffffffffu
 
@@ -130,6 +142,7 @@ struct GpuRayFrame {
   uvec4 image;       // x width, y height, z samples per pixel, w maximum depth (1: camera rays only)
   vec4 pixelFilter;  // x kind (SL_FILTER_*), y radius in pixels, z, w the kind's parameters
   uvec4 options;     // y paramsPerSet, z the sample pattern's seed (x, w unused)
+  uvec4 cull;        // directly traced: x, y the first camera block, z blocks per row, w light cells per side
 };
 
 // Push constants of the render program: one dispatch adds samples [firstSample, firstSample +
@@ -187,7 +200,7 @@ struct GpuRayQueryPush {
 static_assert(sizeof(GpuBvhNode) == 32);
 static_assert(sizeof(GpuRayPrimitive) == 64);
 static_assert(sizeof(GpuRayVertex) == 64);
-static_assert(sizeof(GpuRayFrame) == 2 * sizeof(mat4) + 5 * sizeof(vec4));
+static_assert(sizeof(GpuRayFrame) == 2 * sizeof(mat4) + 6 * sizeof(vec4));
 static_assert(sizeof(GpuRayQuery) == 64);
 static_assert(sizeof(GpuRayDirect) == 16 * 17 * SL_RAY_DIRECT_MAX / 4);
 static_assert(sizeof(GpuRayPush) == 12 * sizeof(uint));

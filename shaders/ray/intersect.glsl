@@ -1,8 +1,9 @@
 // Closest-hit and any-hit ray queries against the scene's BVH of triangles and analytic spheres
 // (render/bvh.h builds it; docs/raytrace.md). Every test is written so that a NaN rejects.
 // SL_RAY_PACKETS 1 (the including shader enables GL_KHR_shader_subgroup_vote and _arithmetic):
-// the subgroup traverses as one packet. SL_RAY_DIRECT 1: no BVH, every ray tests the
-// SL_RAY_DIRECT_SPHERES spheres and SL_RAY_DIRECT_TRIANGLES triangles of GpuRayDirect.
+// the subgroup traverses as one packet. SL_RAY_DIRECT 1: no BVH, a ray tests those of the
+// SL_RAY_DIRECT_SPHERES spheres and SL_RAY_DIRECT_TRIANGLES triangles of GpuRayDirect that are its
+// candidates (slTraceAmong), or all of them (slTrace).
 // SL_RAY_ALPHA_MASK 1 (the including shader defines slRayAlphaPasses): a triangle hit where the
 // material's alpha mask cuts the surface out is no hit.
 #ifndef SL_RAY_INTERSECT_GLSL
@@ -106,23 +107,47 @@ layout(set = 0, binding = SL_BINDING_RAY_DIRECT_IDS) uniform usamplerBuffer slDi
 
 uint slDirectId(uint k) { return texelFetch(slDirectIdTexels, int(SL_RAY_DIRECT_IDS + k / 4u))[k % 4u]; }
 
-// The closest primitive along o + t d with t in (tMin, tMax), every primitive tested: a shadow
-// ray's (anyHit) is its closest, because on llvmpipe an exit from the loop cost more than it saved.
-// Loops, not unrolled code: llvmpipe builds the program in every process, and unrolled it built
-// and ran slower (docs/raytrace.md).
-bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
+// Candidate masks (ray_layout.h): every primitive's bit.
+#define SL_RAY_FIRST_BITS(n) ((n) >= 32u ? 0xffffffffu : (1u << ((n) & 31u)) - 1u)
+#define SL_RAY_BITS(n) uvec2(SL_RAY_FIRST_BITS(n), (n) <= 32u ? 0u : SL_RAY_FIRST_BITS((n) - 32u))
+const uvec4 SL_RAY_EVERY = uvec4(SL_RAY_BITS(SL_RAY_DIRECT_SPHERES), SL_RAY_BITS(SL_RAY_DIRECT_TRIANGLES));
+
+// The lowest candidate of mask m, taken out of it.
+uint slNextCandidate(inout uvec2 m)
+{
+  bool low = m.x != 0u;
+  uint word = low ? m.x : m.y;
+  uint i = uint(findLSB(word)) + (low ? 0u : 32u);
+  word &= word - 1u;
+  m = low ? uvec2(word, m.y) : uvec2(0u, word);
+  return i;
+}
+
+// The closest of the `candidates` along o + t d with t in (tMin, tMax), lowest first; the rest are
+// known not to be hit (render/ray_culling.h), so the hit is the one testing all of them finds, to
+// the bit. A shadow ray's (anyHit) is its closest: on llvmpipe an exit from the loop cost more than
+// it saved. Loops, not unrolled code: llvmpipe builds the program in every process, and unrolled it
+// built and ran slower (docs/raytrace.md).
+bool slTraceAmong(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, uvec4 candidates, out SlHit hit)
 {
   hit.t = tMax;
   hit.barycentrics = vec2(0.0);
   hit.primitive = 0u;
   uint closest = 0u;
-  [[dont_unroll]] for (uint i = 0u; i < SL_RAY_DIRECT_SPHERES; ++i) {
+#if SL_RAY_DIRECT_SPHERES > 0
+  uvec2 m = candidates.xy;
+  [[dont_unroll]] while ((m.x | m.y) != 0u) {
+    uint i = slNextCandidate(m);
     float t = slIntersectSphere(o, d, texelFetch(slDirectTexels, int(i)), tMin, hit.t);
     bool closer = t < hit.t;
     hit.t = closer ? t : hit.t;
     closest = closer ? i : closest;
   }
-  [[dont_unroll]] for (uint i = 0u; i < SL_RAY_DIRECT_TRIANGLES; ++i) {
+#endif
+#if SL_RAY_DIRECT_TRIANGLES > 0
+  uvec2 n = candidates.zw;
+  [[dont_unroll]] while ((n.x | n.y) != 0u) {
+    uint i = slNextCandidate(n);
     int at = int(SL_RAY_DIRECT_TRIANGLES_AT + 3u * i);
     GpuRayPrimitive p = GpuRayPrimitive(texelFetch(slDirectTexels, at), texelFetch(slDirectTexels, at + 1),
                                         texelFetch(slDirectTexels, at + 2), uvec4(0u));
@@ -136,8 +161,15 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
     hit.barycentrics = closer ? uv : hit.barycentrics;
     closest = closer ? SL_RAY_DIRECT_SPHERES + i : closest;
   }
+#endif
   hit.primitive = slDirectId(closest);
   return hit.t < tMax;
+}
+
+// The closest primitive along o + t d with t in (tMin, tMax), every primitive tested.
+bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
+{
+  return slTraceAmong(o, d, tMin, tMax, anyHit, SL_RAY_EVERY, hit);
 }
 #else
 // The closest primitive along o + t d with t in (tMin, tMax), or with anyHit the first found (shadow
@@ -210,6 +242,13 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
     }
   }
   return found;
+}
+
+// Through the BVH every primitive is a candidate.
+const uvec4 SL_RAY_EVERY = uvec4(~0u);
+bool slTraceAmong(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, uvec4 candidates, out SlHit hit)
+{
+  return slTrace(o, d, tMin, tMax, anyHit, hit);
 }
 #endif
 

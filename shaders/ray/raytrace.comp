@@ -34,6 +34,10 @@ layout(std430, set = 0, binding = SL_BINDING_RAY_ACCUM) buffer SlAccumBlock { ve
 layout(std430, set = 0, binding = SL_BINDING_RAY_IMAGE) writeonly buffer SlImageBlock { vec4 slImage[]; };
 layout(std430, set = 0, binding = SL_BINDING_RAY_STATS) buffer SlStatsBlock { GpuRayStats slStats; };
 layout(push_constant) uniform SlRayPushBlock { GpuRayPush slPush; };
+#if SL_RAY_DIRECT
+layout(set = 0, binding = SL_BINDING_RAY_LIGHT_CELLS) uniform usamplerBuffer slLightCells;
+layout(set = 0, binding = SL_BINDING_RAY_CAMERA_CELLS) uniform usamplerBuffer slCameraCells;
+#endif
 layout(constant_id = SL_SPEC_RAY_SHADOWS) const bool slRayShadows = true;
 layout(constant_id = SL_SPEC_RAY_OUTPUT) const uint slRayOutput = SL_RAY_OUTPUT_RADIANCE;
 
@@ -88,6 +92,33 @@ bool slRayAlphaPasses(GpuRayPrimitive p, vec2 uv)
 // the surface on its side towards the light.
 vec3 slShadedNg = vec3(0.0, 0.0, 1.0);
 
+// The candidates of a shadow ray from o to light i: those of its light buffer's cell (ray_layout.h).
+// The cell is found in float, within a hundredth of a cell of the exact one: each cell's candidates
+// are those of the cell grown by that much (render/ray_culling.cpp).
+uvec4 slShadowCandidates(uint i, GpuLight light, vec3 o)
+{
+#if SL_RAY_DIRECT
+  uint side = slRay.cull.w;
+  int cells = int(2u * slLightCount + i * SL_RAY_CULL_FACES * side * side);
+  // A point or spot light: the face of its cube the direction from it to o leaves through.
+  vec3 w = o - light.positionType.xyz, a = abs(w);
+  bool xMajor = a.x >= a.y && a.x >= a.z, yMajor = !xMajor && a.y >= a.z;
+  float major = xMajor ? w.x : yMajor ? w.y : w.z;
+  vec2 uv = (xMajor ? w.yz : yMajor ? w.xz : w.xy) / abs(major);
+  uint face = (xMajor ? 0u : yMajor ? 2u : 4u) + (major < 0.0 ? 1u : 0u);
+  uvec2 c = uvec2(clamp(floor((uv * 0.5 + 0.5) * float(side)), vec2(0.0), vec2(float(side - 1u))));
+  uint cell = (face * side + c.y) * side + c.x;
+  // A directional light: the grid across it, its axes in cells per unit.
+  vec4 U = uintBitsToFloat(texelFetch(slLightCells, int(2u * i))), V = uintBitsToFloat(texelFetch(slLightCells, int(2u * i + 1u)));
+  uint grid = 2u * side;
+  uvec2 g = uvec2(clamp(floor(vec2(dot(o, U.xyz) - U.w, dot(o, V.xyz) - V.w)), vec2(0.0), vec2(float(grid - 1u))));
+  cell = int(light.positionType.w) == SL_LIGHT_DIRECTIONAL ? g.y * grid + g.x : cell;
+  return texelFetch(slLightCells, cells + int(cell));
+#else
+  return SL_RAY_EVERY;
+#endif
+}
+
 bool slLightVisible(GpuLight light, vec3 P, vec3 L)
 {
   if (!slRayShadows)
@@ -95,8 +126,11 @@ bool slLightVisible(GpuLight light, vec3 P, vec3 L)
   vec3 o = slOffsetRay(P, dot(slShadedNg, L) >= 0.0 ? slShadedNg : -slShadedNg);
   float tMax = int(light.positionType.w) == SL_LIGHT_DIRECTIONAL ? 3.0e38 : distance(light.positionType.xyz, o);
   SlHit h;
-  return !slTrace(o, L, 0.0, tMax, true, h);
+  return !slTraceAmong(o, L, 0.0, tMax, true, slShadowCandidates(slShadowLight, light, o), h);
 }
+
+// The candidates of the pixel's camera rays: its block's (ray_layout.h).
+uvec4 slCameraCandidates = SL_RAY_EVERY;
 
 struct SlSurface {
   vec3 P;
@@ -267,7 +301,7 @@ vec4 slRadiance(vec2 pixelPosition)
   for (uint depth = 1u; depth <= slRay.image.w; ++depth) {
 #endif
     SlHit h;
-    if (!slTrace(o, d, depth == 1u ? tMin : 0.0, 3.0e38, false, h)) {
+    if (!slTraceAmong(o, d, depth == 1u ? tMin : 0.0, 3.0e38, false, depth == 1u ? slCameraCandidates : SL_RAY_EVERY, h)) {
 #if SL_RAY_REFRACTION
       continue;
 #else
@@ -339,6 +373,10 @@ void main()
   if (local.x >= slPush.tileWidth || local.y >= slPush.tileHeight)
     return;
   uvec2 pixel = uvec2(slPush.tileX, slPush.tileY) + local;
+#if SL_RAY_DIRECT
+  uvec2 block = pixel / SL_RAY_CULL_BLOCK - slRay.cull.xy;
+  slCameraCandidates = texelFetch(slCameraCells, int(block.y * slRay.cull.z + block.x));
+#endif
   uint slot = local.y * slPush.tileWidth + local.x, at0 = SL_ACCUM_VEC4S * slot;
   // sum: filter-weighted radiance and coverage; extra: x the weights' sum, y non-finite samples.
   vec4 sum = vec4(0.0), extra = vec4(0.0);

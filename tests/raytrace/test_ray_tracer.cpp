@@ -6,6 +6,7 @@
 #include <bit>
 #include <cmath>
 #include <functional>
+#include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
@@ -267,6 +268,67 @@ TEST_F(RayTracerTest, AMirrorShowsTheSphereWhereReflectionPutsItWithFresnelsWeig
         EXPECT_NEAR(v.g, f * 0.5, 1e-4 + 1e-3 * f) << "(" << x << ", " << y << ")";
       }
     EXPECT_GT(mirrored, 200u);
+  }
+}
+
+// A directly traced scene's camera and shadow rays test only the candidates of their pixel block and
+// of their light buffer cell (render/ray_culling.h). In a crowded scene, with spheres and triangles
+// across the blocks' and cells' edges, a point light among them, a spot and a directional light,
+// mirror rays, a wide filter's samples reaching into the next block, and a region whose blocks do
+// not start at its corner, that finds what testing every primitive through the BVH finds, to the bit.
+TEST_F(RayTracerTest, CulledRaysFindWhatTestingEveryPrimitiveFinds)
+{
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f), radius(0.05f, 0.45f);
+  Scene s = floorAndSphere(glm::vec3(0.0f, 0.3f, 0.0f), 0.3f);
+  s.materials.push_back(plainMaterial(glm::vec3(0.3f, 0.6f, 0.9f), 1.0f));  // a mirror, for secondary rays
+  for (int i = 0; i < 36; ++i) {
+    s.meshes.push_back(makeSphere(radius(rng), 8, i % 2 == 0 ? 1 : 2));
+    s.instances.push_back(
+      Instance{.mesh = uint32_t(s.meshes.size() - 1),
+               .transform = glm::translate(glm::mat4(1.0f), glm::vec3(2.0f * unit(rng), 1.1f + unit(rng), 2.0f * unit(rng)))});
+  }
+  Mesh triangles;
+  triangles.material = 0;
+  for (int i = 0; i < 18; ++i) {
+    const glm::vec3 c(2.0f * unit(rng), 1.2f + unit(rng), 2.0f * unit(rng));
+    const glm::vec3 a = c + 0.4f * glm::vec3(unit(rng), unit(rng), unit(rng)),
+                    b = c + 0.4f * glm::vec3(unit(rng), unit(rng), unit(rng));
+    const glm::vec3 n = glm::normalize(glm::cross(a - c, b - c));
+    for (const glm::vec3& p : {c, a, b}) {
+      triangles.indices.push_back(uint32_t(triangles.positions.size()));
+      triangles.positions.push_back(p);
+      triangles.normals.push_back(n);
+    }
+  }
+  s.meshes.push_back(std::move(triangles));
+  s.instances.push_back(Instance{.mesh = uint32_t(s.meshes.size() - 1)});
+  Light point, spot, sun;
+  point.position = glm::vec3(0.1f, 1.0f, 0.2f);  // among the spheres
+  point.intensity = 2.0f;
+  spot.type = Light::Type::Spot;
+  spot.position = glm::vec3(1.5f, 4.0f, 1.0f);
+  spot.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.2f));
+  spot.intensity = 12.0f;
+  sun.type = Light::Type::Directional;
+  sun.direction = glm::normalize(glm::vec3(0.4f, -1.0f, -0.6f));
+  s.lights = {point, spot, sun};
+  Camera wide;
+  wide.yfov = 1.4f;
+  wide.cameraToWorld =
+    glm::inverse(glm::lookAt(glm::vec3(2.6f, 2.2f, 2.9f), glm::vec3(0.0f, 0.8f, 0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+  const uint32_t w = 160, h = 120;
+  for (const Camera& camera : {wide, s.cameras[0]}) {
+    SCOPED_TRACE(camera.type == Camera::Type::Perspective ? "perspective" : "orthographic");
+    const RenderedImage whole = render(s, "blinn-phong", {.width = w, .height = h, .maxDepth = 3}, &camera);
+    size_t lit = 0;
+    for (size_t i = 0; i < whole.rgba.size(); i += 4)
+      lit += whole.rgba[i] > 0.0f;
+    EXPECT_GT(lit, size_t(w) * h / 2);
+    render(
+      s, "blinn-phong",
+      {.width = w, .height = h, .samplesPerPixel = 4, .filter = PixelFilter::Mitchell, .region = PixelRegion{13, 7, 150, 101}},
+      &camera);
   }
 }
 

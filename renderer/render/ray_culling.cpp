@@ -1,0 +1,241 @@
+#include "render/ray_culling.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+
+namespace shadelab {
+
+namespace {
+
+// Inside where dot(xyz, p) + w >= 0, xyz a unit vector.
+using Plane = glm::dvec4;
+using Planes = std::array<Plane, 4>;
+
+// Every light's cells together: 2 MiB of candidates. Their count per side falls with many lights.
+constexpr double kLightCellBudget = 131072;
+constexpr uint32_t kMaxLightResolution = 32, kMinLightResolution = 4;
+
+// How far past its cell's edge a lookup may land, in cell sides: the shader rounds in float.
+constexpr double kCellSlack = 0.01;
+
+Plane plane(glm::dvec3 n, double w)
+{
+  const double length = glm::length(n);
+  // A degenerate plane culls nothing.
+  return length > 0.0 ? Plane(n / length, w / length) : Plane(0.0, 0.0, 0.0, 1.0);
+}
+
+// The rays from `apex` with directions inside the quadrilateral `corners` (in order around it).
+Planes pyramid(glm::dvec3 apex, const std::array<glm::dvec3, 4>& corners)
+{
+  const glm::dvec3 axis = corners[0] + corners[1] + corners[2] + corners[3];
+  Planes planes;
+  for (int k = 0; k < 4; ++k) {
+    glm::dvec3 n = glm::cross(corners[k], corners[(k + 1) % 4]);
+    if (glm::dot(n, axis) < 0.0) n = -n;
+    planes[k] = plane(n, -glm::dot(n, apex));
+  }
+  return planes;
+}
+
+// The lines along `direction` through the quadrilateral `corners` (in order around it).
+Planes prism(const std::array<glm::dvec3, 4>& corners, glm::dvec3 direction)
+{
+  const glm::dvec3 centre = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
+  Planes planes;
+  for (int k = 0; k < 4; ++k) {
+    glm::dvec3 n = glm::cross(corners[(k + 1) % 4] - corners[k], direction);
+    if (glm::dot(n, centre - corners[k]) < 0.0) n = -n;
+    planes[k] = plane(n, -glm::dot(n, corners[k]));
+  }
+  return planes;
+}
+
+double distance(const Plane& p, glm::dvec3 x) { return glm::dot(glm::dvec3(p), x) + p.w; }
+
+glm::dvec3 sphereCentre(const DirectScene& s, uint32_t i) { return glm::dvec3(glm::vec3(s.primitives.spheres[i])); }
+
+// A triangle's corners as the shader's test spans them: a, a + b, a + c.
+std::array<glm::dvec3, 3> triangleCorners(const DirectScene& s, uint32_t i)
+{
+  const glm::dvec3 a(glm::vec3(s.primitives.triangles[3 * i])), b(glm::vec3(s.primitives.triangles[3 * i + 1])),
+    c(glm::vec3(s.primitives.triangles[3 * i + 2]));
+  return {a, a + b, a + c};
+}
+
+void setBit(glm::uvec4& mask, int first, uint32_t i) { mask[first + int(i / 32)] |= 1u << (i % 32); }
+
+// The primitives not wholly outside one of the planes, each grown by `margin`.
+glm::uvec4 candidates(const DirectScene& s, const Planes& planes, double margin)
+{
+  glm::uvec4 mask(0u);
+  for (uint32_t i = 0; i < s.spheres; ++i) {
+    const glm::dvec3 c = sphereCentre(s, i);
+    const double r = double(s.primitives.spheres[i].w) + margin;
+    if (std::none_of(planes.begin(), planes.end(), [&](const Plane& p) { return distance(p, c) < -r; })) setBit(mask, 0, i);
+  }
+  for (uint32_t i = 0; i < s.triangles; ++i) {
+    const auto v = triangleCorners(s, i);
+    if (std::none_of(planes.begin(), planes.end(), [&](const Plane& p) {
+          return distance(p, v[0]) < -margin && distance(p, v[1]) < -margin && distance(p, v[2]) < -margin;
+        }))
+      setBit(mask, 2, i);
+  }
+  return mask;
+}
+
+// The largest coordinate of the primitives and of `more`.
+double sceneScale(const DirectScene& s, std::span<const glm::dvec3> more)
+{
+  double scale = 0.0;
+  auto add = [&](glm::dvec3 p, double r) { scale = std::max({scale, std::abs(p.x) + r, std::abs(p.y) + r, std::abs(p.z) + r}); };
+  for (uint32_t i = 0; i < s.spheres; ++i)
+    add(sphereCentre(s, i), std::abs(double(s.primitives.spheres[i].w)));
+  for (uint32_t i = 0; i < s.triangles; ++i)
+    for (glm::dvec3 v : triangleCorners(s, i))
+      add(v, 0.0);
+  for (glm::dvec3 p : more)
+    add(p, 0.0);
+  return scale;
+}
+
+// How far a ray of the bundle may stray from it: the shadow ray leaves its surface a few hundred
+// ulps off it (slOffsetRay), and float rounding moves every ray by a few ulps of the coordinates.
+double marginFor(double scale) { return 1e-4 * (scale + 1.0); }
+
+// Cube face f's direction at face coordinates (u, v), as slLightCandidates reads it.
+glm::dvec3 faceDirection(int face, double u, double v)
+{
+  const double s = face % 2 == 0 ? 1.0 : -1.0;
+  switch (face / 2) {
+    case 0: return {s, u, v};
+    case 1: return {u, s, v};
+    default: return {u, v, s};
+  }
+}
+
+// Two unit vectors perpendicular to unit d and to each other (Duff et al. 2017).
+std::array<glm::dvec3, 2> basisAcross(glm::dvec3 d)
+{
+  const double sign = std::copysign(1.0, d.z), a = -1.0 / (sign + d.z), b = d.x * d.y * a;
+  return {glm::dvec3(1.0 + sign * d.x * d.x * a, sign * b, -sign * d.x), glm::dvec3(b, sign + d.y * d.y * a, -d.y)};
+}
+
+// A directional light's cells: the grid across its direction over the primitives' shadows.
+void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side, double margin, glm::uvec4* header,
+                      glm::uvec4* cells)
+{
+  const glm::dvec3 d = glm::normalize(glm::dvec3(glm::vec3(light.directionRange)));
+  const auto axes = basisAcross(d);
+  std::array<glm::dvec2, 2> range;  // per axis: lowest, highest
+  range.fill(glm::dvec2(HUGE_VAL, -HUGE_VAL));
+  auto extend = [&](glm::dvec3 p, double r) {
+    for (int k = 0; k < 2; ++k) {
+      const double x = glm::dot(axes[k], p);
+      range[k] = glm::dvec2(std::min(range[k].x, x - r), std::max(range[k].y, x + r));
+    }
+  };
+  for (uint32_t i = 0; i < s.spheres; ++i)
+    extend(sphereCentre(s, i), double(s.primitives.spheres[i].w) + margin);
+  for (uint32_t i = 0; i < s.triangles; ++i)
+    for (glm::dvec3 v : triangleCorners(s, i))
+      extend(v, margin);
+  // The shader finds the cell from these float axes (cells per unit) and offsets; the cells are
+  // slabs of them, not of the exact axes.
+  std::array<glm::vec4, 2> grid;
+  for (int k = 0; k < 2; ++k) {
+    const double extent = std::max(range[k].y - range[k].x, margin), perUnit = side / extent;
+    grid[k] = glm::vec4(glm::vec3(axes[k] * perUnit), float(range[k].x * perUnit));
+    header[k] = std::bit_cast<glm::uvec4>(grid[k]);
+  }
+  for (uint32_t y = 0; y < side; ++y)
+    for (uint32_t x = 0; x < side; ++x) {
+      // Cell (x, y) holds the points with dot(U, p) - U.w in [x, x + 1], likewise V.
+      Planes planes;
+      for (int k = 0; k < 2; ++k) {
+        const glm::dvec3 n(glm::vec3(grid[k]));
+        const double lo = double(k == 0 ? x : y) - kCellSlack + double(grid[k].w), hi = lo + 1.0 + 2.0 * kCellSlack;
+        planes[2 * k] = plane(n, -lo);
+        planes[2 * k + 1] = plane(-n, hi);
+      }
+      cells[y * side + x] = candidates(s, planes, margin);
+    }
+}
+
+// A point or spot light's cells: its cube's, face by face.
+void pointCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side, double margin, glm::uvec4* cells)
+{
+  const glm::dvec3 apex(glm::vec3(light.positionType));
+  const double slack = 2.0 * kCellSlack / side;
+  for (int face = 0; face < SL_RAY_CULL_FACES; ++face)
+    for (uint32_t y = 0; y < side; ++y)
+      for (uint32_t x = 0; x < side; ++x) {
+        const double u0 = -1.0 + 2.0 * x / side - slack, u1 = -1.0 + 2.0 * (x + 1) / side + slack;
+        const double v0 = -1.0 + 2.0 * y / side - slack, v1 = -1.0 + 2.0 * (y + 1) / side + slack;
+        const Planes planes = pyramid(apex, {faceDirection(face, u0, v0), faceDirection(face, u1, v0),
+                                             faceDirection(face, u1, v1), faceDirection(face, u0, v1)});
+        cells[(face * side + y) * side + x] = candidates(s, planes, margin);
+      }
+}
+
+}  // namespace
+
+LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> lights)
+{
+  LightCells out;
+  const size_t n = lights.size();
+  out.resolution = uint32_t(std::clamp(std::floor(std::sqrt(kLightCellBudget / (SL_RAY_CULL_FACES * std::max<size_t>(n, 1)))),
+                                       double(kMinLightResolution), double(kMaxLightResolution)));
+  const uint32_t side = out.resolution, perLight = SL_RAY_CULL_FACES * side * side;
+  out.texels.assign(std::max<size_t>(2 * n + n * perLight, 1), glm::uvec4(0u));
+  std::vector<glm::dvec3> positions;
+  for (const gpu::GpuLight& l : lights)
+    positions.emplace_back(glm::vec3(l.positionType));
+  const double margin = marginFor(sceneScale(scene, positions));
+  for (size_t i = 0; i < n; ++i) {
+    glm::uvec4* cells = out.texels.data() + 2 * n + i * perLight;
+    if (int(lights[i].positionType.w) == SL_LIGHT_DIRECTIONAL)
+      directionalCells(scene, lights[i], 2 * side, margin, out.texels.data() + 2 * i, cells);
+    else
+      pointCells(scene, lights[i], side, margin, cells);
+  }
+  return out;
+}
+
+CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame, const PixelRegion& region)
+{
+  constexpr uint32_t B = SL_RAY_CULL_BLOCK;
+  CameraCells out;
+  out.firstX = region.x0 / B;
+  out.firstY = region.y0 / B;
+  out.countX = (region.x1 - 1) / B - out.firstX + 1;
+  const uint32_t countY = (region.y1 - 1) / B - out.firstY + 1;
+  const glm::dvec3 eye(glm::vec3(frame.eye));
+  const bool perspective = frame.eye.w > 0.5f;
+  const glm::dmat4 clipToCamera(frame.clipToCamera), cameraToWorld(frame.cameraToWorld);
+  const glm::dvec2 image(frame.image.x, frame.image.y);
+  const double margin = marginFor(sceneScale(scene, std::array{eye}));
+  // A pixel's samples lie within the filter's radius of its centre; half a pixel more of slack.
+  const double reach = double(frame.pixelFilter.y) + 0.5;
+  out.texels.resize(size_t(out.countX) * countY);
+  for (uint32_t by = 0; by < countY; ++by)
+    for (uint32_t bx = 0; bx < out.countX; ++bx) {
+      const double x0 = double((out.firstX + bx) * B) - reach, x1 = double((out.firstX + bx + 1) * B) + reach;
+      const double y0 = double((out.firstY + by) * B) - reach, y1 = double((out.firstY + by + 1) * B) + reach;
+      std::array<glm::dvec3, 4> corners;
+      const std::array<glm::dvec2, 4> at{glm::dvec2(x0, y0), glm::dvec2(x1, y0), glm::dvec2(x1, y1), glm::dvec2(x0, y1)};
+      for (int k = 0; k < 4; ++k) {
+        // As slRadiance makes the ray through a pixel position.
+        const glm::dvec4 near = clipToCamera * glm::dvec4(at[k] / image * 2.0 - 1.0, 0.0, 1.0);
+        const glm::dvec3 p = glm::dvec3(near) / near.w;
+        corners[k] = perspective ? glm::dmat3(cameraToWorld) * p : glm::dvec3(cameraToWorld * glm::dvec4(p.x, p.y, 0.0, 1.0));
+      }
+      const Planes planes = perspective ? pyramid(eye, corners) : prism(corners, glm::dvec3(glm::vec3(frame.forward)));
+      out.texels[size_t(by) * out.countX + bx] = candidates(scene, planes, margin);
+    }
+  return out;
+}
+
+}  // namespace shadelab

@@ -1,0 +1,42 @@
+// Which primitives of a directly traced scene a bundle of rays can hit (docs/raytrace.md,
+// "Candidates"): the camera rays of a block of pixels, and the shadow rays towards a light that
+// cross one cell of its light buffer (Haines and Greenberg 1986). Each bundle lies in a pyramid or a
+// prism; a primitive wholly outside one of its four side planes is no candidate.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "common/ray_layout.h"
+#include "common/shared_layout.h"
+#include "render/pixel_region.h"
+
+namespace shadelab {
+
+// GpuRayDirect's first `spheres` spheres and `triangles` triangles.
+struct DirectScene {
+  const gpu::GpuRayDirect& primitives;
+  uint32_t spheres = 0, triangles = 0;
+};
+
+// The light buffers of every light, as SL_BINDING_RAY_LIGHT_CELLS holds them (ray_layout.h), and
+// their resolution: cells per cube face side (point and spot lights; directional lights have a
+// grid of twice that per side).
+struct LightCells {
+  std::vector<glm::uvec4> texels;
+  uint32_t resolution = 0;
+};
+LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> lights);
+
+// The candidates of the camera rays of each block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK pixels
+// that `region` touches, row by row: those of every sample of the block's pixels, as the shader
+// makes their rays from `frame` (its camera, image size and pixel filter).
+struct CameraCells {
+  std::vector<glm::uvec4> texels;
+  uint32_t firstX = 0, firstY = 0, countX = 0;  // in blocks
+};
+CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame, const PixelRegion& region);
+
+}  // namespace shadelab
