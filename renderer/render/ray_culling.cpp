@@ -105,7 +105,84 @@ double sceneScale(const DirectScene& s, std::span<const glm::dvec3> more)
 // ulps off it (slOffsetRay), and float rounding moves every ray by a few ulps of the coordinates.
 double marginFor(double scale) { return 1e-4 * (scale + 1.0); }
 
-// Cube face f's direction at face coordinates (u, v), as slLightCandidates reads it.
+// Which primitives can stand between the light and a point of each primitive: a shadow ray from a
+// point can meet only what lies nearer the light than the point. Per receiver (spheres, then
+// triangles) the mask of its possible occluders.
+std::vector<glm::uvec4> occluders(const DirectScene& s, const gpu::GpuLight& light, double margin)
+{
+  const bool directional = int(light.positionType.w) == SL_LIGHT_DIRECTIONAL;
+  const glm::dvec3 position(glm::vec3(light.positionType)), along = glm::normalize(glm::dvec3(glm::vec3(light.directionRange)));
+  // How far from the light, or how far along its direction, a point is.
+  auto depth = [&](glm::dvec3 x) { return directional ? glm::dot(x, along) : glm::length(x - position); };
+  const uint32_t n = s.spheres + s.triangles;
+  std::vector<double> farthest(n);
+  for (uint32_t i = 0; i < s.spheres; ++i)
+    farthest[i] = depth(sphereCentre(s, i)) + double(s.primitives.spheres[i].w);
+  for (uint32_t i = 0; i < s.triangles; ++i) {
+    const auto v = triangleCorners(s, i);
+    farthest[s.spheres + i] = std::max({depth(v[0]), depth(v[1]), depth(v[2])});
+  }
+  // The axis a triangle lies across exactly, in float as the shader has it (edges with a zero
+  // component), or -1.
+  auto exactAxis = [&](uint32_t i) {
+    const glm::vec4 b = s.primitives.triangles[3 * i + 1], c = s.primitives.triangles[3 * i + 2];
+    for (int k = 0; k < 3; ++k)
+      if (b[k] == 0.0f && c[k] == 0.0f) return k;
+    return -1;
+  };
+  std::vector<glm::uvec4> out(n, glm::uvec4(0u));
+  // A sphere occludes only points farther from the light than its nearest point (itself too: a
+  // point inside it may be shaded).
+  for (uint32_t o = 0; o < s.spheres; ++o) {
+    const double nearest = depth(sphereCentre(s, o)) - double(s.primitives.spheres[o].w) - margin;
+    for (uint32_t r = 0; r < n; ++r)
+      if (farthest[r] > nearest) setBit(out[r], 0, o);
+  }
+  // A triangle occludes only points on the far side of its plane from the light. A shadow ray
+  // leaves its surface towards the light's side, so a triangle in exactly the same plane across an
+  // axis (edges without that component, the same coordinate on it) never meets it: in float the
+  // ray's origin is then strictly on the light's side of that plane.
+  for (uint32_t o = 0; o < s.triangles; ++o) {
+    const auto v = triangleCorners(s, o);
+    const glm::dvec3 normal = glm::cross(v[1] - v[0], v[2] - v[0]);
+    const double length = glm::length(normal);
+    const glm::dvec3 unit = length > 0.0 ? normal / length : glm::dvec3(0.0);
+    const double light = directional ? -glm::dot(unit, along) : glm::dot(unit, position - v[0]);
+    const double tolerance = directional ? 1e-6 : margin;
+    const int axis = exactAxis(o);
+    for (uint32_t r = 0; r < n; ++r) {
+      bool behind = true;  // where unsure
+      if (length > 0.0 && std::abs(light) > tolerance) {
+        auto beyond = [&](glm::dvec3 x) { return glm::dot(unit, x - v[0]) * (light > 0.0 ? 1.0 : -1.0); };
+        if (r < s.spheres) {
+          behind = beyond(sphereCentre(s, r)) - double(s.primitives.spheres[r].w) < margin;
+        } else {
+          const uint32_t t = r - s.spheres;
+          const auto w = triangleCorners(s, t);
+          const bool samePlane =
+            axis >= 0 && exactAxis(t) == axis && s.primitives.triangles[3 * t][axis] == s.primitives.triangles[3 * o][axis];
+          behind = !samePlane && std::min({beyond(w[0]), beyond(w[1]), beyond(w[2])}) < margin;
+        }
+      }
+      if (behind) setBit(out[r], 2, o);
+    }
+  }
+  return out;
+}
+
+// Of the primitives in a light's cell, those that can shadow one of them.
+glm::uvec4 shadowing(const DirectScene& s, glm::uvec4 inCell, const std::vector<glm::uvec4>& occluders)
+{
+  glm::uvec4 any(0u);
+  for (uint32_t r = 0; r < s.spheres + s.triangles; ++r) {
+    const bool sphere = r < s.spheres;
+    const uint32_t i = sphere ? r : r - s.spheres;
+    if ((inCell[(sphere ? 0 : 2) + int(i / 32)] >> (i % 32) & 1u) != 0) any |= occluders[r];
+  }
+  return inCell & any;
+}
+
+// Cube face f's direction at face coordinates (u, v), as slShadowCandidates reads it.
 glm::dvec3 faceDirection(int face, double u, double v)
 {
   const double s = face % 2 == 0 ? 1.0 : -1.0;
@@ -127,6 +204,7 @@ std::array<glm::dvec3, 2> basisAcross(glm::dvec3 d)
 void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side, double margin, glm::uvec4* header,
                       glm::uvec4* cells)
 {
+  const std::vector<glm::uvec4> occluding = occluders(s, light, margin);
   const glm::dvec3 d = glm::normalize(glm::dvec3(glm::vec3(light.directionRange)));
   const auto axes = basisAcross(d);
   std::array<glm::dvec2, 2> range;  // per axis: lowest, highest
@@ -160,7 +238,7 @@ void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t
         planes[2 * k] = plane(n, -lo);
         planes[2 * k + 1] = plane(-n, hi);
       }
-      cells[y * side + x] = candidates(s, planes, margin);
+      cells[y * side + x] = shadowing(s, candidates(s, planes, margin), occluding);
     }
 }
 
@@ -168,6 +246,7 @@ void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t
 void pointCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side, double margin, glm::uvec4* cells)
 {
   const glm::dvec3 apex(glm::vec3(light.positionType));
+  const std::vector<glm::uvec4> occluding = occluders(s, light, margin);
   const double slack = 2.0 * kCellSlack / side;
   for (int face = 0; face < SL_RAY_CULL_FACES; ++face)
     for (uint32_t y = 0; y < side; ++y)
@@ -176,7 +255,7 @@ void pointCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side,
         const double v0 = -1.0 + 2.0 * y / side - slack, v1 = -1.0 + 2.0 * (y + 1) / side + slack;
         const Planes planes = pyramid(apex, {faceDirection(face, u0, v0), faceDirection(face, u1, v0),
                                              faceDirection(face, u1, v1), faceDirection(face, u0, v1)});
-        cells[(face * side + y) * side + x] = candidates(s, planes, margin);
+        cells[(face * side + y) * side + x] = shadowing(s, candidates(s, planes, margin), occluding);
       }
 }
 

@@ -128,10 +128,13 @@ TEST(RayCulling, EveryPrimitiveAShadowRayHitsIsACandidateOfItsCell)
   Prims p;
   for (int i = 0; i < 40; ++i)
     p.sphere(glm::vec3(3.0f * unit(rng), 3.0f * unit(rng), 3.0f * unit(rng)), radius(rng));
-  for (int i = 0; i < 24; ++i) {
+  for (int i = 0; i < 22; ++i) {
     const glm::vec3 c(3.0f * unit(rng), 3.0f * unit(rng), 3.0f * unit(rng));
     p.triangle(c, c + glm::vec3(unit(rng), unit(rng), unit(rng)), c + glm::vec3(unit(rng), unit(rng), unit(rng)));
   }
+  // A floor of two triangles in one plane across y, which the shadow rays leaving it never meet.
+  p.triangle({-4.0f, -3.5f, -4.0f}, {4.0f, -3.5f, -4.0f}, {4.0f, -3.5f, 4.0f});
+  p.triangle({-4.0f, -3.5f, -4.0f}, {4.0f, -3.5f, 4.0f}, {-4.0f, -3.5f, 4.0f});
   std::vector<gpu::GpuLight> lights(3);
   lights[0].positionType = glm::vec4(0.2f, 0.1f, -0.3f, float(SL_LIGHT_POINT));  // among the primitives
   lights[1].positionType = glm::vec4(1.0f, 9.0f, 2.0f, float(SL_LIGHT_SPOT));
@@ -140,24 +143,33 @@ TEST(RayCulling, EveryPrimitiveAShadowRayHitsIsACandidateOfItsCell)
   const LightCells cells = lightCells(p.scene(), lights);
   ASSERT_EQ(cells.resolution, 32u);
   ASSERT_EQ(cells.texels.size(), 2 * lights.size() + lights.size() * SL_RAY_CULL_FACES * 32 * 32);
-  // Shadow rays from points on the spheres, where rays start, and anywhere among them.
+  // Shadow rays start on a surface (a primitive can shadow only what lies beyond it from the
+  // light): on the spheres, and on the triangles just off them on the light's side.
   int wrong = 0, rays = 0;
   double candidates = 0;
   for (int k = 0; k < 60000; ++k) {
-    glm::vec3 o(4.0f * unit(rng), 4.0f * unit(rng), 4.0f * unit(rng));
+    glm::vec3 o, normal(0.0f);
     if (k % 2 == 0) {
       const glm::vec4 s = p.d.spheres[k / 2 % p.spheres];
       o = glm::vec3(s) + s.w * 1.0001f * glm::normalize(glm::vec3(unit(rng), unit(rng), unit(rng)));
+    } else {
+      const uint32_t t = k / 2 % p.triangles;
+      float u = 0.5f * (unit(rng) + 1.0f), v = 0.5f * (unit(rng) + 1.0f);
+      if (u + v > 1.0f) u = 1.0f - u, v = 1.0f - v;
+      const glm::vec3 a(p.d.triangles[3 * t]), b(p.d.triangles[3 * t + 1]), c(p.d.triangles[3 * t + 2]);
+      o = a + u * b + v * c;
+      normal = glm::normalize(glm::cross(b, c));
     }
     for (size_t i = 0; i < lights.size(); ++i) {
       const bool directional = i == 2;
       const glm::dvec3 to = directional ? -glm::dvec3(glm::vec3(lights[i].directionRange))
                                         : glm::dvec3(glm::vec3(lights[i].positionType)) - glm::dvec3(o);
       const double tMax = directional ? 1e30 : glm::length(to);
-      const glm::uvec4 mask = cells.texels.at(shaderCell(cells, lights.size(), i, lights[i], o));
+      const glm::vec3 from = o + 1e-4f * normal * (glm::dot(glm::vec3(to), normal) < 0.0f ? -1.0f : 1.0f);
+      const glm::uvec4 mask = cells.texels.at(shaderCell(cells, lights.size(), i, lights[i], from));
       candidates += count(mask);
       ++rays;
-      wrong += missed(p, glm::dvec3(o), glm::normalize(to), tMax, mask);
+      wrong += missed(p, glm::dvec3(from), glm::normalize(to), tMax, mask);
     }
   }
   EXPECT_EQ(wrong, 0) << "hits that were not candidates";
