@@ -11,7 +11,7 @@ namespace {
 
 // Inside where dot(xyz, p) + w >= 0, xyz a unit vector.
 using Plane = glm::dvec4;
-using Planes = std::array<Plane, 4>;
+using Planes = std::array<Plane, 5>;  // the fifth one culls nothing unless set
 
 // Every light's cells together: 2 MiB of candidates. Their count per side falls with many lights.
 constexpr double kLightCellBudget = 131072;
@@ -27,11 +27,14 @@ Plane plane(glm::dvec3 n, double w)
   return length > 0.0 ? Plane(n / length, w / length) : Plane(0.0, 0.0, 0.0, 1.0);
 }
 
+constexpr Plane kEverywhere(0.0, 0.0, 0.0, 1.0);
+
 // The rays from `apex` with directions inside the quadrilateral `corners` (in order around it).
 Planes pyramid(glm::dvec3 apex, const std::array<glm::dvec3, 4>& corners)
 {
   const glm::dvec3 axis = corners[0] + corners[1] + corners[2] + corners[3];
   Planes planes;
+  planes[4] = kEverywhere;
   for (int k = 0; k < 4; ++k) {
     glm::dvec3 n = glm::cross(corners[k], corners[(k + 1) % 4]);
     if (glm::dot(n, axis) < 0.0) n = -n;
@@ -45,6 +48,7 @@ Planes prism(const std::array<glm::dvec3, 4>& corners, glm::dvec3 direction)
 {
   const glm::dvec3 centre = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
   Planes planes;
+  planes[4] = kEverywhere;
   for (int k = 0; k < 4; ++k) {
     glm::dvec3 n = glm::cross(corners[(k + 1) % 4] - corners[k], direction);
     if (glm::dot(n, centre - corners[k]) < 0.0) n = -n;
@@ -232,6 +236,7 @@ void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t
     for (uint32_t x = 0; x < side; ++x) {
       // Cell (x, y) holds the points with dot(U, p) - U.w in [x, x + 1], likewise V.
       Planes planes;
+      planes[4] = kEverywhere;
       for (int k = 0; k < 2; ++k) {
         const glm::dvec3 n(glm::vec3(grid[k]));
         const double lo = double(k == 0 ? x : y) - kCellSlack + double(grid[k].w), hi = lo + 1.0 + 2.0 * kCellSlack;
@@ -283,7 +288,8 @@ LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> l
   return out;
 }
 
-CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame, const PixelRegion& region)
+CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame, const PixelRegion& region,
+                        std::span<const glm::vec3> mirrorNormals)
 {
   constexpr uint32_t B = SL_RAY_CULL_BLOCK;
   CameraCells out;
@@ -298,7 +304,8 @@ CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame,
   const double margin = marginFor(sceneScale(scene, std::array{eye}));
   // A pixel's samples lie within the filter's radius of its centre; half a pixel more of slack.
   const double reach = double(frame.pixelFilter.y) + 0.5;
-  out.texels.resize(size_t(out.countX) * countY);
+  out.texels.resize(2 * size_t(out.countX) * countY);
+  const glm::dvec3 forward(glm::vec3(frame.forward));
   for (uint32_t by = 0; by < countY; ++by)
     for (uint32_t bx = 0; bx < out.countX; ++bx) {
       const double x0 = double((out.firstX + bx) * B) - reach, x1 = double((out.firstX + bx + 1) * B) + reach;
@@ -311,8 +318,26 @@ CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame,
         const glm::dvec3 p = glm::dvec3(near) / near.w;
         corners[k] = perspective ? glm::dmat3(cameraToWorld) * p : glm::dvec3(cameraToWorld * glm::dvec4(p.x, p.y, 0.0, 1.0));
       }
-      const Planes planes = perspective ? pyramid(eye, corners) : prism(corners, glm::dvec3(glm::vec3(frame.forward)));
-      out.texels[size_t(by) * out.countX + bx] = candidates(scene, planes, margin);
+      const glm::uvec4 camera = candidates(scene, perspective ? pyramid(eye, corners) : prism(corners, forward), margin);
+      // A camera ray that hits a plane mirror at X goes on as the ray from the eye's mirror image
+      // through X: the mirror rays off it lie in the block's mirrored pyramid, on the eye's side.
+      glm::uvec4 mirrored(0u);
+      for (uint32_t t = 0; t < scene.triangles && t < mirrorNormals.size(); ++t) {
+        if ((camera[2 + int(t / 32)] >> (t % 32) & 1u) == 0 || mirrorNormals[t] == glm::vec3(0.0f)) continue;
+        const glm::dvec3 n(mirrorNormals[t]), a(glm::vec3(scene.primitives.triangles[3 * t]));
+        auto point = [&](glm::dvec3 x) { return x - 2.0 * glm::dot(n, x - a) * n; };
+        auto direction = [&](glm::dvec3 d) { return d - 2.0 * glm::dot(n, d) * n; };
+        std::array<glm::dvec3, 4> image;
+        for (int k = 0; k < 4; ++k)
+          image[k] = perspective ? direction(corners[k]) : point(corners[k]);
+        Planes planes = perspective ? pyramid(point(eye), image) : prism(image, direction(forward));
+        const double side = glm::dot(n, (perspective ? eye : corners[0]) - a) < 0.0 ? -1.0 : 1.0;
+        planes[4] = plane(side * n, -side * glm::dot(n, a));
+        mirrored |= candidates(scene, planes, margin);
+      }
+      const size_t cell = 2 * (size_t(by) * out.countX + bx);
+      out.texels[cell] = camera;
+      out.texels[cell + 1] = mirrored;
     }
   return out;
 }

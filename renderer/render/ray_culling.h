@@ -30,13 +30,16 @@ struct LightCells {
 };
 LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> lights);
 
-// The candidates of the camera rays of each block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK pixels
-// that `region` touches, row by row: those of every sample of the block's pixels, as the shader
-// makes their rays from `frame` (its camera, image size and pixel filter).
+// For each block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK pixels that `region` touches, row by row,
+// two cells: the candidates of the camera rays of every sample of its pixels, as the shader makes
+// them from `frame` (its camera, image size and pixel filter), and those of their mirror rays off
+// the triangles that mirror as planes: `mirrorNormals` holds per triangle the unit normal its
+// mirror rays reflect about wherever they leave it, or zero.
 struct CameraCells {
   std::vector<glm::uvec4> texels;
   uint32_t firstX = 0, firstY = 0, countX = 0;  // in blocks
 };
-CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame, const PixelRegion& region);
+CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame, const PixelRegion& region,
+                        std::span<const glm::vec3> mirrorNormals);
 
 }  // namespace shadelab

@@ -285,6 +285,22 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
       lightCells({directPrimitives_, features.directSpheres, features.directTriangles}, std::span(lights).first(lightCount_));
   lightCells_ = texelBuffer(ctx_, cells.texels, "light buffers", nullptr, &lightCellView_);
   lightCellSide_ = cells.resolution;
+  // A triangle is a plane mirror where its three normals are one, along its plane's, and no normal
+  // map bends them: its mirror rays then reflect about that normal wherever they leave it.
+  mirrorNormals_.assign(features.directTriangles, glm::vec3(0.0f));
+  planeMirrors_ = glm::uvec2(0u);
+  for (uint32_t t = 0; t < features.directTriangles; ++t) {
+    const gpu::GpuRayPrimitive& p =
+      scene_.primitives[directPrimitives_.ids[(features.directSpheres + t) / 4][int((features.directSpheres + t) % 4)]];
+    const glm::vec3 n = glm::vec3(scene_.vertices[p.ids.y].normal);
+    if (n != glm::vec3(scene_.vertices[p.ids.z].normal) || n != glm::vec3(scene_.vertices[p.ids.w].normal)) continue;
+    if (instances[p.ids.x].textures.z != 0u) continue;
+    const glm::dvec3 unit = glm::normalize(glm::dvec3(n)),
+                     plane = glm::normalize(glm::cross(glm::dvec3(glm::vec3(p.b)), glm::dvec3(glm::vec3(p.c))));
+    if (!(glm::length(glm::cross(unit, plane)) < 1e-6)) continue;
+    mirrorNormals_[t] = glm::vec3(unit);
+    planeMirrors_[int(t / 32)] |= 1u << (t % 32);
+  }
   instances_ = texelBuffer(ctx_, instances, "instances", &instanceView_, &instanceUintView_);
   params_ = texelBuffer(ctx_, params, "parameter sets", &paramView_);
   lights_ = createBufferWith<gpu::GpuLight>(ctx_, lights, vk::BufferUsageFlagBits::eUniformBuffer);
@@ -369,9 +385,11 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
                          .options = glm::uvec4(0u, paramsPerSet_, o.seed, 0u)};
   // A directly traced scene's camera rays test only their pixel block's candidates.
   const RayProgramScene& features = programs_->scene;
-  CameraCells blocks{.texels = {glm::uvec4(0u)}};
-  if (features.direct) blocks = cameraCells({directPrimitives_, features.directSpheres, features.directTriangles}, frame, region);
+  CameraCells blocks{.texels = {glm::uvec4(0u), glm::uvec4(0u)}};
+  if (features.direct)
+    blocks = cameraCells({directPrimitives_, features.directSpheres, features.directTriangles}, frame, region, mirrorNormals_);
   frame.cull = glm::uvec4(blocks.firstX, blocks.firstY, blocks.countX, lightCellSide_);
+  frame.mirrors = glm::uvec4(planeMirrors_, 0u, 0u);
   vk::raii::BufferView blockView{nullptr};
   const Buffer blockCells = texelBuffer(ctx_, blocks.texels, "camera blocks", nullptr, &blockView);
   using U = vk::BufferUsageFlagBits;

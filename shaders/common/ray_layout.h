@@ -75,8 +75,10 @@ using mat4 = glm::mat4;
 // SL_BINDING_RAY_LIGHT_CELLS: two header texels per light (a directional light's grid axes in cells
 // per unit, w the offset, as float bits), then per light SL_RAY_CULL_FACES N^2 cells (N =
 // GpuRayFrame.cull.w): a point or spot light's cube of N x N cells per face (+x, -x, +y, -y, +z, -z)
-// around it, a directional light's grid of 2N x 2N across it. SL_BINDING_RAY_CAMERA_CELLS: a cell
-// per block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK pixels, row by row from GpuRayFrame.cull.xy.
+// around it, a directional light's grid of 2N x 2N across it. SL_BINDING_RAY_CAMERA_CELLS: two
+// cells per block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK pixels, row by row from
+// GpuRayFrame.cull.xy: its camera rays' candidates, and those of the mirror rays of its camera rays
+// that hit one of the flat triangles (GpuRayFrame.mirrors).
 #define SL_BINDING_RAY_LIGHT_CELLS 26
 #define SL_BINDING_RAY_CAMERA_CELLS 27
 #define SL_RAY_CULL_BLOCK 16
@@ -143,6 +145,7 @@ struct GpuRayFrame {
   vec4 pixelFilter;  // x kind (SL_FILTER_*), y radius in pixels, z, w the kind's parameters
   uvec4 options;     // y paramsPerSet, z the sample pattern's seed (x, w unused)
   uvec4 cull;        // directly traced: x, y the first camera block, z blocks per row, w light cells per side
+  uvec4 mirrors;     // directly traced: x, y the triangles (bits) that mirror as planes (z, w unused)
 };
 
 // Push constants of the render program: one dispatch adds samples [firstSample, firstSample +
@@ -200,7 +203,7 @@ struct GpuRayQueryPush {
 static_assert(sizeof(GpuBvhNode) == 32);
 static_assert(sizeof(GpuRayPrimitive) == 64);
 static_assert(sizeof(GpuRayVertex) == 64);
-static_assert(sizeof(GpuRayFrame) == 2 * sizeof(mat4) + 6 * sizeof(vec4));
+static_assert(sizeof(GpuRayFrame) == 2 * sizeof(mat4) + 7 * sizeof(vec4));
 static_assert(sizeof(GpuRayQuery) == 64);
 static_assert(sizeof(GpuRayDirect) == 16 * 17 * SL_RAY_DIRECT_MAX / 4);
 static_assert(sizeof(GpuRayPush) == 12 * sizeof(uint));

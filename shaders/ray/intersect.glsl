@@ -46,6 +46,7 @@ struct SlHit {
   float t;
   vec2 barycentrics;  // triangles: of the second and third vertex
   uint primitive;     // in leaf order
+  uint candidate;     // directly traced: its bit in a candidate mask (triangles after the spheres)
 };
 
 #if SL_RAY_ALPHA_MASK
@@ -163,6 +164,7 @@ bool slTraceAmong(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, uvec4 can
   }
 #endif
   hit.primitive = slDirectId(closest);
+  hit.candidate = closest;
   return hit.t < tMax;
 }
 
@@ -182,6 +184,7 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
   hit.t = tMax;
   hit.barycentrics = vec2(0.0);
   hit.primitive = 0u;
+  hit.candidate = 0u;
   bool found = false;
   uint stack[SL_RAY_STACK_SIZE];
   int top = 0;

@@ -129,8 +129,20 @@ bool slLightVisible(GpuLight light, vec3 P, vec3 L)
   return !slTraceAmong(o, L, 0.0, tMax, true, slShadowCandidates(slShadowLight, light, o), h);
 }
 
-// The candidates of the pixel's camera rays: its block's (ray_layout.h).
-uvec4 slCameraCandidates = SL_RAY_EVERY;
+// The candidates of the pixel's camera rays, and of the mirror rays of those that hit a flat
+// triangle: its block's (ray_layout.h).
+uvec4 slCameraCandidates = SL_RAY_EVERY, slMirrorCandidates = SL_RAY_EVERY;
+
+// Whether a camera ray's hit h is on a triangle whose mirror rays its block's mirror candidates hold.
+bool slMirrorsFlat(SlHit h)
+{
+#if SL_RAY_DIRECT && SL_RAY_DIRECT_TRIANGLES > 0
+  uint k = h.candidate - SL_RAY_DIRECT_SPHERES;
+  return h.candidate >= SL_RAY_DIRECT_SPHERES && ((k < 32u ? slRay.mirrors.x >> (k & 31u) : slRay.mirrors.y >> (k & 31u)) & 1u) != 0u;
+#else
+  return false;
+#endif
+}
 
 struct SlSurface {
   vec3 P;
@@ -296,12 +308,17 @@ vec4 slRadiance(vec2 pixelPosition)
     vec3 weight = stackW[top];
     uint depth = stackDepth[top];
 #else
-  // One path: the mirror ray of each hit.
+  // One path: the mirror ray of each hit. Its camera ray's and, off a flat triangle, its first
+  // mirror ray's candidates are its block's.
   vec3 weight = vec3(1.0);
+  uvec4 candidates = slCameraCandidates;
   for (uint depth = 1u; depth <= slRay.image.w; ++depth) {
 #endif
     SlHit h;
-    if (!slTraceAmong(o, d, depth == 1u ? tMin : 0.0, 3.0e38, false, depth == 1u ? slCameraCandidates : SL_RAY_EVERY, h)) {
+#if SL_RAY_REFRACTION
+    uvec4 candidates = depth == 1u ? slCameraCandidates : SL_RAY_EVERY;
+#endif
+    if (!slTraceAmong(o, d, depth == 1u ? tMin : 0.0, 3.0e38, false, candidates, h)) {
 #if SL_RAY_REFRACTION
       continue;
 #else
@@ -352,6 +369,7 @@ vec4 slRadiance(vec2 pixelPosition)
     weight *= mirror;
     if (!(slMax(weight) >= SL_RAY_BAILOUT))
       break;
+    candidates = depth == 1u && slMirrorsFlat(h) ? slMirrorCandidates : SL_RAY_EVERY;
     d = reflect(d, s.N);
     o = slLeave(s, d);
 #endif
@@ -375,7 +393,9 @@ void main()
   uvec2 pixel = uvec2(slPush.tileX, slPush.tileY) + local;
 #if SL_RAY_DIRECT
   uvec2 block = pixel / SL_RAY_CULL_BLOCK - slRay.cull.xy;
-  slCameraCandidates = texelFetch(slCameraCells, int(block.y * slRay.cull.z + block.x));
+  int cell = 2 * int(block.y * slRay.cull.z + block.x);
+  slCameraCandidates = texelFetch(slCameraCells, cell);
+  slMirrorCandidates = texelFetch(slCameraCells, cell + 1);
 #endif
   uint slot = local.y * slPush.tileWidth + local.x, at0 = SL_ACCUM_VEC4S * slot;
   // sum: filter-weighted radiance and coverage; extra: x the weights' sum, y non-finite samples.

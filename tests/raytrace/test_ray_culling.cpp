@@ -69,6 +69,26 @@ bool triangleHit(glm::dvec3 o, glm::dvec3 d, double tMax, const gpu::GpuRayDirec
   return u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < tMax;
 }
 
+// The nearest hit's t and triangle (or -1: a sphere or nothing).
+std::pair<double, int> nearest(const Prims& p, glm::dvec3 o, glm::dvec3 d)
+{
+  std::pair<double, int> best{1e30, -1};
+  for (uint32_t i = 0; i < p.spheres; ++i) {
+    const glm::dvec4 s(p.d.spheres[i]);
+    const glm::dvec3 f = o - glm::dvec3(s);
+    const double b = glm::dot(f, d), c = glm::dot(f, f) - s.w * s.w, disc = b * b - c;
+    if (disc >= 0.0 && -b - std::sqrt(disc) > 0.0 && -b - std::sqrt(disc) < best.first) best = {-b - std::sqrt(disc), -1};
+  }
+  for (uint32_t i = 0; i < p.triangles; ++i) {
+    const glm::dvec3 a(glm::vec3(p.d.triangles[3 * i])), e1(glm::vec3(p.d.triangles[3 * i + 1])),
+      e2(glm::vec3(p.d.triangles[3 * i + 2]));
+    const glm::dvec3 q = glm::cross(d, e2), s = o - a, r = glm::cross(s, e1);
+    const double det = glm::dot(e1, q), u = glm::dot(s, q) / det, v = glm::dot(d, r) / det, t = glm::dot(e2, r) / det;
+    if (det != 0.0 && u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < best.first) best = {t, int(i)};
+  }
+  return best;
+}
+
 bool has(const glm::uvec4& mask, int first, uint32_t i) { return (mask[first + int(i / 32)] >> (i % 32) & 1u) != 0; }
 
 // Counts the primitives the ray hits that are not among the candidates.
@@ -194,15 +214,17 @@ TEST(RayCulling, EveryPrimitiveACameraRayHitsIsACandidateOfItsBlock)
       const uint32_t w = 640, h = 360;
       const gpu::GpuRayFrame frame = frameFor(camera, w, h, filter);
       const PixelRegion region{21, 5, 600, 333};
-      const CameraCells blocks = cameraCells(p.scene(), frame, region);
+      // The wall's two triangles are plane mirrors.
+      const std::vector<glm::vec3> mirrors(p.triangles, glm::vec3(0.0f, 0.0f, 1.0f));
+      const CameraCells blocks = cameraCells(p.scene(), frame, region, mirrors);
       EXPECT_EQ(blocks.firstX, 1u);
       EXPECT_EQ(blocks.firstY, 0u);
       EXPECT_EQ(blocks.countX, 37u);
-      ASSERT_EQ(blocks.texels.size(), 37u * 21u);
+      ASSERT_EQ(blocks.texels.size(), 2u * 37u * 21u);
       const CameraMatrices m = cameraMatrices(camera, float(w) / float(h));
       const glm::dmat4 clipToWorld = glm::inverse(glm::dmat4(m.worldToClip));
       const double reach = frame.pixelFilter.y;
-      int wrong = 0;
+      int wrong = 0, wrongMirror = 0, mirrored = 0;
       for (int k = 0; k < 100000; ++k) {
         const uint32_t x = region.x0 + uint32_t(unit(rng) * region.width()),
                        y = region.y0 + uint32_t(unit(rng) * region.height());
@@ -212,9 +234,17 @@ TEST(RayCulling, EveryPrimitiveACameraRayHitsIsACandidateOfItsBlock)
         const glm::dvec3 d = m.perspective ? glm::normalize(o - glm::dvec3(m.position)) : glm::dvec3(m.forward);
         const size_t block =
           size_t(y / SL_RAY_CULL_BLOCK - blocks.firstY) * blocks.countX + (x / SL_RAY_CULL_BLOCK - blocks.firstX);
-        wrong += missed(p, o, d, 1e30, blocks.texels.at(block));
+        wrong += missed(p, o, d, 1e30, blocks.texels.at(2 * block));
+        const auto [t, triangle] = nearest(p, o, d);
+        if (triangle < 0) continue;
+        // Its mirror ray, just off the wall on the camera's side.
+        const glm::dvec3 n(0.0, 0.0, 1.0), r = d - 2.0 * glm::dot(n, d) * n;
+        ++mirrored;
+        wrongMirror += missed(p, o + t * d + 1e-6 * n, r, 1e30, blocks.texels.at(2 * block + 1));
       }
-      EXPECT_EQ(wrong, 0) << "hits that were not candidates";
+      EXPECT_EQ(wrong, 0) << "camera ray hits that were not candidates";
+      EXPECT_EQ(wrongMirror, 0) << "mirror ray hits that were not candidates";
+      EXPECT_GT(mirrored, 30000);
     }
 }
 
@@ -225,11 +255,11 @@ TEST(RayCulling, TheDefaultScenesRaysTestAFewOfItsPrimitives)
   const uint32_t all = p.spheres + p.triangles;
   ASSERT_EQ(all, 27u);
   const CameraCells blocks =
-    cameraCells(p.scene(), frameFor(scene.cameras[0], 1920, 1080, PixelFilter::Gaussian), {0, 0, 1920, 1080});
+    cameraCells(p.scene(), frameFor(scene.cameras[0], 1920, 1080, PixelFilter::Gaussian), {0, 0, 1920, 1080}, {});
   double camera = 0;
-  for (const glm::uvec4& m : blocks.texels)
-    camera += count(m);
-  camera /= double(blocks.texels.size());
+  for (size_t i = 0; i < blocks.texels.size(); i += 2)
+    camera += count(blocks.texels[i]);
+  camera /= double(blocks.texels.size() / 2);
   const std::vector<gpu::GpuLight> lights = gpuLights(scene);
   const LightCells cells = lightCells(p.scene(), lights);
   double shadow = 0, used = 0;
