@@ -7,6 +7,8 @@
 #include <thread>
 
 #include <Imath/half.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfDoubleAttribute.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -21,6 +23,7 @@
 #include "error.h"
 #include "image/atomic_file.h"
 #include "image/exr_stream.h"
+#include "vk/resources.h"  // HostVector: large, not zeroed, in huge pages
 
 namespace shadelab {
 namespace {
@@ -104,8 +107,15 @@ void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& la
     }
     const Imf::PixelType pixelType = type == ExrPixelType::Half ? Imf::HALF : Imf::FLOAT;
     Imf::FrameBuffer fb;
-    std::vector<std::vector<half>> halves;
-    std::vector<std::vector<float>> floats;
+    // Converted copies: not zeroed before they are written, in huge pages, converted in parallel.
+    std::vector<HostVector<half>> halves;
+    std::vector<HostVector<float>> floats;
+    auto convert = [](size_t n, auto&& one) {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, n, size_t(1) << 16), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i < r.end(); ++i)
+          one(i);
+      });
+    };
     for (const ExrLayer& layer : layers) {
       if (int(layer.width) != w || int(layer.height) != h)
         throw Error(path.string() + ": layer '" + layer.name + "' has a different size");
@@ -118,20 +128,17 @@ void writeExr(const std::filesystem::path& path, const std::vector<ExrLayer>& la
         elem = sizeof(half);
       } else if (layer.rgbaHalf) {
         auto& buf = floats.emplace_back(n);
-        for (size_t i = 0; i < n; ++i)
-          buf[i] = toStorable(float(half(half::FromBits, layer.rgbaHalf[i])));
+        convert(n, [&](size_t i) { buf[i] = toStorable(float(half(half::FromBits, layer.rgbaHalf[i]))); });
         base = reinterpret_cast<char*>(buf.data());
         elem = sizeof(float);
       } else if (type == ExrPixelType::Half) {
         auto& buf = halves.emplace_back(n);
-        for (size_t i = 0; i < n; ++i)
-          buf[i] = half(std::clamp(toStorable(layer.rgba[i]), -65504.0f, 65504.0f));
+        convert(n, [&](size_t i) { buf[i] = half(std::clamp(toStorable(layer.rgba[i]), -65504.0f, 65504.0f)); });
         base = reinterpret_cast<char*>(buf.data());
         elem = sizeof(half);
       } else {
         auto& buf = floats.emplace_back(n);
-        for (size_t i = 0; i < n; ++i)
-          buf[i] = toStorable(layer.rgba[i]);
+        convert(n, [&](size_t i) { buf[i] = toStorable(layer.rgba[i]); });
         base = reinterpret_cast<char*>(buf.data());
         elem = sizeof(float);
       }

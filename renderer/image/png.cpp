@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <zlib.h>
@@ -33,6 +34,7 @@ unsigned char* zlibCompress(unsigned char* data, int size, int* outSize, int lev
 
 #include "error.h"
 #include "image/atomic_file.h"
+#include "vk/resources.h"  // HostVector: large, not zeroed, in huge pages
 
 namespace shadelab {
 
@@ -44,7 +46,7 @@ float linearToSrgb(float c)
 
 namespace {
 
-void writeRgb8(const std::filesystem::path& path, uint32_t width, uint32_t height, const std::vector<uint8_t>& pixels)
+void writeRgb8(const std::filesystem::path& path, uint32_t width, uint32_t height, std::span<const uint8_t> pixels)
 {
   checkPngSize(path, width, height);
   // A fixed Sub filter at zlib level 1 is about twice as fast as stb's per-row filter search for
@@ -112,7 +114,7 @@ void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t
       t[i] = uint8_t(std::lround(linearToSrgb(float(i) / 4096.0f) * 255.0f));
     return t;
   }();
-  std::vector<uint8_t> pixels(size_t(width) * height * 3);
+  HostVector<uint8_t> pixels(size_t(width) * height * 3);  // every byte is written
   for (size_t i = 0, n = size_t(width) * height; i < n; ++i) {
     for (int c = 0; c < 3; ++c) {
       const float v = rgba[i * 4 + size_t(c)] * scale;
@@ -136,7 +138,7 @@ void writePngPreview(const std::filesystem::path& path, uint32_t width, uint32_t
     table[bits] =
       uint8_t(std::lround(linearToSrgb(toneMap.curve == ToneCurve::Clamp ? v : toneMapped(v, toneMap.curve)) * 255.0f));
   }
-  std::vector<uint8_t> pixels(size_t(width) * height * 3);
+  HostVector<uint8_t> pixels(size_t(width) * height * 3);  // every byte is written
   for (size_t i = 0, n = size_t(width) * height; i < n; ++i)
     for (int c = 0; c < 3; ++c)
       pixels[i * 3 + size_t(c)] = table[rgbaHalf[i * 4 + size_t(c)]];

@@ -1,8 +1,25 @@
 #include "vk/resources.h"
 
+#include <sys/mman.h>
+
 #include "error.h"
 
 namespace shadelab {
+
+namespace {
+size_t hostBlockFor(size_t bytes) { return bytes >= kHugeBlock ? kHugeBlock : kHostBlock; }
+}  // namespace
+
+void* allocateHostBlocks(size_t bytes)
+{
+  const size_t block = hostBlockFor(bytes), size = (bytes + block - 1) / block * block;
+  void* p = ::operator new(size, std::align_val_t(block));
+  // Only advice: where the kernel has no huge page free, the range gets small ones.
+  if (block == kHugeBlock) madvise(p, size, MADV_HUGEPAGE);
+  return p;
+}
+
+void freeHostBlocks(void* p, size_t bytes) noexcept { ::operator delete(p, std::align_val_t(hostBlockFor(bytes))); }
 
 bool unifiedMemory(const Context& ctx)
 {

@@ -54,8 +54,13 @@ struct Image {
 
 // Host memory the device writes results into (importHostMemory): aligned and sized to whole
 // kHostBlock blocks, and left uninitialised by resize, because the device writes every byte and
-// zeroing would touch each page once more.
+// zeroing would touch each page once more. From kHugeBlock on, whole 2 MiB blocks that Linux may
+// back with transparent huge pages: touching a page first costs about 2.5 ms per MiB in 4 KiB
+// pages on the VMs measured, a tenth of that or less in huge ones (docs/architecture.md).
 inline constexpr size_t kHostBlock = size_t(64) << 10;
+inline constexpr size_t kHugeBlock = size_t(2) << 20;
+void* allocateHostBlocks(size_t bytes);
+void freeHostBlocks(void* p, size_t bytes) noexcept;
 
 template <typename T>
 struct HostAllocator {
@@ -65,12 +70,8 @@ struct HostAllocator {
   HostAllocator(const HostAllocator<U>&) noexcept
   {
   }
-  T* allocate(size_t n)
-  {
-    const size_t bytes = (n * sizeof(T) + kHostBlock - 1) / kHostBlock * kHostBlock;
-    return static_cast<T*>(::operator new(bytes, std::align_val_t(kHostBlock)));
-  }
-  void deallocate(T* p, size_t) noexcept { ::operator delete(p, std::align_val_t(kHostBlock)); }
+  T* allocate(size_t n) { return static_cast<T*>(allocateHostBlocks(n * sizeof(T))); }
+  void deallocate(T* p, size_t n) noexcept { freeHostBlocks(p, n * sizeof(T)); }
   template <typename U, typename... Args>
   void construct(U* p, Args&&... args)
   {
