@@ -1,6 +1,7 @@
 #include "render/ray_tracer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <map>
@@ -20,8 +21,14 @@ namespace shadelab {
 namespace {
 
 // Pixels per side of a tile: one submission, waited on with the device timeout, then progress. Each
-// submission costs lavapipe some 6 ms beyond the shader's work (docs/raytrace.md).
-constexpr uint32_t kTileSize = 512;
+// submission costs lavapipe some 6 ms beyond the shader's work, so a tile takes up to 4M samples
+// (about a second on lavapipe): 1024 pixels per side up to 4 samples per pixel, 128 from 256 on, a
+// multiple of 64 (docs/raytrace.md).
+uint32_t tileSize(uint32_t samplesPerPixel)
+{
+  const double side = std::sqrt(double(uint32_t(1) << 22) / double(samplesPerPixel));
+  return std::clamp(uint32_t(side) / 64 * 64, 128u, 1024u);
+}
 
 // Samples one dispatch takes: lavapipe ends a loop nest silently after 65535 iterations, counted over
 // all its loops, and a sample nests the path's segments, a trace per segment and light, and each
@@ -395,7 +402,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   using U = vk::BufferUsageFlagBits;
   const Buffer frameBuffer = createBufferWith<gpu::GpuRayFrame>(ctx_, std::span(&frame, 1), U::eUniformBuffer);
   const uint32_t outW = region.width(), outH = region.height();
-  const uint32_t tileW = std::min(outW, kTileSize), tileH = std::min(outH, kTileSize);
+  const uint32_t tileW = std::min(outW, tileSize(o.samplesPerPixel)), tileH = std::min(outH, tileSize(o.samplesPerPixel));
   const vk::DeviceSize tilePixels = vk::DeviceSize(tileW) * tileH;
   // Per pixel: the sums (and the AOVs' sums), and the filtered pixel (and its AOVs), ray_layout.h.
   const uint32_t accumVec4s = aovs ? SL_RAY_ACCUM_VEC4S_AOVS : 2, imageVec4s = aovs ? SL_RAY_IMAGE_VEC4S_AOVS : 1;
