@@ -205,7 +205,7 @@ std::array<glm::dvec3, 2> basisAcross(glm::dvec3 d)
 }
 
 // A directional light's cells: the grid across its direction over the primitives' shadows.
-void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side, double margin, glm::uvec4* header,
+void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side, double margin, glm::vec4* gridAxes,
                       glm::uvec4* cells)
 {
   const std::vector<glm::uvec4> occluding = occluders(s, light, margin);
@@ -230,7 +230,7 @@ void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t
   for (int k = 0; k < 2; ++k) {
     const double extent = std::max(range[k].y - range[k].x, margin), perUnit = side / extent;
     grid[k] = glm::vec4(glm::vec3(axes[k] * perUnit), float(range[k].x * perUnit));
-    header[k] = std::bit_cast<glm::uvec4>(grid[k]);
+    gridAxes[k] = grid[k];
   }
   for (uint32_t y = 0; y < side; ++y)
     for (uint32_t x = 0; x < side; ++x) {
@@ -273,15 +273,16 @@ LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> l
   out.resolution = uint32_t(std::clamp(std::floor(std::sqrt(kLightCellBudget / (SL_RAY_CULL_FACES * std::max<size_t>(n, 1)))),
                                        double(kMinLightResolution), double(kMaxLightResolution)));
   const uint32_t side = out.resolution, perLight = SL_RAY_CULL_FACES * side * side;
-  out.texels.assign(std::max<size_t>(2 * n + n * perLight, 1), glm::uvec4(0u));
+  out.texels.assign(std::max<size_t>(n * perLight, 1), glm::uvec4(0u));
+  out.axes.assign(2 * SL_MAX_LIGHTS, glm::vec4(0.0f));
   std::vector<glm::dvec3> positions;
   for (const gpu::GpuLight& l : lights)
     positions.emplace_back(glm::vec3(l.positionType));
   const double margin = marginFor(sceneScale(scene, positions));
   for (size_t i = 0; i < n; ++i) {
-    glm::uvec4* cells = out.texels.data() + 2 * n + i * perLight;
+    glm::uvec4* cells = out.texels.data() + i * perLight;
     if (int(lights[i].positionType.w) == SL_LIGHT_DIRECTIONAL)
-      directionalCells(scene, lights[i], 2 * side, margin, out.texels.data() + 2 * i, cells);
+      directionalCells(scene, lights[i], 2 * side, margin, out.axes.data() + 2 * i, cells);
     else
       pointCells(scene, lights[i], side, margin, cells);
   }

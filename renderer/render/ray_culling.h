@@ -21,11 +21,12 @@ struct DirectScene {
   uint32_t spheres = 0, triangles = 0;
 };
 
-// The light buffers of every light, as SL_BINDING_RAY_LIGHT_CELLS holds them (ray_layout.h), and
-// their resolution: cells per cube face side (point and spot lights; directional lights have a
-// grid of twice that per side).
+// The light buffers of every light as SL_BINDING_RAY_LIGHT_CELLS holds them, the directional
+// lights' grid axes as SL_BINDING_RAY_LIGHT_GRIDS does (ray_layout.h), and their resolution: cells
+// per cube face side (point and spot lights; directional lights have a grid of twice that per side).
 struct LightCells {
   std::vector<glm::uvec4> texels;
+  std::vector<glm::vec4> axes;  // 2 SL_MAX_LIGHTS
   uint32_t resolution = 0;
 };
 LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> lights);

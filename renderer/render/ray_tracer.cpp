@@ -143,6 +143,7 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, co
                                            {SL_BINDING_RAY_DIRECT_IDS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_LIGHT_CELLS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_CAMERA_CELLS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_LIGHT_GRIDS, T::eUniformBuffer},
                                            {SL_BINDING_LIGHTS, T::eUniformBuffer},
                                            {SL_BINDING_INSTANCES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_INSTANCE_UINTS, T::eUniformTexelBuffer},
@@ -286,11 +287,12 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   direct_ =
     texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives_}, "direct primitives", &directView_, &directIdView_);
   // A directly traced scene's shadow rays test only their light buffer cell's candidates.
-  LightCells cells{.texels = {glm::uvec4(0u)}, .resolution = 1};
+  LightCells cells{.texels = {glm::uvec4(0u)}, .axes = std::vector<glm::vec4>(2 * SL_MAX_LIGHTS), .resolution = 1};
   if (features.direct)
     cells =
       lightCells({directPrimitives_, features.directSpheres, features.directTriangles}, std::span(lights).first(lightCount_));
   lightCells_ = texelBuffer(ctx_, cells.texels, "light buffers", nullptr, &lightCellView_);
+  lightGrids_ = createBufferWith<glm::vec4>(ctx_, cells.axes, vk::BufferUsageFlagBits::eUniformBuffer);
   lightCellSide_ = cells.resolution;
   // A triangle is a plane mirror where its three normals are one, along its plane's, and no normal
   // map bends them: its mirror rays then reflect about that normal wherever they leave it.
@@ -414,6 +416,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_RAY_DIRECT_IDS, directIdView_);
   program.bind(SL_BINDING_RAY_LIGHT_CELLS, lightCellView_);
   program.bind(SL_BINDING_RAY_CAMERA_CELLS, blockView);
+  program.bind(SL_BINDING_RAY_LIGHT_GRIDS, lightGrids_);
   program.bind(SL_BINDING_LIGHTS, lights_);
   program.bind(SL_BINDING_INSTANCES, instanceView_);
   program.bind(SL_BINDING_RAY_INSTANCE_UINTS, instanceUintView_);

@@ -92,7 +92,7 @@ private:
   vk::raii::BufferView vertexView_{nullptr}, instanceView_{nullptr}, instanceUintView_{nullptr}, paramView_{nullptr};
   vk::raii::BufferView directView_{nullptr}, directIdView_{nullptr};
   gpu::GpuRayDirect directPrimitives_{};  // what direct_ holds
-  Buffer lightCells_;                     // the lights' candidates (render/ray_culling.h)
+  Buffer lightCells_, lightGrids_;        // the lights' candidates (render/ray_culling.h)
   vk::raii::BufferView lightCellView_{nullptr};
   uint32_t lightCellSide_ = 1;
   // Per direct triangle the normal its mirror rays reflect about where it is a plane mirror, or 0.

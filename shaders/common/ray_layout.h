@@ -72,15 +72,17 @@ using mat4 = glm::mat4;
 
 // A directly traced scene's camera and shadow rays test only their candidates (render/ray_culling.h):
 // a uvec4 of bits, the spheres' in x (0-31) and y (32-63), the triangles' in z and w.
-// SL_BINDING_RAY_LIGHT_CELLS: two header texels per light (a directional light's grid axes in cells
-// per unit, w the offset, as float bits), then per light SL_RAY_CULL_FACES N^2 cells (N =
-// GpuRayFrame.cull.w): a point or spot light's cube of N x N cells per face (+x, -x, +y, -y, +z, -z)
-// around it, a directional light's grid of 2N x 2N across it. SL_BINDING_RAY_CAMERA_CELLS: two
+// SL_BINDING_RAY_LIGHT_CELLS: per light SL_RAY_CULL_FACES N^2 cells (N = GpuRayFrame.cull.w): a
+// point or spot light's cube of N x N cells per face (+x, -x, +y, -y, +z, -z) around it, a
+// directional light's grid of 2N x 2N across it, whose axes (in cells per unit, w the offset) are
+// vec4s 2i and 2i + 1 of SL_BINDING_RAY_LIGHT_GRIDS, a uniform buffer (read per lane without a
+// call, where a texel fetch is one). SL_BINDING_RAY_CAMERA_CELLS: two
 // cells per block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK pixels, row by row from
 // GpuRayFrame.cull.xy: its camera rays' candidates, and those of the mirror rays of its camera rays
 // that hit one of the flat triangles (GpuRayFrame.mirrors).
 #define SL_BINDING_RAY_LIGHT_CELLS 26
 #define SL_BINDING_RAY_CAMERA_CELLS 27
+#define SL_BINDING_RAY_LIGHT_GRIDS 28
 #define SL_RAY_CULL_BLOCK 16
 #define SL_RAY_CULL_FACES 6
 

@@ -37,6 +37,7 @@ layout(push_constant) uniform SlRayPushBlock { GpuRayPush slPush; };
 #if SL_RAY_DIRECT
 layout(set = 0, binding = SL_BINDING_RAY_LIGHT_CELLS) uniform usamplerBuffer slLightCells;
 layout(set = 0, binding = SL_BINDING_RAY_CAMERA_CELLS) uniform usamplerBuffer slCameraCells;
+layout(std140, set = 0, binding = SL_BINDING_RAY_LIGHT_GRIDS) uniform SlLightGridBlock { vec4 slLightGrids[2 * SL_MAX_LIGHTS]; };
 #endif
 layout(constant_id = SL_SPEC_RAY_SHADOWS) const bool slRayShadows = true;
 layout(constant_id = SL_SPEC_RAY_OUTPUT) const uint slRayOutput = SL_RAY_OUTPUT_RADIANCE;
@@ -99,7 +100,7 @@ uvec4 slShadowCandidates(uint i, GpuLight light, vec3 o)
 {
 #if SL_RAY_DIRECT
   uint side = slRay.cull.w;
-  int cells = int(2u * slLightCount + i * SL_RAY_CULL_FACES * side * side);
+  int cells = int(i * SL_RAY_CULL_FACES * side * side);
   // A point or spot light: the face of its cube the direction from it to o leaves through.
   vec3 w = o - light.positionType.xyz, a = abs(w);
   bool xMajor = a.x >= a.y && a.x >= a.z, yMajor = !xMajor && a.y >= a.z;
@@ -109,7 +110,7 @@ uvec4 slShadowCandidates(uint i, GpuLight light, vec3 o)
   uvec2 c = uvec2(clamp(floor((uv * 0.5 + 0.5) * float(side)), vec2(0.0), vec2(float(side - 1u))));
   uint cell = (face * side + c.y) * side + c.x;
   // A directional light: the grid across it, its axes in cells per unit.
-  vec4 U = uintBitsToFloat(texelFetch(slLightCells, int(2u * i))), V = uintBitsToFloat(texelFetch(slLightCells, int(2u * i + 1u)));
+  vec4 U = slLightGrids[2u * i], V = slLightGrids[2u * i + 1u];
   uint grid = 2u * side;
   uvec2 g = uvec2(clamp(floor(vec2(dot(o, U.xyz) - U.w, dot(o, V.xyz) - V.w)), vec2(0.0), vec2(float(grid - 1u))));
   cell = int(light.positionType.w) == SL_LIGHT_DIRECTIONAL ? g.y * grid + g.x : cell;

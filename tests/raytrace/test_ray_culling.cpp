@@ -105,12 +105,12 @@ int missed(const Prims& p, glm::dvec3 o, glm::dvec3 d, double tMax, const glm::u
 int count(const glm::uvec4& m) { return std::popcount(m.x) + std::popcount(m.y) + std::popcount(m.z) + std::popcount(m.w); }
 
 // The cell slShadowCandidates (ray/raytrace.comp) takes for a shadow ray from o, in float as there.
-uint32_t shaderCell(const LightCells& cells, size_t lights, size_t i, const gpu::GpuLight& light, glm::vec3 o)
+uint32_t shaderCell(const LightCells& cells, size_t i, const gpu::GpuLight& light, glm::vec3 o)
 {
   const uint32_t side = cells.resolution;
-  const size_t first = 2 * lights + i * SL_RAY_CULL_FACES * side * side;
+  const size_t first = i * SL_RAY_CULL_FACES * side * side;
   if (int(light.positionType.w) == SL_LIGHT_DIRECTIONAL) {
-    const glm::vec4 U = std::bit_cast<glm::vec4>(cells.texels[2 * i]), V = std::bit_cast<glm::vec4>(cells.texels[2 * i + 1]);
+    const glm::vec4 U = cells.axes[2 * i], V = cells.axes[2 * i + 1];
     const float grid = float(2 * side);
     const auto at = [&](glm::vec4 a) {
       return uint32_t(std::clamp(std::floor(glm::dot(o, glm::vec3(a)) - a.w), 0.0f, grid - 1.0f));
@@ -162,7 +162,8 @@ TEST(RayCulling, EveryPrimitiveAShadowRayHitsIsACandidateOfItsCell)
   lights[2].directionRange = glm::vec4(glm::normalize(glm::vec3(0.3f, -1.0f, 0.5f)), 0.0f);
   const LightCells cells = lightCells(p.scene(), lights);
   ASSERT_EQ(cells.resolution, 32u);
-  ASSERT_EQ(cells.texels.size(), 2 * lights.size() + lights.size() * SL_RAY_CULL_FACES * 32 * 32);
+  ASSERT_EQ(cells.texels.size(), lights.size() * SL_RAY_CULL_FACES * 32 * 32);
+  ASSERT_EQ(cells.axes.size(), 2u * SL_MAX_LIGHTS);
   // Shadow rays start on a surface (a primitive can shadow only what lies beyond it from the
   // light): on the spheres, and on the triangles just off them on the light's side.
   int wrong = 0, rays = 0;
@@ -186,7 +187,7 @@ TEST(RayCulling, EveryPrimitiveAShadowRayHitsIsACandidateOfItsCell)
                                         : glm::dvec3(glm::vec3(lights[i].positionType)) - glm::dvec3(o);
       const double tMax = directional ? 1e30 : glm::length(to);
       const glm::vec3 from = o + 1e-4f * normal * (glm::dot(glm::vec3(to), normal) < 0.0f ? -1.0f : 1.0f);
-      const glm::uvec4 mask = cells.texels.at(shaderCell(cells, lights.size(), i, lights[i], from));
+      const glm::uvec4 mask = cells.texels.at(shaderCell(cells, i, lights[i], from));
       candidates += count(mask);
       ++rays;
       wrong += missed(p, glm::dvec3(from), glm::normalize(to), tMax, mask);
@@ -266,7 +267,7 @@ TEST(RayCulling, TheDefaultScenesRaysTestAFewOfItsPrimitives)
   const size_t side = cells.resolution;
   for (size_t i = 0; i < lights.size(); ++i) {
     // A directional light's grid is 2N x 2N of the 6 N^2 cells.
-    const size_t first = 2 * lights.size() + i * SL_RAY_CULL_FACES * side * side;
+    const size_t first = i * SL_RAY_CULL_FACES * side * side;
     const size_t n = int(lights[i].positionType.w) == SL_LIGHT_DIRECTIONAL ? 4 * side * side : SL_RAY_CULL_FACES * side * side;
     for (size_t k = first; k < first + n; ++k)
       shadow += count(cells.texels[k]);
