@@ -20,14 +20,14 @@ constexpr uint32_t kMaxLightResolution = 32, kMinLightResolution = 4;
 // How far past its cell's edge a lookup may land, in cell sides: the shader rounds in float.
 constexpr double kCellSlack = 0.01;
 
+// The plane that culls nothing.
+constexpr Plane kEverywhere(0.0, 0.0, 0.0, 1.0);
+
 Plane plane(glm::dvec3 n, double w)
 {
   const double length = glm::length(n);
-  // A degenerate plane culls nothing.
-  return length > 0.0 ? Plane(n / length, w / length) : Plane(0.0, 0.0, 0.0, 1.0);
+  return length > 0.0 ? Plane(n / length, w / length) : kEverywhere;  // degenerate
 }
-
-constexpr Plane kEverywhere(0.0, 0.0, 0.0, 1.0);
 
 // The rays from `apex` with directions inside the quadrilateral `corners` (in order around it).
 Planes pyramid(glm::dvec3 apex, const std::array<glm::dvec3, 4>& corners)
@@ -115,7 +115,8 @@ double marginFor(double scale) { return 1e-4 * (scale + 1.0); }
 std::vector<glm::uvec4> occluders(const DirectScene& s, const gpu::GpuLight& light, double margin)
 {
   const bool directional = int(light.positionType.w) == SL_LIGHT_DIRECTIONAL;
-  const glm::dvec3 position(glm::vec3(light.positionType)), along = glm::normalize(glm::dvec3(glm::vec3(light.directionRange)));
+  const glm::dvec3 position(glm::vec3(light.positionType));
+  const glm::dvec3 along = directional ? glm::normalize(glm::dvec3(glm::vec3(light.directionRange))) : glm::dvec3(0.0);
   // How far from the light, or how far along its direction, a point is.
   auto depth = [&](glm::dvec3 x) { return directional ? glm::dot(x, along) : glm::length(x - position); };
   const uint32_t n = s.spheres + s.triangles;

@@ -60,9 +60,9 @@ using mat4 = glm::mat4;
 // Rays waiting in a ray tree (scenes with transmission, SL_RAY_REFRACTION).
 #define SL_RAY_BRANCHES 8
 
-// Scenes of at most SL_RAY_DIRECT_MAX primitives are traced without the BVH (SL_RAY_DIRECT): every
-// ray tests every primitive in turn, read from a GpuRayDirect through an RGBA32F and an RGBA32UI view.
-// Below that size the BVH's traversal costs more than the tests it saves (docs/raytrace.md).
+// Scenes of at most SL_RAY_DIRECT_MAX primitives are traced without the BVH (SL_RAY_DIRECT): a ray
+// tests its candidates (below) in turn, read from a GpuRayDirect through an RGBA32F and an RGBA32UI
+// view. Below that size the BVH's traversal costs more than the tests it saves (docs/raytrace.md).
 #define SL_BINDING_RAY_DIRECT 23
 #define SL_BINDING_RAY_DIRECT_IDS 25
 #define SL_RAY_DIRECT_MAX 64
@@ -70,16 +70,17 @@ using mat4 = glm::mat4;
 #define SL_RAY_DIRECT_TRIANGLES_AT SL_RAY_DIRECT_MAX
 #define SL_RAY_DIRECT_IDS (4u * SL_RAY_DIRECT_MAX)
 
-// A directly traced scene's camera and shadow rays test only their candidates (render/ray_culling.h):
-// a uvec4 of bits, the spheres' in x (0-31) and y (32-63), the triangles' in z and w.
-// SL_BINDING_RAY_LIGHT_CELLS: per light SL_RAY_CULL_FACES N^2 cells (N = GpuRayFrame.cull.w): a
-// point or spot light's cube of N x N cells per face (+x, -x, +y, -y, +z, -z) around it, a
-// directional light's grid of 2N x 2N across it, whose axes (in cells per unit, w the offset) are
-// vec4s 2i and 2i + 1 of SL_BINDING_RAY_LIGHT_GRIDS, a uniform buffer (read per lane without a
-// call, where a texel fetch is one). SL_BINDING_RAY_CAMERA_CELLS: two
-// cells per block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK pixels, row by row from
-// GpuRayFrame.cull.xy: its camera rays' candidates, and those of the mirror rays of its camera rays
-// that hit one of the flat triangles (GpuRayFrame.mirrors).
+// A directly traced scene's camera rays, shadow rays and first mirror rays off a plane mirror test
+// only their candidates (render/ray_culling.h): a uvec4 of bits, the spheres' in x (0-31) and y
+// (32-63), the triangles' in z and w.
+// - SL_BINDING_RAY_LIGHT_CELLS: per light SL_RAY_CULL_FACES N^2 cells (N = GpuRayFrame.cull.w): a
+//   point or spot light's cube of N x N cells per face (+x, -x, +y, -y, +z, -z) around it, a
+//   directional light's grid of 2N x 2N across it;
+// - SL_BINDING_RAY_LIGHT_GRIDS: a directional light i's grid axes (in cells per unit, w the
+//   offset), vec4s 2i and 2i + 1 of a uniform buffer, which llvmpipe reads without a call;
+// - SL_BINDING_RAY_CAMERA_CELLS: two cells per block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK
+//   pixels, row by row from GpuRayFrame.cull.xy: its camera rays' candidates, and those of the
+//   mirror rays of its camera rays that hit a plane mirror (GpuRayFrame.mirrors).
 #define SL_BINDING_RAY_LIGHT_CELLS 26
 #define SL_BINDING_RAY_CAMERA_CELLS 27
 #define SL_BINDING_RAY_LIGHT_GRIDS 28

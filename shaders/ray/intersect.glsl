@@ -127,8 +127,8 @@ uint slNextCandidate(inout uvec2 m)
 // The closest of the `candidates` along o + t d with t in (tMin, tMax), lowest first; the rest are
 // known not to be hit (render/ray_culling.h), so the hit is the one testing all of them finds, to
 // the bit. A shadow ray's (anyHit) is its closest: on llvmpipe an exit from the loop cost more than
-// it saved. Loops, not unrolled code: llvmpipe builds the program in every process, and unrolled it
-// built and ran slower (docs/raytrace.md).
+// it saved. Loops, not unrolled code: unrolled, the program took longer to set up in every process
+// and ran slower (docs/raytrace.md).
 bool slTraceAmong(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, uvec4 candidates, out SlHit hit)
 {
   hit.t = tMax;
