@@ -152,13 +152,13 @@ std::vector<glm::uvec4> occluders(const DirectScene& s, const gpu::GpuLight& lig
     const glm::dvec3 normal = glm::cross(v[1] - v[0], v[2] - v[0]);
     const double length = glm::length(normal);
     const glm::dvec3 unit = length > 0.0 ? normal / length : glm::dvec3(0.0);
-    const double light = directional ? -glm::dot(unit, along) : glm::dot(unit, position - v[0]);
+    const double lightSide = directional ? -glm::dot(unit, along) : glm::dot(unit, position - v[0]);
     const double tolerance = directional ? 1e-6 : margin;
     const int axis = exactAxis(o);
     for (uint32_t r = 0; r < n; ++r) {
       bool behind = true;  // where unsure
-      if (length > 0.0 && std::abs(light) > tolerance) {
-        auto beyond = [&](glm::dvec3 x) { return glm::dot(unit, x - v[0]) * (light > 0.0 ? 1.0 : -1.0); };
+      if (length > 0.0 && std::abs(lightSide) > tolerance) {
+        auto beyond = [&](glm::dvec3 x) { return glm::dot(unit, x - v[0]) * (lightSide > 0.0 ? 1.0 : -1.0); };
         if (r < s.spheres) {
           behind = beyond(sphereCentre(s, r)) - double(s.primitives.spheres[r].w) < margin;
         } else {
@@ -290,6 +290,31 @@ LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> l
   return out;
 }
 
+std::vector<glm::vec3> planeMirrorNormals(const DirectScene& scene, const RayScene& rays,
+                                          std::span<const gpu::GpuInstance> instances)
+{
+  std::vector<glm::vec3> normals(scene.triangles, glm::vec3(0.0f));
+  for (uint32_t t = 0; t < scene.triangles; ++t) {
+    const uint32_t k = scene.spheres + t;
+    const gpu::GpuRayPrimitive& p = rays.primitives[scene.primitives.ids[k / 4][int(k % 4)]];
+    const glm::vec3 n = glm::vec3(rays.vertices[p.ids.y].normal);
+    if (n != glm::vec3(rays.vertices[p.ids.z].normal) || n != glm::vec3(rays.vertices[p.ids.w].normal)) continue;
+    if (instances[p.ids.x].textures.z != 0u) continue;
+    const glm::dvec3 unit = glm::normalize(glm::dvec3(n)),
+                     across = glm::normalize(glm::cross(glm::dvec3(glm::vec3(p.b)), glm::dvec3(glm::vec3(p.c))));
+    if (glm::length(glm::cross(unit, across)) < 1e-6) normals[t] = glm::vec3(unit);
+  }
+  return normals;
+}
+
+glm::uvec2 planeMirrorBits(std::span<const glm::vec3> normals)
+{
+  glm::uvec2 bits(0u);
+  for (uint32_t t = 0; t < normals.size(); ++t)
+    if (normals[t] != glm::vec3(0.0f)) bits[int(t / 32)] |= 1u << (t % 32);
+  return bits;
+}
+
 CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame, const PixelRegion& region,
                         std::span<const glm::vec3> mirrorNormals)
 {
@@ -329,10 +354,10 @@ CameraCells cameraCells(const DirectScene& scene, const gpu::GpuRayFrame& frame,
         const glm::dvec3 n(mirrorNormals[t]), a(glm::vec3(scene.primitives.triangles[3 * t]));
         auto point = [&](glm::dvec3 x) { return x - 2.0 * glm::dot(n, x - a) * n; };
         auto direction = [&](glm::dvec3 d) { return d - 2.0 * glm::dot(n, d) * n; };
-        std::array<glm::dvec3, 4> image;
+        std::array<glm::dvec3, 4> reflected;
         for (int k = 0; k < 4; ++k)
-          image[k] = perspective ? direction(corners[k]) : point(corners[k]);
-        Planes planes = perspective ? pyramid(point(eye), image) : prism(image, direction(forward));
+          reflected[k] = perspective ? direction(corners[k]) : point(corners[k]);
+        Planes planes = perspective ? pyramid(point(eye), reflected) : prism(reflected, direction(forward));
         const double side = glm::dot(n, (perspective ? eye : corners[0]) - a) < 0.0 ? -1.0 : 1.0;
         planes[4] = plane(side * n, -side * glm::dot(n, a));
         mirrored |= candidates(scene, planes, margin);

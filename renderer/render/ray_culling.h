@@ -14,6 +14,7 @@
 #include "common/ray_layout.h"
 #include "common/shared_layout.h"
 #include "render/pixel_region.h"
+#include "render/ray_scene.h"
 
 namespace shadelab {
 
@@ -32,6 +33,14 @@ struct LightCells {
   uint32_t resolution = 0;
 };
 LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> lights);
+
+// Per triangle of `scene` (whose primitives come from `rays`), the unit normal its mirror rays
+// reflect about wherever they leave it where it is a plane mirror: its three normals are one, along
+// its plane's, and its instance has no normal map. Else zero.
+std::vector<glm::vec3> planeMirrorNormals(const DirectScene& scene, const RayScene& rays,
+                                          std::span<const gpu::GpuInstance> instances);
+// The triangles with a normal there as bits, as GpuRayFrame.mirrors holds them.
+glm::uvec2 planeMirrorBits(std::span<const glm::vec3> normals);
 
 // For each block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK pixels that `region` touches, row by row,
 // two cells: the candidates of the camera rays of every sample of its pixels, as the shader makes

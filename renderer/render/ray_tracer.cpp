@@ -118,6 +118,12 @@ gpu::GpuRayDirect directPrimitives(const RayScene& scene, uint32_t limit, RayPro
   return d;
 }
 
+// The direct traversal's primitives as the culling reads them.
+DirectScene directScene(const gpu::GpuRayDirect& primitives, const RayProgramScene& program)
+{
+  return {primitives, program.directSpheres, program.directTriangles};
+}
+
 // The scene's features select the program's code: a transmissive material makes paths branch
 // (SL_RAY_REFRACTION), a texture compiles the lookups in (SL_RAY_TEXTURED), an alphaMode MASK
 // tests triangle hits against it (SL_RAY_ALPHA_MASK). `constants` holds the light count and the
@@ -288,28 +294,11 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
     texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives_}, "direct primitives", &directView_, &directIdView_);
   // A directly traced scene's shadow rays test only their light buffer cell's candidates.
   LightCells cells{.texels = {glm::uvec4(0u)}, .axes = std::vector<glm::vec4>(2 * SL_MAX_LIGHTS), .resolution = 1};
-  if (features.direct)
-    cells =
-      lightCells({directPrimitives_, features.directSpheres, features.directTriangles}, std::span(lights).first(lightCount_));
+  if (features.direct) cells = lightCells(directScene(directPrimitives_, features), std::span(lights).first(lightCount_));
   lightCells_ = texelBuffer(ctx_, cells.texels, "light buffers", nullptr, &lightCellView_);
   lightGrids_ = createBufferWith<glm::vec4>(ctx_, cells.axes, vk::BufferUsageFlagBits::eUniformBuffer);
   lightCellSide_ = cells.resolution;
-  // A triangle is a plane mirror where its three normals are one, along its plane's, and no normal
-  // map bends them: its mirror rays then reflect about that normal wherever they leave it.
-  mirrorNormals_.assign(features.directTriangles, glm::vec3(0.0f));
-  planeMirrors_ = glm::uvec2(0u);
-  for (uint32_t t = 0; t < features.directTriangles; ++t) {
-    const gpu::GpuRayPrimitive& p =
-      scene_.primitives[directPrimitives_.ids[(features.directSpheres + t) / 4][int((features.directSpheres + t) % 4)]];
-    const glm::vec3 n = glm::vec3(scene_.vertices[p.ids.y].normal);
-    if (n != glm::vec3(scene_.vertices[p.ids.z].normal) || n != glm::vec3(scene_.vertices[p.ids.w].normal)) continue;
-    if (instances[p.ids.x].textures.z != 0u) continue;
-    const glm::dvec3 unit = glm::normalize(glm::dvec3(n)),
-                     plane = glm::normalize(glm::cross(glm::dvec3(glm::vec3(p.b)), glm::dvec3(glm::vec3(p.c))));
-    if (!(glm::length(glm::cross(unit, plane)) < 1e-6)) continue;
-    mirrorNormals_[t] = glm::vec3(unit);
-    planeMirrors_[int(t / 32)] |= 1u << (t % 32);
-  }
+  mirrorNormals_ = planeMirrorNormals(directScene(directPrimitives_, features), scene_, instances);
   instances_ = texelBuffer(ctx_, instances, "instances", &instanceView_, &instanceUintView_);
   params_ = texelBuffer(ctx_, params, "parameter sets", &paramView_);
   lights_ = createBufferWith<gpu::GpuLight>(ctx_, lights, vk::BufferUsageFlagBits::eUniformBuffer);
@@ -395,16 +384,15 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   // A directly traced scene's camera rays test only their pixel block's candidates.
   const RayProgramScene& features = programs_->scene;
   CameraCells blocks{.texels = {glm::uvec4(0u), glm::uvec4(0u)}};
-  if (features.direct)
-    blocks = cameraCells({directPrimitives_, features.directSpheres, features.directTriangles}, frame, region, mirrorNormals_);
+  if (features.direct) blocks = cameraCells(directScene(directPrimitives_, features), frame, region, mirrorNormals_);
   frame.cull = glm::uvec4(blocks.firstX, blocks.firstY, blocks.countX, lightCellSide_);
-  frame.mirrors = glm::uvec4(planeMirrors_, 0u, 0u);
+  frame.mirrors = glm::uvec4(planeMirrorBits(mirrorNormals_), 0u, 0u);
   vk::raii::BufferView blockView{nullptr};
   const Buffer blockCells = texelBuffer(ctx_, blocks.texels, "camera blocks", nullptr, &blockView);
   using U = vk::BufferUsageFlagBits;
   const Buffer frameBuffer = createBufferWith<gpu::GpuRayFrame>(ctx_, std::span(&frame, 1), U::eUniformBuffer);
   const uint32_t outW = region.width(), outH = region.height();
-  const uint32_t tileW = std::min(outW, tileSize(o.samplesPerPixel)), tileH = std::min(outH, tileSize(o.samplesPerPixel));
+  const uint32_t side = tileSize(o.samplesPerPixel), tileW = std::min(outW, side), tileH = std::min(outH, side);
   const vk::DeviceSize tilePixels = vk::DeviceSize(tileW) * tileH;
   // Per pixel: the sums (and the AOVs' sums), and the filtered pixel (and its AOVs), ray_layout.h.
   const uint32_t accumVec4s = aovs ? SL_RAY_ACCUM_VEC4S_AOVS : 2, imageVec4s = aovs ? SL_RAY_IMAGE_VEC4S_AOVS : 1;

@@ -97,7 +97,6 @@ private:
   uint32_t lightCellSide_ = 1;
   // Per direct triangle the normal its mirror rays reflect about where it is a plane mirror, or 0.
   std::vector<glm::vec3> mirrorNormals_;
-  glm::uvec2 planeMirrors_{0u};  // the same as bits
   Buffer texels_, textures_, instanceTextures_;
   vk::raii::BufferView texelView_{nullptr}, textureView_{nullptr}, instanceTextureView_{nullptr};
   std::unique_ptr<Programs> programs_;

@@ -47,45 +47,37 @@ Prims fromScene(const Scene& scene)
   return p;
 }
 
-bool sphereHit(glm::dvec3 o, glm::dvec3 d, double tMax, glm::dvec4 s)
+// The nearest t in (0, tMax) at which the ray meets sphere s or triangle i, or -1.
+double sphereT(glm::dvec3 o, glm::dvec3 d, double tMax, glm::dvec4 s)
 {
   const glm::dvec3 f = o - glm::dvec3(s);
   const double a = glm::dot(d, d), b = glm::dot(f, d), c = glm::dot(f, f) - s.w * s.w, disc = b * b - a * c;
-  if (disc < 0.0) return false;
+  if (disc < 0.0) return -1.0;
   const double t0 = (-b - std::sqrt(disc)) / a, t1 = (-b + std::sqrt(disc)) / a;
-  return (t0 > 0.0 && t0 < tMax) || (t1 > 0.0 && t1 < tMax);
+  return t0 > 0.0 && t0 < tMax ? t0 : t1 > 0.0 && t1 < tMax ? t1 : -1.0;
 }
 
-bool triangleHit(glm::dvec3 o, glm::dvec3 d, double tMax, const gpu::GpuRayDirect& p, uint32_t i)
+double triangleT(glm::dvec3 o, glm::dvec3 d, double tMax, const gpu::GpuRayDirect& p, uint32_t i)
 {
   const glm::dvec3 a(glm::vec3(p.triangles[3 * i])), e1(glm::vec3(p.triangles[3 * i + 1])), e2(glm::vec3(p.triangles[3 * i + 2]));
   const glm::dvec3 q = glm::cross(d, e2);
   const double det = glm::dot(e1, q);
-  if (det == 0.0) return false;
+  if (det == 0.0) return -1.0;
   const glm::dvec3 s = o - a;
   const double u = glm::dot(s, q) / det;
   const glm::dvec3 r = glm::cross(s, e1);
   const double v = glm::dot(d, r) / det, t = glm::dot(e2, r) / det;
-  return u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < tMax;
+  return u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < tMax ? t : -1.0;
 }
 
 // The nearest hit's t and triangle (or -1: a sphere or nothing).
 std::pair<double, int> nearest(const Prims& p, glm::dvec3 o, glm::dvec3 d)
 {
   std::pair<double, int> best{1e30, -1};
-  for (uint32_t i = 0; i < p.spheres; ++i) {
-    const glm::dvec4 s(p.d.spheres[i]);
-    const glm::dvec3 f = o - glm::dvec3(s);
-    const double b = glm::dot(f, d), c = glm::dot(f, f) - s.w * s.w, disc = b * b - c;
-    if (disc >= 0.0 && -b - std::sqrt(disc) > 0.0 && -b - std::sqrt(disc) < best.first) best = {-b - std::sqrt(disc), -1};
-  }
-  for (uint32_t i = 0; i < p.triangles; ++i) {
-    const glm::dvec3 a(glm::vec3(p.d.triangles[3 * i])), e1(glm::vec3(p.d.triangles[3 * i + 1])),
-      e2(glm::vec3(p.d.triangles[3 * i + 2]));
-    const glm::dvec3 q = glm::cross(d, e2), s = o - a, r = glm::cross(s, e1);
-    const double det = glm::dot(e1, q), u = glm::dot(s, q) / det, v = glm::dot(d, r) / det, t = glm::dot(e2, r) / det;
-    if (det != 0.0 && u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < best.first) best = {t, int(i)};
-  }
+  for (uint32_t i = 0; i < p.spheres; ++i)
+    if (const double t = sphereT(o, d, best.first, glm::dvec4(p.d.spheres[i])); t > 0.0) best = {t, -1};
+  for (uint32_t i = 0; i < p.triangles; ++i)
+    if (const double t = triangleT(o, d, best.first, p.d, i); t > 0.0) best = {t, int(i)};
   return best;
 }
 
@@ -96,9 +88,9 @@ int missed(const Prims& p, glm::dvec3 o, glm::dvec3 d, double tMax, const glm::u
 {
   int n = 0;
   for (uint32_t i = 0; i < p.spheres; ++i)
-    n += sphereHit(o, d, tMax, glm::dvec4(p.d.spheres[i])) && !has(mask, 0, i);
+    n += sphereT(o, d, tMax, glm::dvec4(p.d.spheres[i])) > 0.0 && !has(mask, 0, i);
   for (uint32_t i = 0; i < p.triangles; ++i)
-    n += triangleHit(o, d, tMax, p.d, i) && !has(mask, 2, i);
+    n += triangleT(o, d, tMax, p.d, i) > 0.0 && !has(mask, 2, i);
   return n;
 }
 
