@@ -1,6 +1,7 @@
 #include "render/ray_tracer.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -57,12 +58,15 @@ bool packetsFor(const Context& ctx)
 }
 
 // What a render program is compiled for besides the scene: the model's math, whether it writes
-// AOVs, and the render's shadow rays and output, which are specialisation constants so that
+// AOVs, and the render's shadow rays, output, pixel filter (SL_RAY_CENTRE_ONLY for one sample),
+// projection and whether a tile takes one dispatch, which are specialisation constants so that
 // llvmpipe folds the branches on them.
 struct ProgramKey {
   ModelMath math;
   bool aovs, shadows;
   uint32_t output;
+  int32_t filter;
+  bool perspective, onePass;
   auto operator<=>(const ProgramKey&) const = default;
 };
 
@@ -142,6 +146,9 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, co
   for (const auto& [id, bits] : scene.constants)
     constants.add(id, bits);
   constants.add(SL_SPEC_RAY_SHADOWS, key.shadows).add(SL_SPEC_RAY_OUTPUT, key.output);
+  constants.add(SL_SPEC_RAY_FILTER, std::bit_cast<uint32_t>(key.filter))
+    .add(SL_SPEC_RAY_PERSPECTIVE, key.perspective)
+    .add(SL_SPEC_RAY_ONE_PASS, key.onePass);
   using T = vk::DescriptorType;
   return ComputeProgram(ctx, {.spirv = r.spirv,
                               .bindings = {{SL_BINDING_RAY_FRAME, T::eUniformBuffer},
@@ -359,8 +366,17 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   const uint32_t output = o.output == Output::Uv       ? SL_RAY_OUTPUT_UV
                           : o.output == Output::Normal ? SL_RAY_OUTPUT_NORMAL
                                                        : SL_RAY_OUTPUT_RADIANCE;
-  const ProgramKey key{
-    .math = o.nativeMath ? ModelMath::Native : ModelMath::Precise, .aovs = o.aovs != 0, .shadows = o.shadows, .output = output};
+  const RayProgramScene& features = programs_->scene;
+  const uint32_t perTrace = features.direct ? features.directSpheres + features.directTriangles : 8 * scene_.depth;
+  const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, perTrace, modelLoops_);
+  const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));
+  const ProgramKey key{.math = o.nativeMath ? ModelMath::Native : ModelMath::Precise,
+                       .aovs = o.aovs != 0,
+                       .shadows = o.shadows,
+                       .output = output,
+                       .filter = o.samplesPerPixel == 1 ? SL_RAY_CENTRE_ONLY : int32_t(filterParameters(o.filter).x),
+                       .perspective = cam.perspective,
+                       .onePass = o.samplesPerPixel <= perDispatch};
   const bool aovs = key.aovs;
   auto found = programs_->render.find(key);
   if (found == programs_->render.end())
@@ -372,7 +388,6 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   const PixelRegion region = o.region.value_or(PixelRegion{0, 0, o.width, o.height});
   if (region.x1 > o.width || region.y1 > o.height || region.x0 >= region.x1 || region.y0 >= region.y1)
     throw Error("RayTracer::render: the region is empty or outside the image");
-  const CameraMatrices cam = cameraMatrices(camera, float(o.width) / float(o.height));
   const glm::dmat4 clipToCamera = glm::inverse(glm::dmat4(cam.projection));
   gpu::GpuRayFrame frame{.clipToCamera = glm::mat4(clipToCamera),
                          .cameraToWorld = camera.cameraToWorld,
@@ -382,7 +397,6 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
                          .pixelFilter = filterParameters(o.filter),
                          .options = glm::uvec4(0u, paramsPerSet_, o.seed, 0u)};
   // A directly traced scene's camera rays test only their pixel block's candidates.
-  const RayProgramScene& features = programs_->scene;
   CameraCells blocks{.texels = {glm::uvec4(0u), glm::uvec4(0u)}};
   if (features.direct) blocks = cameraCells(directScene(directPrimitives_, features), frame, region, mirrorNormals_);
   frame.cull = glm::uvec4(blocks.firstX, blocks.firstY, blocks.countX, lightCellSide_);
@@ -450,8 +464,6 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
     if (has(o.aovs, Aov::NonFinite)) aov.nonFinite.resize(pixels);
   }
   const uint32_t tilesX = (outW + tileW - 1) / tileW, tilesY = (outH + tileH - 1) / tileH;
-  const uint32_t perTrace = features.direct ? features.directSpheres + features.directTriangles : 8 * scene_.depth;
-  const uint32_t perDispatch = samplesPerDispatch(o.maxDepth, lightCount_, perTrace, modelLoops_);
   ctx_.setActivity("ray tracing with model " + model_->name);
   for (uint32_t ty = 0; ty < tilesY; ++ty) {
     for (uint32_t tx = 0; tx < tilesX; ++tx) {

@@ -91,9 +91,16 @@ using mat4 = glm::mat4;
 #define SL_RAY_SPHERE 0xffffffffu
 
 // Specialisation constants of the render program (ids free in shared_layout.h's list): whether it
-// traces shadow rays (bool), and what it writes (SL_RAY_OUTPUT_*).
+// traces shadow rays (bool), what it writes (SL_RAY_OUTPUT_*), the pixel filter's kind
+// (SL_FILTER_*, pixel_sampling.h; SL_RAY_CENTRE_ONLY for one sample per pixel, the centre), whether
+// the camera is a perspective one (bool), and whether each tile takes one dispatch (bool: its first
+// sample 0, and the last). Constants, because llvmpipe runs both sides of every other branch.
 #define SL_SPEC_RAY_SHADOWS 8
 #define SL_SPEC_RAY_OUTPUT 9
+#define SL_SPEC_RAY_FILTER 10
+#define SL_SPEC_RAY_PERSPECTIVE 11
+#define SL_SPEC_RAY_ONE_PASS 12
+#define SL_RAY_CENTRE_ONLY (-1)
 
 // What a render writes (SL_SPEC_RAY_OUTPUT), as RenderOptions::output.
 #define SL_RAY_OUTPUT_RADIANCE 0

@@ -41,6 +41,9 @@ layout(std140, set = 0, binding = SL_BINDING_RAY_LIGHT_GRIDS) uniform SlLightGri
 #endif
 layout(constant_id = SL_SPEC_RAY_SHADOWS) const bool slRayShadows = true;
 layout(constant_id = SL_SPEC_RAY_OUTPUT) const uint slRayOutput = SL_RAY_OUTPUT_RADIANCE;
+layout(constant_id = SL_SPEC_RAY_FILTER) const int slRayFilter = SL_RAY_CENTRE_ONLY;
+layout(constant_id = SL_SPEC_RAY_PERSPECTIVE) const bool slRayPerspective = true;
+layout(constant_id = SL_SPEC_RAY_ONE_PASS) const bool slRayOnePass = true;
 
 GpuInstance slInstance(uint i)
 {
@@ -284,7 +287,7 @@ vec4 slRadiance(vec2 pixelPosition)
   vec2 ndc = pixelPosition / vec2(slRay.image.xy) * 2.0 - 1.0;
   vec4 near = slRay.clipToCamera * vec4(ndc, 0.0, 1.0);
   vec3 p = near.xyz / near.w;
-  bool perspective = slRay.eye.w > 0.5;
+  const bool perspective = slRayPerspective;
   vec3 o = perspective ? slRay.eye.xyz : vec3(slRay.cameraToWorld * vec4(p.xy, 0.0, 1.0));
   vec3 toNear = mat3(slRay.cameraToWorld) * (perspective ? p : vec3(0.0, 0.0, p.z));
   vec3 d = perspective ? normalize(toNear) : slRay.forward.xyz;
@@ -405,7 +408,7 @@ void main()
   vec4 aov[3] = vec4[3](vec4(0.0), vec4(0.0), vec4(0.0));
   vec4 nearest = vec4(0.0, 0.0, 3.0e38, 0.0);  // ids (uint bits) and squared distance of the nearest sample
 #endif
-  if (slPush.firstSample > 0u) {
+  if (!slRayOnePass && slPush.firstSample > 0u) {
     sum = slAccum[at0];
     extra = slAccum[at0 + 1u];
 #if SL_RAY_AOVS
@@ -414,9 +417,12 @@ void main()
     nearest = slAccum[at0 + 5u];
 #endif
   }
-  uint spp = slRay.image.z;
-  for (uint i = slPush.firstSample; i < slPush.firstSample + slPush.sampleCount; ++i) {
-    vec3 at = slFilterSample(pixel, i, spp, slRay.options.z, slRay.pixelFilter);  // offset, weight
+  // The filter's kind a constant, so only its code runs, and none for one sample.
+  uint spp = slRayFilter == SL_RAY_CENTRE_ONLY ? 1u : slRay.image.z;
+  vec4 pixelFilter = vec4(float(slRayFilter), slRay.pixelFilter.yzw);
+  uint first = slRayOnePass ? 0u : slPush.firstSample, count = slRayOnePass ? spp : slPush.sampleCount;
+  for (uint i = first; i < first + count; ++i) {
+    vec3 at = slFilterSample(pixel, i, spp, slRay.options.z, pixelFilter);  // offset, weight
     vec2 offset = at.xy;
     float w = at.z;
     slNonFiniteReplaced = false;
@@ -430,7 +436,7 @@ void main()
       nearest = vec4(uintBitsToFloat(slAovIds), dot(offset, offset), 0.0);
 #endif
   }
-  if (slPush.last == 0u) {
+  if (!slRayOnePass && slPush.last == 0u) {
     slAccum[at0] = sum;
     slAccum[at0 + 1u] = extra;
 #if SL_RAY_AOVS
