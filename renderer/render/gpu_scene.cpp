@@ -263,9 +263,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     g.triangleCount += mesh.indices.size() / 3;
   }
 
-  for (size_t i = 0; i < lights.size() && i < SL_MAX_BAKED_LIGHTS; ++i)
-    g.bakedLights.push_back(lights[i]);
-  g.lightCount = uint32_t(lights.size());
+  g.lightList = lights;
   lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
 
   // Every texture in one submission (one wait, not one per texture).

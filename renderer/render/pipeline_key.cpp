@@ -85,15 +85,24 @@ SceneFeatures sceneFeatures(const Scene& scene, const BrdfModel& model, uint32_t
 ConstantList sceneConstants(const GpuScene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance,
                             BakePolicy policy)
 {
-  return sceneConstants(scene.lightCount,
-                        policy == BakePolicy::Baked ? std::span(scene.bakedLights) : std::span<const gpu::GpuLight>(), model,
-                        perInstance);
+  return sceneConstants(scene.lightList, policy == BakePolicy::Baked ? SL_MAX_BAKED_LIGHTS : 0, model, perInstance);
 }
 
-ConstantList sceneConstants(uint32_t lightCount, std::span<const gpu::GpuLight> baked, const BrdfModel& model,
+uint32_t lightKinds(std::span<const gpu::GpuLight> lights)
+{
+  uint32_t kinds = 0;
+  for (const gpu::GpuLight& l : lights) {
+    if (int(l.positionType.w) == SL_LIGHT_SPOT) kinds |= SL_LIGHTS_SPOT;
+    if (l.directionRange.w > 0.0f) kinds |= SL_LIGHTS_RANGED;
+  }
+  return kinds;
+}
+
+ConstantList sceneConstants(std::span<const gpu::GpuLight> lights, size_t bakedCount, const BrdfModel& model,
                             const std::vector<ParamValues>& perInstance)
 {
-  ConstantList c = {{SL_SPEC_LIGHT_COUNT, lightCount}};
+  ConstantList c = {{SL_SPEC_LIGHT_COUNT, uint32_t(lights.size())}, {SL_SPEC_LIGHT_KINDS, lightKinds(lights)}};
+  const std::span<const gpu::GpuLight> baked = lights.first(std::min(bakedCount, lights.size()));
   static_assert(sizeof(gpu::GpuLight) == 16 * sizeof(float), "SL_SPEC_LIGHTS takes 16 floats per light");
   for (size_t i = 0; i < baked.size(); ++i) {
     const auto* floats = reinterpret_cast<const float*>(&baked[i]);

@@ -80,9 +80,13 @@ SceneFeatures sceneFeatures(const Scene& scene, const BrdfModel& model, uint32_t
 // perInstance as given to uploadScene; its lights only under BakePolicy::Baked.
 ConstantList sceneConstants(const GpuScene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance,
                             BakePolicy policy);
-// The same from the light count and the lights to bake (the ray tracer's, which has no GpuScene).
-ConstantList sceneConstants(uint32_t lightCount, std::span<const gpu::GpuLight> baked, const BrdfModel& model,
+// The same from the scene's lights and how many of them to bake (the ray tracer's, which has no
+// GpuScene).
+ConstantList sceneConstants(std::span<const gpu::GpuLight> lights, size_t baked, const BrdfModel& model,
                             const std::vector<ParamValues>& perInstance);
+
+// The kinds of light among `lights`, as SL_SPEC_LIGHT_KINDS takes them (SL_LIGHTS_*).
+uint32_t lightKinds(std::span<const gpu::GpuLight> lights);
 
 // The viewpoint as SL_SPEC_VIEWER and GpuFrame::viewer hold it: V at P is normalize(xyz - w P).
 glm::vec4 viewerOf(const Camera& camera);

@@ -281,7 +281,7 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   // not: each baked light inlines the model and a shadow ray's trace once more, and on lavapipe that
   // larger program cost more to build at every run than its folded constants saved (1.31 against
   // 1.48 s of the default scene's draw).
-  features.constants = sceneConstants(lightCount_, {}, model, perInstance);
+  features.constants = sceneConstants(lights, 0, model, perInstance);
   lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
   uploadTextures(scene);
   // The buffers may be imported over the last RayScene's memory (sceneBuffer): they go first.

@@ -9,8 +9,9 @@
 
 layout(std140, set = 0, binding = SL_BINDING_FRAME) uniform SlFrameBlock { GpuFrame slFrame; };
 layout(std140, set = 0, binding = SL_BINDING_LIGHTS) uniform SlLightBlock { GpuLight slLights[SL_MAX_LIGHTS]; };
-// The scene's light count, a specialisation constant.
+// The scene's light count and the kinds of light it has (SL_LIGHTS_*), specialisation constants.
 layout(constant_id = SL_SPEC_LIGHT_COUNT) const uint slLightCount = 0u;
+layout(constant_id = SL_SPEC_LIGHT_KINDS) const uint slLightKinds = SL_LIGHTS_SPOT | SL_LIGHTS_RANGED;
 
 // The first SL_BAKED_LIGHTS lights (a define, at most SL_MAX_BAKED_LIGHTS: slShade inlines the model
 // once per baked light, so only as many as the scene has) are specialisation constants too
@@ -107,11 +108,11 @@ vec3 slIncident(GpuLight light, vec3 P, out vec3 L)
   L = d * inversesqrt(dist2);
   float attenuation = 1.0 / dist2;
   float range = light.directionRange.w;
-  if (range > 0.0) {
+  if ((slLightKinds & SL_LIGHTS_RANGED) != 0u && range > 0.0) {
     float r = dist2 / (range * range);  // (d/range)^2
     attenuation *= slWindow(r);
   }
-  if (type == SL_LIGHT_SPOT) {
+  if ((slLightKinds & SL_LIGHTS_SPOT) != 0u && type == SL_LIGHT_SPOT) {
     float t = clamp((dot(light.directionRange.xyz, -L) - light.cone.x) * light.cone.y, 0.0, 1.0);
     attenuation *= t * t;
   }

@@ -29,6 +29,10 @@ using uvec4 = glm::uvec4;
 // The viewpoint: V at P is normalize(xyz - w P) with (xyz, w) = (camera position, 1) in
 // perspective, (direction opposite the view, 0) in orthographic projection.
 #define SL_SPEC_VIEWER 4
+// Which kinds of light the scene has (SL_LIGHTS_*): the code of a kind it lacks folds away.
+#define SL_SPEC_LIGHT_KINDS 15
+#define SL_LIGHTS_SPOT 1u    // a spot light
+#define SL_LIGHTS_RANGED 2u  // a light with a range (KHR_lights_punctual's window)
 // The first SL_MAX_BAKED_LIGHTS lights, as GpuLight's 16 floats each: SL_SPEC_LIGHTS + 16 i + k.
 #define SL_SPEC_LIGHTS 16
 #define SL_MAX_BAKED_LIGHTS 8
