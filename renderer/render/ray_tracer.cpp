@@ -21,14 +21,17 @@ namespace shadelab {
 
 namespace {
 
-// Pixels per side of a tile: one submission, waited on with the device timeout, then progress. Each
+// A tile's width and height: one submission, waited on with the device timeout, then progress. Each
 // submission costs lavapipe some 6 ms beyond the shader's work, so a tile takes up to 4M samples
-// (about a second on lavapipe): 1024 pixels per side up to 4 samples per pixel, 128 from 256 on, a
-// multiple of 64 (docs/raytrace.md).
-uint32_t tileSize(uint32_t samplesPerPixel)
+// (about a second on lavapipe), at least 16k pixels, and at most `maxPixels` (its buffers' limit):
+// whole rows of up to 2048 pixels, in bands of equal height (docs/raytrace.md).
+glm::uvec2 tileSize(uint32_t width, uint32_t height, uint32_t samplesPerPixel, uint64_t maxPixels)
 {
-  const double side = std::sqrt(double(uint32_t(1) << 22) / double(samplesPerPixel));
-  return std::clamp(uint32_t(side) / 64 * 64, 128u, 1024u);
+  const uint64_t wanted = std::max<uint64_t>((uint64_t(1) << 22) / samplesPerPixel, 1u << 14);
+  const uint64_t pixels = std::max<uint64_t>(std::min(wanted, maxPixels), 1);
+  const uint32_t w = uint32_t(std::min<uint64_t>({width, 2048, pixels}));
+  const uint64_t rows = std::max<uint64_t>(pixels / w, 1), bands = (height + rows - 1) / rows;
+  return {w, uint32_t((height + bands - 1) / bands)};
 }
 
 // Samples one dispatch takes: lavapipe ends a loop nest silently after 65535 iterations, counted over
@@ -406,11 +409,15 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   using U = vk::BufferUsageFlagBits;
   const Buffer frameBuffer = createBufferWith<gpu::GpuRayFrame>(ctx_, std::span(&frame, 1), U::eUniformBuffer);
   const uint32_t outW = region.width(), outH = region.height();
-  const uint32_t side = tileSize(o.samplesPerPixel), tileW = std::min(outW, side), tileH = std::min(outH, side);
-  const vk::DeviceSize tilePixels = vk::DeviceSize(tileW) * tileH;
   // Per pixel: the sums (and the AOVs' sums), and the filtered pixel (and its AOVs), ray_layout.h.
   const uint32_t accumVec4s = aovs ? SL_RAY_ACCUM_VEC4S_AOVS : 2, imageVec4s = aovs ? SL_RAY_IMAGE_VEC4S_AOVS : 1;
-  const Buffer accum = createBuffer(ctx_, tilePixels * accumVec4s * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Device);
+  const glm::uvec2 tileSide = tileSize(
+    outW, outH, o.samplesPerPixel, ctx_.limits().maxStorageBufferRange / (std::max(accumVec4s, imageVec4s) * sizeof(glm::vec4)));
+  const uint32_t tileW = tileSide.x, tileH = tileSide.y;
+  const vk::DeviceSize tilePixels = vk::DeviceSize(tileW) * tileH;
+  // A tile of one dispatch keeps its sums in registers: its buffer is a placeholder.
+  const Buffer accum =
+    createBuffer(ctx_, (key.onePass ? 1 : tilePixels) * accumVec4s * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Device);
   Buffer stats = createBuffer(ctx_, sizeof(gpu::GpuRayStats), U::eStorageBuffer, MemoryUse::Upload);
   std::memset(stats.mapped, 0, sizeof(gpu::GpuRayStats));
   program.bind(SL_BINDING_RAY_FRAME, frameBuffer);
