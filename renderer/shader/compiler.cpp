@@ -386,6 +386,11 @@ CompileResult compileEmbedded(std::string_view path, ShaderStage stage, const Co
 std::string validateSpirv(const std::vector<uint32_t>& spirv)
 {
   spvtools::SpirvTools tools(SPV_ENV_VULKAN_1_3);
+  // Friendly names (%slRadiance for %123) are built for every id before the first check: 0.2 s of
+  // the ray tracer's 21k words, against 6 ms without. Only a refused module is checked with them.
+  spvtools::ValidatorOptions plain;
+  plain.SetFriendlyNames(false);
+  if (tools.Validate(spirv.data(), spirv.size(), plain)) return "";
   std::string messages;
   tools.SetMessageConsumer([&](spv_message_level_t, const char*, const spv_position_t& pos, const char* msg) {
     messages += "word " + std::to_string(pos.index) + ": " + msg + "\n";
