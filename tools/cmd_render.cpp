@@ -423,6 +423,8 @@ void runRender(const RenderArgs& a)
                               .output = *output,
                               .nativeMath = a.math == "native",
                               .aovs = aovs,
+                              // As the raster path's RGBA16F target: half bits straight into the EXR.
+                              .halfImage = !floatOut && !a.compare && !aovs,
                               .region = region,
                               .progress = [progress](double done) {
                                 if (progress) std::fprintf(stderr, "\rshadelab: ray tracing %3d%%", int(done * 100.0 + 0.5));

@@ -70,6 +70,7 @@ struct ProgramKey {
   uint32_t output;
   int32_t filter;
   bool perspective, onePass;
+  bool halfImage;
   auto operator<=>(const ProgramKey&) const = default;
 };
 
@@ -151,7 +152,8 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, co
   constants.add(SL_SPEC_RAY_SHADOWS, key.shadows).add(SL_SPEC_RAY_OUTPUT, key.output);
   constants.add(SL_SPEC_RAY_FILTER, std::bit_cast<uint32_t>(key.filter))
     .add(SL_SPEC_RAY_PERSPECTIVE, key.perspective)
-    .add(SL_SPEC_RAY_ONE_PASS, key.onePass);
+    .add(SL_SPEC_RAY_ONE_PASS, key.onePass)
+    .add(SL_SPEC_RAY_HALF_IMAGE, key.halfImage);
   using T = vk::DescriptorType;
   return ComputeProgram(ctx, {.spirv = r.spirv,
                               .bindings = {{SL_BINDING_RAY_FRAME, T::eUniformBuffer},
@@ -379,7 +381,9 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
                        .output = output,
                        .filter = o.samplesPerPixel == 1 ? SL_RAY_CENTRE_ONLY : int32_t(filterParameters(o.filter).x),
                        .perspective = cam.perspective,
-                       .onePass = o.samplesPerPixel <= perDispatch};
+                       .onePass = o.samplesPerPixel <= perDispatch,
+                       .halfImage = o.halfImage};
+  if (o.halfImage && o.aovs != 0) throw Error("RayTracer::render: a half image has no AOVs");
   const bool aovs = key.aovs;
   auto found = programs_->render.find(key);
   if (found == programs_->render.end())
@@ -446,19 +450,24 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   RenderedImage image;
   image.width = outW;
   image.height = outH;
-  image.rgba.resize(size_t(outW) * outH * 4);
   const size_t pixels = size_t(outW) * outH;
+  // The radiance: vec4s, or half bits; the image buffer's pixels hold it first, then the AOVs.
+  if (key.halfImage)
+    image.rgbaHalf.resize(pixels * 4);
+  else
+    image.rgba.resize(pixels * 4);
+  char* radiance = key.halfImage ? reinterpret_cast<char*>(image.rgbaHalf.data()) : reinterpret_cast<char*>(image.rgba.data());
+  const size_t radianceBytes = key.halfImage ? 4 * sizeof(uint16_t) : sizeof(glm::vec4);
+  const size_t pixelBytes = key.halfImage ? radianceBytes : imageVec4s * sizeof(glm::vec4);
   // The last dispatch of each tile writes its pixels into the image itself where the device imports
   // host memory: no copy, and the pages are first touched by the device's threads, not the host's
   // one. With AOVs, or without the import, into the tile's own buffer, copied out after each tile.
   std::optional<Buffer> intoImage;
   if (!aovs)
-    if (auto b = importHostMemory(ctx_, image.rgba.data(), image.rgba.size() * sizeof(float), U::eStorageBuffer);
+    if (auto b = importHostMemory(ctx_, radiance, pixels * radianceBytes, U::eStorageBuffer);
         b && b->size <= ctx_.limits().maxStorageBufferRange)
       intoImage = std::move(*b);
-  const Buffer tile = intoImage
-                        ? Buffer()
-                        : createBuffer(ctx_, tilePixels * imageVec4s * sizeof(glm::vec4), U::eStorageBuffer, MemoryUse::Readback);
+  const Buffer tile = intoImage ? Buffer() : createBuffer(ctx_, tilePixels * pixelBytes, U::eStorageBuffer, MemoryUse::Readback);
   program.bind(SL_BINDING_RAY_IMAGE, intoImage ? *intoImage : tile);
   AovImage& aov = image.aovs;
   if (aovs) {
@@ -501,7 +510,8 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
       const auto* src = static_cast<const glm::vec4*>(tile.mapped);
       for (uint32_t y = 0; y < h; ++y) {
         if (!aovs) {
-          std::memcpy(image.rgba.data() + (size_t(y0 + y) * outW + x0) * 4, src + size_t(y) * w, size_t(w) * sizeof(glm::vec4));
+          std::memcpy(radiance + (size_t(y0 + y) * outW + x0) * radianceBytes,
+                      static_cast<const char*>(tile.mapped) + size_t(y) * w * radianceBytes, size_t(w) * radianceBytes);
           continue;
         }
         for (uint32_t x = 0; x < w; ++x) {

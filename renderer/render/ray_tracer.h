@@ -27,6 +27,8 @@ struct RayRenderOptions {
   bool nativeMath = false;
   uint32_t seed = 0;  // of the sample pattern
   AovSet aovs = 0;    // the auxiliary layers to render (RenderedImage::aovs)
+  // The radiance as half bits in RenderedImage::rgbaHalf (not rgba), as a half EXR takes it; not with aovs.
+  bool halfImage = false;
   // Only these pixels (inside width x height); the RenderedImage is the region's size.
   std::optional<PixelRegion> region;
   // Called after each tile with the fraction done.

@@ -100,6 +100,9 @@ using mat4 = glm::mat4;
 #define SL_SPEC_RAY_FILTER 10
 #define SL_SPEC_RAY_PERSPECTIVE 11
 #define SL_SPEC_RAY_ONE_PASS 12
+// Whether the image takes IEEE half bits (bool; no AOVs): what a half EXR holds, so the host
+// converts nothing.
+#define SL_SPEC_RAY_HALF_IMAGE 13
 #define SL_RAY_CENTRE_ONLY (-1)
 
 // What a render writes (SL_SPEC_RAY_OUTPUT), as RenderOptions::output.

@@ -32,6 +32,8 @@ layout(set = 0, binding = SL_BINDING_RAY_INSTANCE_UINTS) uniform usamplerBuffer 
 layout(set = 0, binding = SL_BINDING_RAY_VERTICES) uniform samplerBuffer slVertexTexels;
 layout(std430, set = 0, binding = SL_BINDING_RAY_ACCUM) buffer SlAccumBlock { vec4 slAccum[]; };
 layout(std430, set = 0, binding = SL_BINDING_RAY_IMAGE) writeonly buffer SlImageBlock { vec4 slImage[]; };
+// The same buffer holding half bits (SL_SPEC_RAY_HALF_IMAGE).
+layout(std430, set = 0, binding = SL_BINDING_RAY_IMAGE) writeonly buffer SlImageHalfBlock { uvec2 slImageHalf[]; };
 layout(std430, set = 0, binding = SL_BINDING_RAY_STATS) buffer SlStatsBlock { GpuRayStats slStats; };
 layout(push_constant) uniform SlRayPushBlock { GpuRayPush slPush; };
 #if SL_RAY_DIRECT
@@ -44,6 +46,7 @@ layout(constant_id = SL_SPEC_RAY_OUTPUT) const uint slRayOutput = SL_RAY_OUTPUT_
 layout(constant_id = SL_SPEC_RAY_FILTER) const int slRayFilter = SL_RAY_CENTRE_ONLY;
 layout(constant_id = SL_SPEC_RAY_PERSPECTIVE) const bool slRayPerspective = true;
 layout(constant_id = SL_SPEC_RAY_ONE_PASS) const bool slRayOnePass = true;
+layout(constant_id = SL_SPEC_RAY_HALF_IMAGE) const bool slRayHalfImage = false;
 
 GpuInstance slInstance(uint i)
 {
@@ -451,7 +454,12 @@ void main()
   vec4 value = sum * norm;
   value = vec4(max(value.rgb, vec3(0.0)), clamp(value.a, 0.0, 1.0));
   uint out0 = SL_IMAGE_VEC4S * (slPush.imageFirst + local.y * slPush.imageStride + local.x);
-  slImage[out0] = slIsFinite(value.rgb) ? value : vec4(0.0, 0.0, 0.0, value.a);
+  value = slIsFinite(value.rgb) ? value : vec4(0.0, 0.0, 0.0, value.a);
+  if (slRayHalfImage) {
+    value = min(value, vec4(65504.0));  // half's largest finite value
+    slImageHalf[out0] = uvec2(packHalf2x16(value.rg), packHalf2x16(value.ba));
+  } else
+    slImage[out0] = value;
 #if SL_RAY_AOVS
   for (uint k = 0u; k < 3u; ++k) {
     vec4 v = aov[k] * norm;

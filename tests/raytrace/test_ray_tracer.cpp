@@ -10,6 +10,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
+#include <Imath/half.h>
 
 #include "brdf/model_glsl.h"
 #include "error.h"
@@ -422,6 +423,45 @@ TEST_F(RayTracerTest, ModelsThatReturnNaNAreReplacedAndCounted)
   EXPECT_GT(img.nonFiniteCount, 100u);
   for (float v : img.rgba)
     ASSERT_TRUE(std::isfinite(v));
+}
+
+TEST_F(RayTracerTest, AHalfImageHoldsTheFloatImageAsHalves)
+{
+  // One light bright enough that the lit spheres pass half's largest value, and one model that
+  // returns NaN: the half image is the float one as writeExr stores it (clamped to 65504, then
+  // rounded to nearest), bit for bit, with the same count of replaced pixels.
+  Scene scene = makeDefaultScene({.tessellation = 4});
+  scene.lights.resize(1);
+  scene.lights[0].intensity = 1e7f;
+  for (const char* name : {"blinn-phong", "nan"}) {
+    const BrdfModel model =
+      std::string(name) == "nan"
+        ? parseBrdf(
+            "analytic\n::begin shader\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) { return vec3(0.0 / 0.0); }\n"
+            "::end shader\n",
+            "nan.brdf", "nan")
+        : resolveModel(name);
+    RayTracer tracer(ctx());
+    tracer.setScene(scene, model, instanceParams(scene, model));
+    const RenderedImage f = tracer.render(scene.cameras[0], {.width = 64, .height = 36, .samplesPerPixel = 4});
+    const RenderedImage h = tracer.render(scene.cameras[0], {.width = 64, .height = 36, .samplesPerPixel = 4, .halfImage = true});
+    ASSERT_EQ(h.rgbaHalf.size(), f.rgba.size()) << name;
+    EXPECT_TRUE(h.rgba.empty());
+    EXPECT_EQ(h.nonFiniteCount, f.nonFiniteCount) << name;
+    size_t differ = 0, clamped = 0;
+    for (size_t i = 0; i < f.rgba.size(); ++i) {
+      clamped += f.rgba[i] > 65504.0f;
+      differ += half(std::min(f.rgba[i], 65504.0f)).bits() != h.rgbaHalf[i];
+    }
+    EXPECT_EQ(differ, 0u) << name;
+    if (std::string(name) == "blinn-phong") EXPECT_GT(clamped, 0u) << "no value above half's largest";
+  }
+  const Scene plain = makeDefaultScene({.tessellation = 4});
+  const BrdfModel lambert = resolveModel("lambert");
+  RayTracer tracer(ctx());
+  tracer.setScene(plain, lambert, instanceParams(plain, lambert));
+  EXPECT_THROW(tracer.render(plain.cameras[0], {.width = 8, .height = 8, .aovs = uint32_t(Aov::Depth), .halfImage = true}),
+               Error);
 }
 
 namespace {
