@@ -434,7 +434,8 @@ void runRender(const RenderArgs& a)
     tracer->setScene(scene, model, params);
     const RayScene& rs = tracer->rayScene();
     if (a.verbose && tracer->tracesDirectly())
-      std::fprintf(stderr, "shadelab: %llu triangles and %llu spheres without a BVH: camera and shadow rays test their "
+      std::fprintf(stderr,
+                   "shadelab: %llu triangles and %llu spheres without a BVH: camera and shadow rays test their "
                    "block's and light cell's candidates, other rays every primitive\n",
                    (unsigned long long)rs.triangles, (unsigned long long)rs.spheres);
     else if (a.verbose)

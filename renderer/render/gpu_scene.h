@@ -65,7 +65,7 @@ struct GpuScene {
   // multiples of minUniformBufferOffsetAlignment (a draw binds its own with dynamic offsets), and
   // the bytes of one parameter set.
   vk::DeviceSize instanceStride = 0, paramStride = 0, paramBytes = 0;
-  std::vector<gpu::GpuLight> lightList;  // the light buffer's first entries; the first SL_MAX_BAKED_LIGHTS may be baked
+  std::vector<gpu::GpuLight> lightList;    // the light buffer's first entries; the first SL_MAX_BAKED_LIGHTS may be baked
   std::vector<glm::vec2> instanceFactors;  // metallic and roughness factors of each instance
   uint64_t triangleCount = 0;              // summed over instances
 };

@@ -82,12 +82,9 @@ SceneFeatures sceneFeatures(const Scene& scene, const BrdfModel& model, uint32_t
   return f;
 }
 
-ConstantList sceneConstants(const GpuScene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance,
-                            BakePolicy policy)
-{
-  return sceneConstants(scene.lightList, policy == BakePolicy::Baked ? SL_MAX_BAKED_LIGHTS : 0, model, perInstance);
-}
+namespace {
 
+// The kinds of light among `lights`, as SL_SPEC_LIGHT_KINDS takes them (SL_LIGHTS_*).
 uint32_t lightKinds(std::span<const gpu::GpuLight> lights)
 {
   uint32_t kinds = 0;
@@ -96,6 +93,14 @@ uint32_t lightKinds(std::span<const gpu::GpuLight> lights)
     if (l.directionRange.w > 0.0f) kinds |= SL_LIGHTS_RANGED;
   }
   return kinds;
+}
+
+}  // namespace
+
+ConstantList sceneConstants(const GpuScene& scene, const BrdfModel& model, const std::vector<ParamValues>& perInstance,
+                            BakePolicy policy)
+{
+  return sceneConstants(scene.lightList, policy == BakePolicy::Baked ? SL_MAX_BAKED_LIGHTS : 0, model, perInstance);
 }
 
 ConstantList sceneConstants(std::span<const gpu::GpuLight> lights, size_t bakedCount, const BrdfModel& model,

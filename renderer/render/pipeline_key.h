@@ -85,9 +85,6 @@ ConstantList sceneConstants(const GpuScene& scene, const BrdfModel& model, const
 ConstantList sceneConstants(std::span<const gpu::GpuLight> lights, size_t baked, const BrdfModel& model,
                             const std::vector<ParamValues>& perInstance);
 
-// The kinds of light among `lights`, as SL_SPEC_LIGHT_KINDS takes them (SL_LIGHTS_*).
-uint32_t lightKinds(std::span<const gpu::GpuLight> lights);
-
 // The viewpoint as SL_SPEC_VIEWER and GpuFrame::viewer hold it: V at P is normalize(xyz - w P).
 glm::vec4 viewerOf(const Camera& camera);
 

@@ -235,7 +235,8 @@ void RasterRenderer::setScene(const Scene& scene, const BrdfModel& model, const 
   scene_ = uploadScene(ctx_, scene, perInstance);
   const bool baked = policy_ == BakePolicy::Baked;
   RasterPipelineKey sceneKey;
-  sceneKey.features = sceneFeatures(scene, model, baked ? uint32_t(std::min<size_t>(scene_->lightList.size(), SL_MAX_BAKED_LIGHTS)) : 0);
+  sceneKey.features =
+    sceneFeatures(scene, model, baked ? uint32_t(std::min<size_t>(scene_->lightList.size(), SL_MAX_BAKED_LIGHTS)) : 0);
   sceneKey.sceneConstants = sceneConstants(*scene_, model, perInstance, policy_);
   groups_ = groupDraws(scene_->instanceFactors, baked ? std::max(maxFactorGroups_, 1u) : 0);
   if (!model_ || model_->file != model.file || model_->shader != model.shader || model_->measured != model.measured ||

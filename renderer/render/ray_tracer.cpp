@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <map>
@@ -284,8 +283,7 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   }
   // The parameters' tags and shared values are constants, as on the raster path. Its lights are
   // not: each baked light inlines the model and a shadow ray's trace once more, and on lavapipe that
-  // larger program cost more to build at every run than its folded constants saved (1.31 against
-  // 1.48 s of the default scene's draw).
+  // larger program took 30 ms more to build at every run and drew 15% slower (docs/raytrace.md).
   features.constants = sceneConstants(lights, 0, model, perInstance);
   lights.resize(SL_MAX_LIGHTS);  // the shaders declare the whole array
   uploadTextures(scene);
