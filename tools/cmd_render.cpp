@@ -435,8 +435,8 @@ void runRender(const RenderArgs& a)
     const RayScene& rs = tracer->rayScene();
     if (a.verbose && tracer->tracesDirectly())
       std::fprintf(stderr,
-                   "shadelab: %llu triangles and %llu spheres without a BVH: camera and shadow rays test their "
-                   "block's and light cell's candidates, other rays every primitive\n",
+                   "shadelab: %llu triangles and %llu spheres without a BVH: camera, shadow and sphere mirror rays "
+                   "test their block's, light cell's and sphere cell's candidates, other rays every primitive\n",
                    (unsigned long long)rs.triangles, (unsigned long long)rs.spheres);
     else if (a.verbose)
       std::fprintf(stderr, "shadelab: BVH of %llu triangles and %llu spheres: %zu nodes, depth %u, built in %.3f s\n",

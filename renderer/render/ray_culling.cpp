@@ -5,6 +5,8 @@
 #include <bit>
 #include <cmath>
 
+#include <tbb/parallel_for.h>
+
 namespace shadelab {
 
 namespace {
@@ -248,21 +250,29 @@ void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t
     }
 }
 
-// A point or spot light's cells: its cube's, face by face.
-void pointCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side, double margin, glm::uvec4* cells)
+// The rays from `apex` through each cell of a cube of `side` x `side` cells per face around it, as
+// slCubeCell finds a direction's: f(cell, its pyramid), face by face, row by row.
+template <typename F>
+void forEachCubeCell(glm::dvec3 apex, uint32_t side, F&& f)
 {
-  const glm::dvec3 apex(glm::vec3(light.positionType));
-  const std::vector<glm::uvec4> occluding = occluders(s, light, margin);
   const double slack = 2.0 * kCellSlack / side;
   for (int face = 0; face < SL_RAY_CULL_FACES; ++face)
     for (uint32_t y = 0; y < side; ++y)
       for (uint32_t x = 0; x < side; ++x) {
         const double u0 = -1.0 + 2.0 * x / side - slack, u1 = -1.0 + 2.0 * (x + 1) / side + slack;
         const double v0 = -1.0 + 2.0 * y / side - slack, v1 = -1.0 + 2.0 * (y + 1) / side + slack;
-        const Planes planes = pyramid(apex, {faceDirection(face, u0, v0), faceDirection(face, u1, v0),
-                                             faceDirection(face, u1, v1), faceDirection(face, u0, v1)});
-        cells[(face * side + y) * side + x] = shadowing(s, candidates(s, planes, margin), occluding);
+        f((face * side + y) * side + x, pyramid(apex, {faceDirection(face, u0, v0), faceDirection(face, u1, v0),
+                                                       faceDirection(face, u1, v1), faceDirection(face, u0, v1)}));
       }
+}
+
+// A point or spot light's cells: its cube's.
+void pointCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side, double margin, glm::uvec4* cells)
+{
+  const std::vector<glm::uvec4> occluding = occluders(s, light, margin);
+  forEachCubeCell(glm::dvec3(glm::vec3(light.positionType)), side, [&](uint32_t cell, const Planes& planes) {
+    cells[cell] = shadowing(s, candidates(s, planes, margin), occluding);
+  });
 }
 
 }  // namespace
@@ -287,6 +297,30 @@ LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> l
     else
       pointCells(scene, lights[i], side, margin, cells);
   }
+  return out;
+}
+
+std::vector<glm::uvec4> sphereCells(const DirectScene& scene)
+{
+  constexpr uint32_t side = SL_RAY_SPHERE_CELLS, perSphere = SL_RAY_CULL_FACES * side * side;
+  std::vector<glm::uvec4> out(std::max<size_t>(size_t(scene.spheres) * perSphere, 1), glm::uvec4(0u));
+  const double margin = marginFor(sceneScale(scene, {}));
+  // The sphere cells would be a third of the default scene's set-up on one thread.
+  tbb::parallel_for(uint32_t(0), scene.spheres, [&](uint32_t i) {
+    // A ray from a point within the sphere meets a primitive only if the ray from its centre in
+    // the same direction meets the primitive grown by the sphere's radius (its Minkowski sum).
+    const double grown = std::abs(double(scene.primitives.spheres[i].w)) + margin;
+    const glm::dvec3 centre = sphereCentre(scene, i);
+    forEachCubeCell(centre, side, [&](uint32_t cell, Planes planes) {
+      // A cell's directions are within 90 degrees of its middle one: the rays go forwards of the
+      // plane across it.
+      const int face = int(cell / (side * side));
+      const uint32_t x = cell % side, y = cell / side % side;
+      const glm::dvec3 axis = glm::normalize(faceDirection(face, -1.0 + (2.0 * x + 1.0) / side, -1.0 + (2.0 * y + 1.0) / side));
+      planes[4] = Plane(axis, -glm::dot(axis, centre));
+      out[size_t(i) * perSphere + cell] = candidates(scene, planes, grown);
+    });
+  });
   return out;
 }
 

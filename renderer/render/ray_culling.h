@@ -1,7 +1,7 @@
 // Which primitives of a directly traced scene a bundle of rays can hit (docs/raytrace.md,
-// "Candidates"): the camera rays of a block of pixels, their mirror rays off a plane mirror, and
-// the shadow rays towards a light that cross one cell of its light buffer (Haines and Greenberg
-// 1986). Each bundle lies in a pyramid or a prism; a primitive wholly outside one of its side planes
+// "Candidates"): the camera rays of a block of pixels, their mirror rays off a plane mirror, the
+// shadow rays towards a light that cross one cell of its light buffer (Haines and Greenberg 1986),
+// and the rays leaving a sphere in one cell of its cube of directions. Each bundle lies in a pyramid or a prism; a primitive wholly outside one of its side planes
 // is no candidate, nor, for shadow rays, one that cannot lie between the light and a primitive of
 // the cell.
 #pragma once
@@ -33,6 +33,10 @@ struct LightCells {
   uint32_t resolution = 0;
 };
 LightCells lightCells(const DirectScene& scene, std::span<const gpu::GpuLight> lights);
+
+// The cells of SL_BINDING_RAY_SPHERE_CELLS, sphere by sphere: the candidates of the rays that leave
+// from within the sphere in each cell's directions. No sphere, one empty cell.
+std::vector<glm::uvec4> sphereCells(const DirectScene& scene);
 
 // Per triangle of `scene` (whose primitives come from `rays`), the unit normal its mirror rays
 // reflect about wherever they leave it where it is a plane mirror: its three normals are one, along

@@ -161,6 +161,7 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, co
                                            {SL_BINDING_RAY_LIGHT_CELLS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_CAMERA_CELLS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_LIGHT_GRIDS, T::eUniformBuffer},
+                                           {SL_BINDING_RAY_SPHERE_CELLS, T::eUniformTexelBuffer},
                                            {SL_BINDING_LIGHTS, T::eUniformBuffer},
                                            {SL_BINDING_INSTANCES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_INSTANCE_UINTS, T::eUniformTexelBuffer},
@@ -308,6 +309,10 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   lightCells_ = texelBuffer(ctx_, cells.texels, "light buffers", nullptr, &lightCellView_);
   lightGrids_ = createBufferWith<glm::vec4>(ctx_, cells.axes, vk::BufferUsageFlagBits::eUniformBuffer);
   lightCellSide_ = cells.resolution;
+  // And its mirror rays off a sphere, their cell's of the sphere's cube of directions.
+  sphereCells_ =
+    texelBuffer(ctx_, features.direct ? sphereCells(directScene(directPrimitives_, features)) : std::vector{glm::uvec4(0u)},
+                "sphere cells", nullptr, &sphereCellView_);
   mirrorNormals_ = planeMirrorNormals(directScene(directPrimitives_, features), scene_, instances);
   instances_ = texelBuffer(ctx_, instances, "instances", &instanceView_, &instanceUintView_);
   params_ = texelBuffer(ctx_, params, "parameter sets", &paramView_);
@@ -428,6 +433,7 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_RAY_LIGHT_CELLS, lightCellView_);
   program.bind(SL_BINDING_RAY_CAMERA_CELLS, blockView);
   program.bind(SL_BINDING_RAY_LIGHT_GRIDS, lightGrids_);
+  program.bind(SL_BINDING_RAY_SPHERE_CELLS, sphereCellView_);
   program.bind(SL_BINDING_LIGHTS, lights_);
   program.bind(SL_BINDING_INSTANCES, instanceView_);
   program.bind(SL_BINDING_RAY_INSTANCE_UINTS, instanceUintView_);

@@ -97,6 +97,8 @@ private:
   Buffer lightCells_, lightGrids_;        // the lights' candidates (render/ray_culling.h)
   vk::raii::BufferView lightCellView_{nullptr};
   uint32_t lightCellSide_ = 1;
+  Buffer sphereCells_;  // the candidates of mirror rays off a sphere (render/ray_culling.h)
+  vk::raii::BufferView sphereCellView_{nullptr};
   // Per direct triangle the normal its mirror rays reflect about where it is a plane mirror, or 0.
   std::vector<glm::vec3> mirrorNormals_;
   Buffer texels_, textures_, instanceTextures_;

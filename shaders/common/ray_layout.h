@@ -70,9 +70,9 @@ using mat4 = glm::mat4;
 #define SL_RAY_DIRECT_TRIANGLES_AT SL_RAY_DIRECT_MAX
 #define SL_RAY_DIRECT_IDS (4u * SL_RAY_DIRECT_MAX)
 
-// A directly traced scene's camera rays, shadow rays and first mirror rays off a plane mirror test
-// only their candidates (render/ray_culling.h): a uvec4 of bits, the spheres' in x (0-31) and y
-// (32-63), the triangles' in z and w.
+// A directly traced scene's camera rays, shadow rays, first mirror rays off a plane mirror and
+// mirror rays off a sphere test only their candidates (render/ray_culling.h): a uvec4 of bits, the
+// spheres' in x (0-31) and y (32-63), the triangles' in z and w.
 // - SL_BINDING_RAY_LIGHT_CELLS: per light SL_RAY_CULL_FACES N^2 cells (N = GpuRayFrame.cull.w): a
 //   point or spot light's cube of N x N cells per face (+x, -x, +y, -y, +z, -z) around it, a
 //   directional light's grid of 2N x 2N across it;
@@ -80,12 +80,17 @@ using mat4 = glm::mat4;
 //   offset), vec4s 2i and 2i + 1 of a uniform buffer, which llvmpipe reads without a call;
 // - SL_BINDING_RAY_CAMERA_CELLS: two cells per block of SL_RAY_CULL_BLOCK x SL_RAY_CULL_BLOCK
 //   pixels, row by row from GpuRayFrame.cull.xy: its camera rays' candidates, and those of the
-//   mirror rays of its camera rays that hit a plane mirror (GpuRayFrame.mirrors).
+//   mirror rays of its camera rays that hit a plane mirror (GpuRayFrame.mirrors);
+// - SL_BINDING_RAY_SPHERE_CELLS: per sphere SL_RAY_CULL_FACES SL_RAY_SPHERE_CELLS^2 cells, a cube
+//   of directions as a point light's: the candidates of the rays that leave from within the sphere
+//   in the cell's directions (its mirror rays).
 #define SL_BINDING_RAY_LIGHT_CELLS 26
 #define SL_BINDING_RAY_CAMERA_CELLS 27
 #define SL_BINDING_RAY_LIGHT_GRIDS 28
+#define SL_BINDING_RAY_SPHERE_CELLS 29
 #define SL_RAY_CULL_BLOCK 16
 #define SL_RAY_CULL_FACES 6
+#define SL_RAY_SPHERE_CELLS 8
 
 // GpuRayPrimitive.ids.y for an analytic sphere (a triangle holds its first vertex index there).
 #define SL_RAY_SPHERE 0xffffffffu

@@ -40,6 +40,7 @@ layout(push_constant) uniform SlRayPushBlock { GpuRayPush slPush; };
 layout(set = 0, binding = SL_BINDING_RAY_LIGHT_CELLS) uniform usamplerBuffer slLightCells;
 layout(set = 0, binding = SL_BINDING_RAY_CAMERA_CELLS) uniform usamplerBuffer slCameraCells;
 layout(std140, set = 0, binding = SL_BINDING_RAY_LIGHT_GRIDS) uniform SlLightGridBlock { vec4 slLightGrids[2 * SL_MAX_LIGHTS]; };
+layout(set = 0, binding = SL_BINDING_RAY_SPHERE_CELLS) uniform usamplerBuffer slSphereCells;
 #endif
 layout(constant_id = SL_SPEC_RAY_SHADOWS) const bool slRayShadows = true;
 layout(constant_id = SL_SPEC_RAY_OUTPUT) const uint slRayOutput = SL_RAY_OUTPUT_RADIANCE;
@@ -102,19 +103,28 @@ vec3 slShadedNg = vec3(0.0, 0.0, 1.0);
 // The candidates of a shadow ray from o to light i: those of its light buffer's cell (ray_layout.h).
 // The cell is found in float, within a hundredth of a cell of the exact one: each cell's candidates
 // are those of the cell grown by that much (render/ray_culling.cpp).
-uvec4 slShadowCandidates(uint i, GpuLight light, vec3 o)
-{
 #if SL_RAY_DIRECT
-  uint side = slRay.cull.w;
-  int cells = int(i * SL_RAY_CULL_FACES * side * side);
-  // A point or spot light: the face of its cube the direction from it to o leaves through.
-  vec3 w = o - light.positionType.xyz, a = abs(w);
+// The cell of a cube of side x side cells per face (+x, -x, +y, -y, +z, -z) that direction w leaves
+// it through.
+uint slCubeCell(vec3 w, uint side)
+{
+  vec3 a = abs(w);
   bool xMajor = a.x >= a.y && a.x >= a.z, yMajor = !xMajor && a.y >= a.z;
   float major = xMajor ? w.x : yMajor ? w.y : w.z;
   vec2 uv = (xMajor ? w.yz : yMajor ? w.xz : w.xy) / abs(major);
   uint face = (xMajor ? 0u : yMajor ? 2u : 4u) + (major < 0.0 ? 1u : 0u);
   uvec2 c = uvec2(clamp(floor((uv * 0.5 + 0.5) * float(side)), vec2(0.0), vec2(float(side - 1u))));
-  uint cell = (face * side + c.y) * side + c.x;
+  return (face * side + c.y) * side + c.x;
+}
+#endif
+
+uvec4 slShadowCandidates(uint i, GpuLight light, vec3 o)
+{
+#if SL_RAY_DIRECT
+  uint side = slRay.cull.w;
+  int cells = int(i * SL_RAY_CULL_FACES * side * side);
+  // A point or spot light: the cell of its cube the direction from it to o leaves through.
+  uint cell = slCubeCell(o - light.positionType.xyz, side);
   // A directional light: the grid across it, its axes in cells per unit.
   vec4 U = slLightGrids[2u * i], V = slLightGrids[2u * i + 1u];
   uint grid = 2u * side;
@@ -148,6 +158,20 @@ bool slMirrorsFlat(SlHit h)
   return h.candidate >= SL_RAY_DIRECT_SPHERES && ((k < 32u ? slRay.mirrors.x >> (k & 31u) : slRay.mirrors.y >> (k & 31u)) & 1u) != 0u;
 #else
   return false;
+#endif
+}
+
+// The candidates of the mirror ray along r off hit h (at any depth): its block's mirror candidates
+// off a plane mirror that the camera ray hit, its cell's off a sphere, else every primitive.
+uvec4 slMirrorRayCandidates(SlHit h, uint depth, vec3 r)
+{
+  uvec4 other = depth == 1u && slMirrorsFlat(h) ? slMirrorCandidates : SL_RAY_EVERY;
+#if SL_RAY_DIRECT && SL_RAY_DIRECT_SPHERES > 0
+  const uint perSphere = SL_RAY_CULL_FACES * SL_RAY_SPHERE_CELLS * SL_RAY_SPHERE_CELLS;
+  uvec4 sphere = texelFetch(slSphereCells, int(h.candidate * perSphere + slCubeCell(r, SL_RAY_SPHERE_CELLS)));
+  return h.candidate < SL_RAY_DIRECT_SPHERES ? sphere : other;
+#else
+  return other;
 #endif
 }
 
@@ -316,7 +340,7 @@ vec4 slRadiance(vec2 pixelPosition)
     uint depth = stackDepth[top];
 #else
   // One path: the mirror ray of each hit. Its camera ray's and, off a flat triangle, its first
-  // mirror ray's candidates are its block's.
+  // mirror ray's candidates are its block's; a mirror ray's off a sphere, its cell's.
   vec3 weight = vec3(1.0);
   uvec4 candidates = slCameraCandidates;
   for (uint depth = 1u; depth <= slRay.image.w; ++depth) {
@@ -376,9 +400,9 @@ vec4 slRadiance(vec2 pixelPosition)
     weight *= mirror;
     if (!(slMax(weight) >= SL_RAY_BAILOUT))
       break;
-    candidates = depth == 1u && slMirrorsFlat(h) ? slMirrorCandidates : SL_RAY_EVERY;
     d = reflect(d, s.N);
     o = slLeave(s, d);
+    candidates = slMirrorRayCandidates(h, depth, d);
 #endif
   }
   return vec4(radiance, coverage);

@@ -1,6 +1,6 @@
-// The candidates of the ray tracer's camera blocks and light buffer cells (render/ray_culling.h): a
-// primitive that a ray of the bundle hits, in double precision, is always one of them, and they are
-// few. The images they give are tested against the BVH's in test_ray_tracer.cpp.
+// The candidates of the ray tracer's camera blocks, light buffer cells and sphere cells
+// (render/ray_culling.h): a primitive that a ray of the bundle hits, in double precision, is always
+// one of them, and they are few. The images they give are tested against the BVH's in test_ray_tracer.cpp.
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -96,6 +96,21 @@ int missed(const Prims& p, glm::dvec3 o, glm::dvec3 d, double tMax, const glm::u
 
 int count(const glm::uvec4& m) { return std::popcount(m.x) + std::popcount(m.y) + std::popcount(m.z) + std::popcount(m.w); }
 
+// The cell of a cube of side x side cells per face that direction w leaves through, in float as
+// slCubeCell (ray/raytrace.comp) finds it.
+uint32_t cubeCell(glm::vec3 w, uint32_t side)
+{
+  const glm::vec3 a = glm::abs(w);
+  const bool xMajor = a.x >= a.y && a.x >= a.z, yMajor = !xMajor && a.y >= a.z;
+  const float major = xMajor ? w.x : yMajor ? w.y : w.z;
+  const glm::vec2 uv = (xMajor ? glm::vec2(w.y, w.z) : yMajor ? glm::vec2(w.x, w.z) : glm::vec2(w.x, w.y)) / std::abs(major);
+  const uint32_t face = (xMajor ? 0u : yMajor ? 2u : 4u) + (major < 0.0f ? 1u : 0u);
+  const auto at = [&](float c) {
+    return uint32_t(std::clamp(std::floor((c * 0.5f + 0.5f) * float(side)), 0.0f, float(side - 1)));
+  };
+  return (face * side + at(uv.y)) * side + at(uv.x);
+}
+
 // The cell slShadowCandidates (ray/raytrace.comp) takes for a shadow ray from o, in float as there.
 uint32_t shaderCell(const LightCells& cells, size_t i, const gpu::GpuLight& light, glm::vec3 o)
 {
@@ -109,15 +124,7 @@ uint32_t shaderCell(const LightCells& cells, size_t i, const gpu::GpuLight& ligh
     };
     return uint32_t(first) + at(V) * 2 * side + at(U);
   }
-  const glm::vec3 w = o - glm::vec3(light.positionType), a = glm::abs(w);
-  const bool xMajor = a.x >= a.y && a.x >= a.z, yMajor = !xMajor && a.y >= a.z;
-  const float major = xMajor ? w.x : yMajor ? w.y : w.z;
-  const glm::vec2 uv = (xMajor ? glm::vec2(w.y, w.z) : yMajor ? glm::vec2(w.x, w.z) : glm::vec2(w.x, w.y)) / std::abs(major);
-  const uint32_t face = (xMajor ? 0u : yMajor ? 2u : 4u) + (major < 0.0f ? 1u : 0u);
-  const auto at = [&](float c) {
-    return uint32_t(std::clamp(std::floor((c * 0.5f + 0.5f) * float(side)), 0.0f, float(side - 1)));
-  };
-  return uint32_t(first) + (face * side + at(uv.y)) * side + at(uv.x);
+  return uint32_t(first) + cubeCell(o - glm::vec3(light.positionType), side);
 }
 
 gpu::GpuRayFrame frameFor(const Camera& camera, uint32_t w, uint32_t h, PixelFilter filter)
@@ -188,6 +195,43 @@ TEST(RayCulling, EveryPrimitiveAShadowRayHitsIsACandidateOfItsCell)
   EXPECT_EQ(wrong, 0) << "hits that were not candidates";
   // Culled: a shadow ray tests a fraction of the 64 primitives.
   EXPECT_LT(candidates / rays, 16.0);
+}
+
+TEST(RayCulling, EveryPrimitiveARayLeavingASphereHitsIsACandidateOfItsCell)
+{
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f), radius(0.02f, 0.8f);
+  Prims p;
+  for (int i = 0; i < 40; ++i)
+    p.sphere(glm::vec3(3.0f * unit(rng), 3.0f * unit(rng), 3.0f * unit(rng)), radius(rng));
+  for (int i = 0; i < 24; ++i) {
+    const glm::vec3 c(3.0f * unit(rng), 3.0f * unit(rng), 3.0f * unit(rng));
+    p.triangle(c, c + glm::vec3(unit(rng), unit(rng), unit(rng)), c + glm::vec3(unit(rng), unit(rng), unit(rng)));
+  }
+  const std::vector<glm::uvec4> cells = sphereCells(p.scene());
+  constexpr uint32_t side = SL_RAY_SPHERE_CELLS, perSphere = SL_RAY_CULL_FACES * side * side;
+  ASSERT_EQ(cells.size(), size_t(p.spheres) * perSphere);
+  // Mirror rays leave a sphere's surface just off it, outwards; refracted ones (and mirror rays
+  // inside a glass sphere) start within it and go any way.
+  int wrong = 0, rays = 0;
+  double candidates = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const uint32_t i = uint32_t(k) % p.spheres;
+    const glm::vec4 s = p.d.spheres[i];
+    const glm::vec3 n = glm::normalize(glm::vec3(unit(rng), unit(rng), unit(rng)));
+    const bool outwards = k % 4 != 0;
+    const glm::vec3 o = glm::vec3(s) + s.w * (outwards ? 1.0001f : 0.5f * (unit(rng) + 1.0f)) * n;
+    glm::vec3 d = glm::normalize(glm::vec3(unit(rng), unit(rng), unit(rng)));
+    if (outwards && glm::dot(d, n) < 0.0f) d = -d;
+    const glm::uvec4 mask = cells.at(i * perSphere + cubeCell(d, side));
+    candidates += count(mask);
+    ++rays;
+    wrong += missed(p, glm::dvec3(o), glm::dvec3(d), 1e30, mask);
+  }
+  EXPECT_EQ(wrong, 0) << "hits that were not candidates";
+  EXPECT_LT(candidates / rays, 32.0);
+  // No sphere: one empty cell.
+  EXPECT_EQ(sphereCells(Prims{}.scene()), std::vector<glm::uvec4>{glm::uvec4(0u)});
 }
 
 TEST(RayCulling, EveryPrimitiveACameraRayHitsIsACandidateOfItsBlock)
@@ -266,7 +310,12 @@ TEST(RayCulling, TheDefaultScenesRaysTestAFewOfItsPrimitives)
     used += double(n);
   }
   shadow /= used;
-  // Measured 2.5 and 1.0 of 27.
+  double mirror = 0;
+  for (const glm::uvec4& m : sphereCells(p.scene()))
+    mirror += count(m);
+  mirror /= double(p.spheres * SL_RAY_CULL_FACES * SL_RAY_SPHERE_CELLS * SL_RAY_SPHERE_CELLS);
+  // Measured 2.5, 1.0 and 5.2 (the sphere itself among them) of 27.
   EXPECT_LT(camera, 4.0);
   EXPECT_LT(shadow, 2.0);
+  EXPECT_LT(mirror, 7.0);
 }
