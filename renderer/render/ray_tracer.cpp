@@ -134,7 +134,8 @@ DirectScene directScene(const gpu::GpuRayDirect& primitives, const RayProgramSce
 // The scene's features select the program's code: a transmissive material makes paths branch
 // (SL_RAY_REFRACTION), a texture compiles the lookups in (SL_RAY_TEXTURED), an alphaMode MASK
 // tests triangle hits against it (SL_RAY_ALPHA_MASK). `constants` holds the light count and the
-// parameters' tags and shared values, as the raster path's (sceneConstants).
+// parameters' tags and shared values, as the raster path's (sceneConstants), and the kinds of
+// primitive that shadow rays can meet (SL_SPEC_RAY_SHADOW_KINDS).
 ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, const ProgramKey& key, const RayProgramScene& scene)
 {
   CompileOptions options = rayCompileOptions(ctx, scene);
@@ -309,6 +310,11 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   lightCells_ = texelBuffer(ctx_, cells.texels, "light buffers", nullptr, &lightCellView_);
   lightGrids_ = createBufferWith<glm::vec4>(ctx_, cells.axes, vk::BufferUsageFlagBits::eUniformBuffer);
   lightCellSide_ = cells.resolution;
+  // The kinds of primitive a shadow ray can meet there: the shader leaves out the other's loop.
+  uint32_t shadowKinds = features.direct ? 0u : SL_RAY_SHADOW_SPHERES | SL_RAY_SHADOW_TRIANGLES;
+  for (const glm::uvec4& c : cells.texels)
+    shadowKinds |= ((c.x | c.y) != 0u ? SL_RAY_SHADOW_SPHERES : 0u) | ((c.z | c.w) != 0u ? SL_RAY_SHADOW_TRIANGLES : 0u);
+  features.constants.emplace_back(SL_SPEC_RAY_SHADOW_KINDS, shadowKinds);
   // And its mirror rays off a sphere, their cell's of the sphere's cube of directions.
   sphereCells_ =
     texelBuffer(ctx_, features.direct ? sphereCells(directScene(directPrimitives_, features)) : std::vector{glm::uvec4(0u)},

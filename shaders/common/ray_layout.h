@@ -108,6 +108,12 @@ using mat4 = glm::mat4;
 // Whether the image takes IEEE half bits (bool; no AOVs): what a half EXR holds, so the host
 // converts nothing.
 #define SL_SPEC_RAY_HALF_IMAGE 13
+// What a directly traced scene's shadow rays can meet, from its light cells (SL_RAY_SHADOW_* bits):
+// the loop over a kind that no cell holds is left out, since llvmpipe runs a loop's body once even
+// where no lane has a candidate.
+#define SL_SPEC_RAY_SHADOW_KINDS 14
+#define SL_RAY_SHADOW_SPHERES 1u
+#define SL_RAY_SHADOW_TRIANGLES 2u
 #define SL_RAY_CENTRE_ONLY (-1)
 
 // What a render writes (SL_SPEC_RAY_OUTPUT), as RenderOptions::output.

@@ -23,6 +23,11 @@
 #ifndef SL_RAY_TRIANGLES
 #define SL_RAY_TRIANGLES 1
 #endif
+// What a directly traced shadow ray (anyHit) can meet (SL_RAY_SHADOW_* bits, ray_layout.h): the
+// including shader's constant, else both kinds.
+#ifndef SL_RAY_SHADOW_KINDS
+#define SL_RAY_SHADOW_KINDS (SL_RAY_SHADOW_SPHERES | SL_RAY_SHADOW_TRIANGLES)
+#endif
 
 // GpuBvhNode and GpuRayPrimitive arrays, one texel per vec4: 2 texels a node, 4 a primitive.
 layout(set = 0, binding = SL_BINDING_RAY_NODES) uniform samplerBuffer slNodeTexels;
@@ -135,32 +140,37 @@ bool slTraceAmong(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, uvec4 can
   hit.barycentrics = vec2(0.0);
   hit.primitive = 0u;
   uint closest = 0u;
+  // A shadow ray leaves out the loop over a kind of primitive that shadows nothing.
 #if SL_RAY_DIRECT_SPHERES > 0
   uvec2 m = candidates.xy;
-  [[dont_unroll]] while ((m.x | m.y) != 0u) {
-    uint i = slNextCandidate(m);
-    float t = slIntersectSphere(o, d, texelFetch(slDirectTexels, int(i)), tMin, hit.t);
-    bool closer = t < hit.t;
-    hit.t = closer ? t : hit.t;
-    closest = closer ? i : closest;
+  if (!anyHit || (SL_RAY_SHADOW_KINDS & SL_RAY_SHADOW_SPHERES) != 0u) {
+    [[dont_unroll]] while ((m.x | m.y) != 0u) {
+      uint i = slNextCandidate(m);
+      float t = slIntersectSphere(o, d, texelFetch(slDirectTexels, int(i)), tMin, hit.t);
+      bool closer = t < hit.t;
+      hit.t = closer ? t : hit.t;
+      closest = closer ? i : closest;
+    }
   }
 #endif
 #if SL_RAY_DIRECT_TRIANGLES > 0
   uvec2 n = candidates.zw;
-  [[dont_unroll]] while ((n.x | n.y) != 0u) {
-    uint i = slNextCandidate(n);
-    int at = int(SL_RAY_DIRECT_TRIANGLES_AT + 3u * i);
-    GpuRayPrimitive p = GpuRayPrimitive(texelFetch(slDirectTexels, at), texelFetch(slDirectTexels, at + 1),
-                                        texelFetch(slDirectTexels, at + 2), uvec4(0u));
-    vec2 uv;
-    float t = slIntersectTriangle(o, d, p, tMin, hit.t, uv);
-    bool closer = t < hit.t;
+  if (!anyHit || (SL_RAY_SHADOW_KINDS & SL_RAY_SHADOW_TRIANGLES) != 0u) {
+    [[dont_unroll]] while ((n.x | n.y) != 0u) {
+      uint i = slNextCandidate(n);
+      int at = int(SL_RAY_DIRECT_TRIANGLES_AT + 3u * i);
+      GpuRayPrimitive p = GpuRayPrimitive(texelFetch(slDirectTexels, at), texelFetch(slDirectTexels, at + 1),
+                                          texelFetch(slDirectTexels, at + 2), uvec4(0u));
+      vec2 uv;
+      float t = slIntersectTriangle(o, d, p, tMin, hit.t, uv);
+      bool closer = t < hit.t;
 #if SL_RAY_ALPHA_MASK
-    closer = closer && slRayAlphaPasses(slPrimitive(slDirectId(SL_RAY_DIRECT_SPHERES + i)), uv);
+      closer = closer && slRayAlphaPasses(slPrimitive(slDirectId(SL_RAY_DIRECT_SPHERES + i)), uv);
 #endif
-    hit.t = closer ? t : hit.t;
-    hit.barycentrics = closer ? uv : hit.barycentrics;
-    closest = closer ? SL_RAY_DIRECT_SPHERES + i : closest;
+      hit.t = closer ? t : hit.t;
+      hit.barycentrics = closer ? uv : hit.barycentrics;
+      closest = closer ? SL_RAY_DIRECT_SPHERES + i : closest;
+    }
   }
 #endif
   hit.primitive = slDirectId(closest);

@@ -19,6 +19,8 @@ layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) i
 #include "common/lighting.glsl"
 #include "common/fresnel.glsl"
 #include "common/pixel_sampling.h"
+layout(constant_id = SL_SPEC_RAY_SHADOW_KINDS) const uint slRayShadowKinds = SL_RAY_SHADOW_SPHERES | SL_RAY_SHADOW_TRIANGLES;
+#define SL_RAY_SHADOW_KINDS slRayShadowKinds
 #include "ray/intersect.glsl"
 #include "ray/textures.glsl"
 #define SL_RAY_TEXTURES 1

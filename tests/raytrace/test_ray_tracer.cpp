@@ -454,7 +454,7 @@ TEST_F(RayTracerTest, AHalfImageHoldsTheFloatImageAsHalves)
       differ += half(std::min(f.rgba[i], 65504.0f)).bits() != h.rgbaHalf[i];
     }
     EXPECT_EQ(differ, 0u) << name;
-    if (std::string(name) == "blinn-phong") EXPECT_GT(clamped, 0u) << "no value above half's largest";
+    if (std::string(name) == "blinn-phong") { EXPECT_GT(clamped, 0u) << "no value above half's largest"; }
   }
   const Scene plain = makeDefaultScene({.tessellation = 4});
   const BrdfModel lambert = resolveModel("lambert");
@@ -663,8 +663,9 @@ TEST_F(RayTracerTest, AlphaMasksCutOutWhatTheRasterPathCutsOutForEveryRay)
       const int expected = surface(a.at(x, y));
       ASSERT_EQ(surface(b.at(x, y)), expected) << "(" << x << ", " << y << ")";
       (expected ? cells : holes) += 1;
-      if (!expected)  // the wall, lit through the holes and around the quad
+      if (!expected) {  // the wall, lit through the holes and around the quad
         ASSERT_NEAR(b.at(x, y).g, a.at(x, y).g, 0.01 + 0.02 * a.at(x, y).g) << "(" << x << ", " << y << ")";
+      }
     }
   // The quad covers 2/3 of the view, half of it cut out.
   EXPECT_GT(cells, 1500u);
