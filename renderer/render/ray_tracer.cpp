@@ -75,15 +75,30 @@ struct ProgramKey {
 
 // What the scene gives the programs.
 struct RayProgramScene {
-  bool refraction = false;  // a material transmits
-  bool textured = false;    // a material has a texture
-  bool alphaMask = false;   // a material's alphaMode is MASK
+  bool refraction = false;     // a material transmits
+  bool textured = false;       // a material has a texture
+  bool alphaMask = false;      // a material's alphaMode is MASK
+  bool flatTriangles = false;  // every triangle's vertices share one normal, tangent and colour
   ConstantList constants;
   bool spheres = true, triangles = true;  // the scene has them (SL_RAY_SPHERES, SL_RAY_TRIANGLES)
   // Traced without the BVH (SL_RAY_DIRECT): at most SL_RAY_DIRECT_MAX primitives.
   bool direct = false;
   uint32_t directSpheres = 0, directTriangles = 0;
 };
+
+// Whether the three vertices of every triangle hold one normal, tangent and colour, bit for bit:
+// the shader then reads them from the first alone, with the same result.
+bool flatTriangles(const RayScene& rays)
+{
+  auto same = [](const gpu::GpuRayVertex& x, const gpu::GpuRayVertex& y) {
+    return std::memcmp(&x.normal, &y.normal, 3 * sizeof(float)) == 0 &&
+           std::memcmp(&x.tangent, &y.tangent, sizeof(glm::vec4)) == 0 && std::memcmp(&x.color, &y.color, sizeof(glm::vec4)) == 0;
+  };
+  return std::all_of(rays.primitives.begin(), rays.primitives.end(), [&](const gpu::GpuRayPrimitive& p) {
+    return p.ids.y == SL_RAY_SPHERE ||
+           (same(rays.vertices[p.ids.y], rays.vertices[p.ids.z]) && same(rays.vertices[p.ids.y], rays.vertices[p.ids.w]));
+  });
+}
 
 // Both programs' defines: the traversal's.
 CompileOptions rayCompileOptions(const Context& ctx, const RayProgramScene& scene)
@@ -133,7 +148,8 @@ DirectScene directScene(const gpu::GpuRayDirect& primitives, const RayProgramSce
 
 // The scene's features select the program's code: a transmissive material makes paths branch
 // (SL_RAY_REFRACTION), a texture compiles the lookups in (SL_RAY_TEXTURED), an alphaMode MASK
-// tests triangle hits against it (SL_RAY_ALPHA_MASK). `constants` holds the light count and the
+// tests triangle hits against it (SL_RAY_ALPHA_MASK), flat triangles read one vertex's shading
+// attributes (SL_RAY_FLAT_TRIANGLES). `constants` holds the light count and the
 // parameters' tags and shared values, as the raster path's (sceneConstants), and the kinds of
 // primitive that shadow rays can meet (SL_SPEC_RAY_SHADOW_KINDS).
 ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, const ProgramKey& key, const RayProgramScene& scene)
@@ -143,6 +159,7 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, co
   options.defines.emplace_back("SL_RAY_AOVS", key.aovs ? "1" : "0");
   options.defines.emplace_back("SL_RAY_REFRACTION", scene.refraction ? "1" : "0");
   options.defines.emplace_back("SL_RAY_TEXTURED", scene.textured ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_FLAT_TRIANGLES", scene.flatTriangles ? "1" : "0");
   options.virtualFiles.emplace_back("sl_brdf_model.glsl", brdfModelGlsl(model, key.math));
   const CompileResult r = compileEmbedded("ray/raytrace.comp", ShaderStage::Compute, options);
   if (!r.ok()) throw Error("model '" + model.name + "' does not compile for the ray tracer:\n" + r.errorText());
@@ -301,6 +318,7 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   vertices_ = texelBuffer(ctx_, scene_.vertices, "vertices", &vertexView_);
   features.spheres = scene_.spheres > 0;
   features.triangles = scene_.triangles > 0;
+  features.flatTriangles = flatTriangles(scene_);
   directPrimitives_ = directPrimitives(scene_, directLimit_, features);
   direct_ =
     texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives_}, "direct primitives", &directView_, &directIdView_);

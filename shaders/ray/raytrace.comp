@@ -10,6 +10,9 @@
 #include "common/ray_layout.h"
 layout(local_size_x = SL_RAY_LOCAL_SIZE_X, local_size_y = SL_RAY_LOCAL_SIZE_Y) in;
 #define SL_SHADOW_RAYS 1
+#ifndef SL_RAY_FLAT_TRIANGLES
+#define SL_RAY_FLAT_TRIANGLES 0
+#endif
 // The traversal's loops take up to half of lavapipe's 65535 (samplesPerDispatch in ray_tracer.cpp):
 // a model's loops get the other half.
 #define SL_BRDF_LOOP_LIMIT 32000u
@@ -214,13 +217,16 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     s.color = vec4(1.0);
   } else {
     GpuRayVertex a = slVertex(p.ids.y), b = slVertex(p.ids.z), c = slVertex(p.ids.w);
+    // Where every triangle's vertices share their normal, tangent and colour (SL_RAY_FLAT_TRIANGLES),
+    // those of the first stand for all three: the same values, fewer fetches (the others' serve the uv).
+    GpuRayVertex sb = SL_RAY_FLAT_TRIANGLES != 0 ? a : b, sc = SL_RAY_FLAT_TRIANGLES != 0 ? a : c;
     vec3 w = vec3(1.0 - h.barycentrics.x - h.barycentrics.y, h.barycentrics);
     s.P = p.a.xyz + h.barycentrics.x * p.b.xyz + h.barycentrics.y * p.c.xyz;
     s.Ng = slNormalizeOr(cross(p.b.xyz, p.c.xyz), vec3(0.0, 0.0, 1.0));
-    s.N = slNormalizeOr(w.x * a.normal.xyz + w.y * b.normal.xyz + w.z * c.normal.xyz, s.Ng);
+    s.N = slNormalizeOr(w.x * a.normal.xyz + w.y * sb.normal.xyz + w.z * sc.normal.xyz, s.Ng);
     s.uv = slRayUv(a, b, c, w);
-    s.color = w.x * a.color + w.y * b.color + w.z * c.color;
-    s.X = slTangentAlong(s.N, w.x * a.tangent.xyz + w.y * b.tangent.xyz + w.z * c.tangent.xyz);
+    s.color = w.x * a.color + w.y * sb.color + w.z * sc.color;
+    s.X = slTangentAlong(s.N, w.x * a.tangent.xyz + w.y * sb.tangent.xyz + w.z * sc.tangent.xyz);
     s.Y = cross(s.N, s.X) * (a.tangent.w < 0.0 ? -1.0 : 1.0);
   }
   // Seen from behind, a surface is shaded as its back (double-sided; closed meshes never show it).

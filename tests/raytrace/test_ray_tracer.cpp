@@ -611,6 +611,56 @@ TEST_F(RayTracerTest, TexturesMatchTheRasterPath)
   EXPECT_GT(compared, 2000u);
 }
 
+// A quad whose corners differ in colour (COLOR_0) and normal, under a directional light: the ray
+// tracer interpolates both across each triangle as the raster path does at Phong shading (a flat
+// triangle's vertices alike would be read from its first vertex alone, SL_RAY_FLAT_TRIANGLES).
+TEST_F(RayTracerTest, VertexColoursAndNormalsThatDifferAreInterpolatedAsTheRasterPathDoes)
+{
+  Scene s;
+  s.materials = {plainMaterial(glm::vec3(1.0f))};
+  Mesh quad = makePlane(2.0f, 2.0f, 1, 0);
+  ASSERT_EQ(quad.vertexCount(), 4u);
+  const glm::vec4 corners[4] = {
+    {1.0f, 0.2f, 0.1f, 1.0f}, {0.1f, 1.0f, 0.2f, 1.0f}, {0.2f, 0.1f, 1.0f, 1.0f}, {1.0f, 1.0f, 1.0f, 1.0f}};
+  quad.colors.assign(corners, corners + 4);
+  for (size_t v = 0; v < 4; ++v)
+    quad.normals[v] = glm::normalize(glm::vec3(0.4f * quad.positions[v].x, 0.4f * quad.positions[v].y, 1.0f));
+  s.meshes.push_back(quad);
+  s.instances.push_back(Instance{.mesh = 0});
+  Light sun;
+  sun.type = Light::Type::Directional;
+  sun.direction = glm::normalize(glm::vec3(0.5f, -0.3f, -1.0f));
+  sun.intensity = 2.0f;
+  s.lights = {sun};
+  Camera camera;
+  camera.cameraToWorld = glm::inverse(glm::lookAt(glm::vec3(0.0f, 0.0f, 3.0f), glm::vec3(0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+  const BrdfModel model = resolveModel("blinn-phong");
+  const auto params = instanceParams(s, model);
+  const uint32_t w = 96, h = 96;
+  RasterRenderer raster(ctx());
+  raster.setScene(s, model, params);
+  const RenderedImage a = raster.render(camera, RenderOptions{.width = w, .height = h, .shading = Shading::Phong});
+  const RenderedImage b = render(s, model, params, camera, {.width = w, .height = h, .maxDepth = 1, .shadows = false});
+  size_t compared = 0;
+  glm::vec3 lowest(1e30f), highest(0.0f);
+  for (uint32_t y = 1; y + 1 < h; ++y)
+    for (uint32_t x = 1; x + 1 < w; ++x) {
+      if (a.at(x, y).a != 1.0f || a.at(x - 1, y).a != 1.0f || a.at(x + 1, y).a != 1.0f || a.at(x, y - 1).a != 1.0f ||
+          a.at(x, y + 1).a != 1.0f)
+        continue;
+      ++compared;
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_NEAR(b.at(x, y)[k], a.at(x, y)[k], 0.01 + 0.02 * a.at(x, y)[k]) << "(" << x << ", " << y << ") channel " << k;
+        lowest[k] = std::min(lowest[k], b.at(x, y)[k]);
+        highest[k] = std::max(highest[k], b.at(x, y)[k]);
+      }
+    }
+  EXPECT_GT(compared, 2000u);
+  // The colours vary across the quad: each channel spans more than a factor of two.
+  for (int k = 0; k < 3; ++k)
+    EXPECT_GT(highest[k], 2.0f * lowest[k]) << "channel " << k;
+}
+
 // An alpha-masked quad (a 4 x 4 checker of alpha 0 and 1 in its base-colour texture, cutoff 0.5)
 // in front of a green wall, lit along the view: the ray tracer cuts out the same cells as the
 // raster path's discard, and its shadow rays pass through them, so the wall behind a hole is lit
