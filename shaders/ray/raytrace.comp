@@ -257,7 +257,11 @@ void slScatter(SlSurface s, vec3 d, GpuInstance inst, vec3 unlit, out vec3 local
 {
   vec3 V = -d;
   float c = max(dot(s.N, V), 0.0);
+#if SL_RAY_REFRACTION
   float T = clamp(inst.optics.x, 0.0, 1.0) * (1.0 - clamp(slMaterial.metallic, 0.0, 1.0));
+#else
+  const float T = 0.0;  // no material transmits: the instance's optics need no fetch
+#endif
   local = (1.0 - T) * slShadeToward(s.P, s.N, s.X, s.Y, V, unlit);
   mirror = slFresnelSchlick(c, slMaterialValue(SL_MAP_SPECULAR_COLOR));
   transmitted = vec3(0.0);
