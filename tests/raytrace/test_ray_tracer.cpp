@@ -487,6 +487,27 @@ bool refractRay(glm::dvec3 d, glm::dvec3 n, double etaRatio /* n_i / n_t */, glm
   return true;
 }
 
+// Where the raster image `a` covers a pixel and its four neighbours, the ray tracer's `b` matches
+// it within 0.01 + 2% per channel (the first mismatch is reported). Returns how many pixels.
+size_t expectNearAwayFromEdges(const RenderedImage& a, const RenderedImage& b)
+{
+  size_t compared = 0, wrong = 0;
+  for (uint32_t y = 1; y + 1 < a.height; ++y)
+    for (uint32_t x = 1; x + 1 < a.width; ++x) {
+      if (a.at(x, y).a != 1.0f || a.at(x - 1, y).a != 1.0f || a.at(x + 1, y).a != 1.0f || a.at(x, y - 1).a != 1.0f ||
+          a.at(x, y + 1).a != 1.0f)
+        continue;
+      ++compared;
+      for (int k = 0; k < 3; ++k) {
+        const bool near = std::abs(b.at(x, y)[k] - a.at(x, y)[k]) <= 0.01f + 0.02f * a.at(x, y)[k];
+        if (!near && wrong++ == 0)
+          ADD_FAILURE() << "(" << x << ", " << y << ") channel " << k << ": " << b.at(x, y)[k] << " against " << a.at(x, y)[k];
+      }
+    }
+  EXPECT_EQ(wrong, 0u) << "values off the raster path's";
+  return compared;
+}
+
 }  // namespace
 
 TEST_F(RayTracerTest, AGlassSphereInvertsTheImageBehindItAsSnellsLawPredicts)
@@ -598,17 +619,7 @@ TEST_F(RayTracerTest, TexturesMatchTheRasterPath)
   raster.setScene(s, model, params);
   const RenderedImage a = raster.render(camera, RenderOptions{.width = w, .height = h});
   const RenderedImage b = render(s, model, params, camera, {.width = w, .height = h, .maxDepth = 1, .shadows = false});
-  size_t compared = 0;
-  for (uint32_t y = 1; y + 1 < h; ++y)
-    for (uint32_t x = 1; x + 1 < w; ++x) {
-      if (a.at(x, y).a != 1.0f || a.at(x - 1, y).a != 1.0f || a.at(x + 1, y).a != 1.0f || a.at(x, y - 1).a != 1.0f ||
-          a.at(x, y + 1).a != 1.0f)
-        continue;
-      ++compared;
-      for (int k = 0; k < 3; ++k)
-        ASSERT_NEAR(b.at(x, y)[k], a.at(x, y)[k], 0.01 + 0.02 * a.at(x, y)[k]) << "(" << x << ", " << y << ") channel " << k;
-    }
-  EXPECT_GT(compared, 2000u);
+  EXPECT_GT(expectNearAwayFromEdges(a, b), 2000u);
 }
 
 // A quad whose corners differ in colour (COLOR_0) and normal, under a directional light: the ray
@@ -641,21 +652,14 @@ TEST_F(RayTracerTest, VertexColoursAndNormalsThatDifferAreInterpolatedAsTheRaste
   raster.setScene(s, model, params);
   const RenderedImage a = raster.render(camera, RenderOptions{.width = w, .height = h, .shading = Shading::Phong});
   const RenderedImage b = render(s, model, params, camera, {.width = w, .height = h, .maxDepth = 1, .shadows = false});
-  size_t compared = 0;
+  EXPECT_GT(expectNearAwayFromEdges(a, b), 2000u);
   glm::vec3 lowest(1e30f), highest(0.0f);
-  for (uint32_t y = 1; y + 1 < h; ++y)
-    for (uint32_t x = 1; x + 1 < w; ++x) {
-      if (a.at(x, y).a != 1.0f || a.at(x - 1, y).a != 1.0f || a.at(x + 1, y).a != 1.0f || a.at(x, y - 1).a != 1.0f ||
-          a.at(x, y + 1).a != 1.0f)
-        continue;
-      ++compared;
-      for (int k = 0; k < 3; ++k) {
-        ASSERT_NEAR(b.at(x, y)[k], a.at(x, y)[k], 0.01 + 0.02 * a.at(x, y)[k]) << "(" << x << ", " << y << ") channel " << k;
-        lowest[k] = std::min(lowest[k], b.at(x, y)[k]);
-        highest[k] = std::max(highest[k], b.at(x, y)[k]);
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x)
+      if (a.at(x, y).a == 1.0f) {
+        lowest = glm::min(lowest, glm::vec3(b.at(x, y)));
+        highest = glm::max(highest, glm::vec3(b.at(x, y)));
       }
-    }
-  EXPECT_GT(compared, 2000u);
   // The colours vary across the quad: each channel spans more than a factor of two.
   for (int k = 0; k < 3; ++k)
     EXPECT_GT(highest[k], 2.0f * lowest[k]) << "channel " << k;
