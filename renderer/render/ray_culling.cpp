@@ -251,7 +251,7 @@ void directionalCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t
 }
 
 // The rays from `apex` through each cell of a cube of `side` x `side` cells per face around it, as
-// slCubeCell finds a direction's: f(cell, its pyramid), face by face, row by row.
+// slCubeCell finds a direction's: f(cell, its pyramid, its middle direction), face by face, row by row.
 template <typename F>
 void forEachCubeCell(glm::dvec3 apex, uint32_t side, F&& f)
 {
@@ -261,8 +261,11 @@ void forEachCubeCell(glm::dvec3 apex, uint32_t side, F&& f)
       for (uint32_t x = 0; x < side; ++x) {
         const double u0 = -1.0 + 2.0 * x / side - slack, u1 = -1.0 + 2.0 * (x + 1) / side + slack;
         const double v0 = -1.0 + 2.0 * y / side - slack, v1 = -1.0 + 2.0 * (y + 1) / side + slack;
-        f((face * side + y) * side + x, pyramid(apex, {faceDirection(face, u0, v0), faceDirection(face, u1, v0),
-                                                       faceDirection(face, u1, v1), faceDirection(face, u0, v1)}));
+        const glm::dvec3 middle = faceDirection(face, -1.0 + (2.0 * x + 1.0) / side, -1.0 + (2.0 * y + 1.0) / side);
+        f((face * side + y) * side + x,
+          pyramid(apex, {faceDirection(face, u0, v0), faceDirection(face, u1, v0), faceDirection(face, u1, v1),
+                         faceDirection(face, u0, v1)}),
+          middle);
       }
 }
 
@@ -270,7 +273,7 @@ void forEachCubeCell(glm::dvec3 apex, uint32_t side, F&& f)
 void pointCells(const DirectScene& s, const gpu::GpuLight& light, uint32_t side, double margin, glm::uvec4* cells)
 {
   const std::vector<glm::uvec4> occluding = occluders(s, light, margin);
-  forEachCubeCell(glm::dvec3(glm::vec3(light.positionType)), side, [&](uint32_t cell, const Planes& planes) {
+  forEachCubeCell(glm::dvec3(glm::vec3(light.positionType)), side, [&](uint32_t cell, const Planes& planes, glm::dvec3) {
     cells[cell] = shadowing(s, candidates(s, planes, margin), occluding);
   });
 }
@@ -311,12 +314,10 @@ std::vector<glm::uvec4> sphereCells(const DirectScene& scene)
     // the same direction meets the primitive grown by the sphere's radius (its Minkowski sum).
     const double grown = std::abs(double(scene.primitives.spheres[i].w)) + margin;
     const glm::dvec3 centre = sphereCentre(scene, i);
-    forEachCubeCell(centre, side, [&](uint32_t cell, Planes planes) {
+    forEachCubeCell(centre, side, [&](uint32_t cell, Planes planes, glm::dvec3 middle) {
       // A cell's directions are within 90 degrees of its middle one: the rays go forwards of the
       // plane across it.
-      const int face = int(cell / (side * side));
-      const uint32_t x = cell % side, y = cell / side % side;
-      const glm::dvec3 axis = glm::normalize(faceDirection(face, -1.0 + (2.0 * x + 1.0) / side, -1.0 + (2.0 * y + 1.0) / side));
+      const glm::dvec3 axis = glm::normalize(middle);
       planes[4] = Plane(axis, -glm::dot(axis, centre));
       out[size_t(i) * perSphere + cell] = candidates(scene, planes, grown);
     });

@@ -1,9 +1,9 @@
 // Which primitives of a directly traced scene a bundle of rays can hit (docs/raytrace.md,
 // "Candidates"): the camera rays of a block of pixels, their mirror rays off a plane mirror, the
 // shadow rays towards a light that cross one cell of its light buffer (Haines and Greenberg 1986),
-// and the rays leaving a sphere in one cell of its cube of directions. Each bundle lies in a pyramid or a prism; a primitive wholly outside one of its side planes
-// is no candidate, nor, for shadow rays, one that cannot lie between the light and a primitive of
-// the cell.
+// and the rays leaving a sphere in one cell of its cube of directions. Each bundle lies in a
+// pyramid or a prism; a primitive wholly outside one of its side planes is no candidate, nor, for
+// shadow rays, one that cannot lie between the light and a primitive of the cell.
 #pragma once
 
 #include <span>

@@ -322,9 +322,10 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   directPrimitives_ = directPrimitives(scene_, directLimit_, features);
   direct_ =
     texelBuffer(ctx_, std::vector<gpu::GpuRayDirect>{directPrimitives_}, "direct primitives", &directView_, &directIdView_);
+  const DirectScene direct = directScene(directPrimitives_, features);
   // A directly traced scene's shadow rays test only their light buffer cell's candidates.
   LightCells cells{.texels = {glm::uvec4(0u)}, .axes = std::vector<glm::vec4>(2 * SL_MAX_LIGHTS), .resolution = 1};
-  if (features.direct) cells = lightCells(directScene(directPrimitives_, features), std::span(lights).first(lightCount_));
+  if (features.direct) cells = lightCells(direct, std::span(lights).first(lightCount_));
   lightCells_ = texelBuffer(ctx_, cells.texels, "light buffers", nullptr, &lightCellView_);
   lightGrids_ = createBufferWith<glm::vec4>(ctx_, cells.axes, vk::BufferUsageFlagBits::eUniformBuffer);
   lightCellSide_ = cells.resolution;
@@ -334,10 +335,9 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
     shadowKinds |= ((c.x | c.y) != 0u ? SL_RAY_SHADOW_SPHERES : 0u) | ((c.z | c.w) != 0u ? SL_RAY_SHADOW_TRIANGLES : 0u);
   features.constants.emplace_back(SL_SPEC_RAY_SHADOW_KINDS, shadowKinds);
   // And its mirror rays off a sphere, their cell's of the sphere's cube of directions.
-  sphereCells_ =
-    texelBuffer(ctx_, features.direct ? sphereCells(directScene(directPrimitives_, features)) : std::vector{glm::uvec4(0u)},
-                "sphere cells", nullptr, &sphereCellView_);
-  mirrorNormals_ = planeMirrorNormals(directScene(directPrimitives_, features), scene_, instances);
+  sphereCells_ = texelBuffer(ctx_, features.direct ? sphereCells(direct) : std::vector{glm::uvec4(0u)}, "sphere cells", nullptr,
+                             &sphereCellView_);
+  mirrorNormals_ = planeMirrorNormals(direct, scene_, instances);
   instances_ = texelBuffer(ctx_, instances, "instances", &instanceView_, &instanceUintView_);
   params_ = texelBuffer(ctx_, params, "parameter sets", &paramView_);
   lights_ = createBufferWith<gpu::GpuLight>(ctx_, lights, vk::BufferUsageFlagBits::eUniformBuffer);

@@ -172,8 +172,10 @@ uvec4 slMirrorRayCandidates(SlHit h, uint depth, vec3 r)
 {
   uvec4 other = depth == 1u && slMirrorsFlat(h) ? slMirrorCandidates : SL_RAY_EVERY;
 #if SL_RAY_DIRECT && SL_RAY_DIRECT_SPHERES > 0
+  // Fetched for every hit (llvmpipe runs both sides), so a triangle's index is clamped into the buffer.
   const uint perSphere = SL_RAY_CULL_FACES * SL_RAY_SPHERE_CELLS * SL_RAY_SPHERE_CELLS;
-  uvec4 sphere = texelFetch(slSphereCells, int(h.candidate * perSphere + slCubeCell(r, SL_RAY_SPHERE_CELLS)));
+  uint k = min(h.candidate, SL_RAY_DIRECT_SPHERES - 1u);
+  uvec4 sphere = texelFetch(slSphereCells, int(k * perSphere + slCubeCell(r, SL_RAY_SPHERE_CELLS)));
   return h.candidate < SL_RAY_DIRECT_SPHERES ? sphere : other;
 #else
   return other;
