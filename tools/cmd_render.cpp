@@ -58,6 +58,7 @@ struct RenderArgs {
   int64_t spp = 1;
   std::string filter = "gaussian";
   bool noShadows = false;
+  std::string instancing = "auto";
   std::string tile, region;  // --tile K/N, --region X0,Y0,X1,Y1
   std::string frames;        // --frames A:B
   std::optional<int64_t> frame;
@@ -300,7 +301,10 @@ void runRender(const RenderArgs& a)
     throw UsageError("--max-depth " + std::to_string(a.maxDepth) + ": expected 1 (camera rays only) to " +
                      std::to_string(kMaxRayDepth));
   checkSampling(a.spp, *filter);
-  if (!ray && (a.maxDepth != 4 || a.noShadows)) throw UsageError("--max-depth and --no-shadows apply to --renderer ray");
+  if (!ray && (a.maxDepth != 4 || a.noShadows || a.instancing != "auto"))
+    throw UsageError("--max-depth, --no-shadows and --instancing apply to --renderer ray");
+  if (a.instancing != "auto" && a.instancing != "on" && a.instancing != "off")
+    throw UsageError("--instancing " + a.instancing + ": expected auto, on or off");
   if (ray && (*shading != Shading::Phong || *interpolation != Interpolation::Perspective))
     throw UsageError(
       "--shading and --interpolation apply to --renderer raster: the ray tracer shades every hit with its "
@@ -430,7 +434,10 @@ void runRender(const RenderArgs& a)
                                 if (progress) std::fprintf(stderr, "\rshadelab: ray tracing %3d%%", int(done * 100.0 + 0.5));
                               }};
   if (ray) {
-    tracer.emplace(ctx);
+    tracer.emplace(ctx, SL_RAY_DIRECT_MAX,
+                   a.instancing == "on"    ? Instancing::On
+                   : a.instancing == "off" ? Instancing::Off
+                                           : Instancing::Auto);
     tracer->setScene(scene, model, params);
     const RayScene& rs = tracer->rayScene();
     if (a.verbose && tracer->tracesDirectly())
@@ -438,6 +445,13 @@ void runRender(const RenderArgs& a)
                    "shadelab: %llu triangles and %llu spheres without a BVH: camera, shadow and sphere mirror rays "
                    "test their block's, light cell's and sphere cell's candidates, other rays every primitive\n",
                    (unsigned long long)rs.triangles, (unsigned long long)rs.spheres);
+    else if (a.verbose && rs.instanced())
+      std::fprintf(stderr,
+                   "shadelab: two-level BVH: %zu instances over %llu meshes' bottom BVHs, %llu triangles (%llu stored) "
+                   "and %llu spheres: %zu nodes, depth %u, built in %.3f s\n",
+                   rs.records.size(), (unsigned long long)rs.meshes, (unsigned long long)rs.triangles,
+                   (unsigned long long)rs.storedTriangles, (unsigned long long)rs.spheres, rs.nodes.size(), rs.depth,
+                   rs.buildSeconds);
     else if (a.verbose)
       std::fprintf(stderr, "shadelab: BVH of %llu triangles and %llu spheres: %zu nodes, depth %u, built in %.3f s\n",
                    (unsigned long long)rs.triangles, (unsigned long long)rs.spheres, rs.nodes.size(), rs.depth, rs.buildSeconds);
@@ -607,6 +621,11 @@ void addRenderCommand(CLI::App& app)
   cmd->add_option("--spp", args->spp, "Samples per pixel, anti-aliasing at every shading frequency (1: the pixel's centre)")
     ->capture_default_str();
   cmd->add_option("--filter", args->filter, "Pixel reconstruction filter: box, tent, gaussian or mitchell (docs/sampling.md)")
+    ->capture_default_str();
+  cmd
+    ->add_option("--instancing", args->instancing,
+                 "Ray tracer: auto, on or off: meshes once each under a BVH of their instances (auto: where that holds "
+                 "at most half the triangles)")
     ->capture_default_str();
   cmd->add_flag("--no-shadows", args->noShadows,
                 "Ray tracer: no shadow rays (every light reaches every point, as in the raster path)");

@@ -1,5 +1,6 @@
-// The scene as the ray tracer holds it: world-space triangles and analytic spheres in one BVH, the
-// world-space vertices their hits interpolate (docs/raytrace.md).
+// The scene as the ray tracer holds it: triangles and analytic spheres in BVHs, and the vertices
+// their hits interpolate (docs/raytrace.md). Flat, every instance in world space in one BVH; or in
+// two levels (instancing), each mesh's triangles once in its object space under a BVH of instances.
 #pragma once
 
 #include <cstdint>
@@ -11,19 +12,31 @@
 
 namespace shadelab {
 
+// Whether meshes are traced in two levels: Auto where that holds at most half the triangles that
+// flattening would (scenes of many copies) and the scene is too large to be traced without a BVH.
+enum class Instancing { Auto, Off, On };
+
 // Host memory the device imports where it can (HostVector): the ray tracer's buffers are these.
 struct RayScene {
+  // Flat: one BVH, nodes[0] its root. Two levels: the top BVH first, over `records`, then the
+  // bottom ones, each record's root a node of this array.
   HostVector<gpu::GpuBvhNode> nodes;
-  HostVector<gpu::GpuRayPrimitive> primitives;  // in BVH leaf order
+  HostVector<gpu::GpuRayPrimitive> primitives;  // in each BVH's leaf order
   HostVector<gpu::GpuRayVertex> vertices;
-  uint64_t triangles = 0, spheres = 0;
-  uint32_t depth = 0;         // the BVH's
-  double buildSeconds = 0.0;  // the BVH build alone
+  std::vector<gpu::GpuRayRecord> records;  // in the top BVH's leaf order; empty when flat
+  uint64_t triangles = 0, spheres = 0;     // in the scene, every instance's
+  uint64_t storedTriangles = 0;            // in the BVHs: a mesh's once in two levels
+  uint64_t meshes = 0;                     // two levels: the meshes' bottom BVHs
+  uint32_t depth = 0;                      // the deepest leaf's; in two levels the top's and a bottom's added
+  double buildSeconds = 0.0;               // the BVHs' builds alone
+  bool instanced() const { return !records.empty(); }
 };
 
-// Flattens every instance into world space: a mesh with a sphereRadius under a similarity transform
-// (rotation, uniform scale, translation) becomes one analytic sphere, every other mesh its
-// triangles (degenerate ones dropped: no ray hits them). Then builds the BVH (buildBvh).
-RayScene buildRayScene(const Scene& scene);
+// A mesh with a sphereRadius under a similarity transform (rotation, uniform scale, translation)
+// becomes one analytic sphere, every other mesh its triangles (degenerate ones dropped: no ray hits
+// them). Flat, every instance is moved into world space; in two levels, an instance of a mesh under
+// an invertible transform is a record of the mesh's bottom BVH, and the spheres and the rest are in
+// world space under the identity's record. Then builds the BVHs (buildBvh).
+RayScene buildRayScene(const Scene& scene, Instancing instancing = Instancing::Auto);
 
 }  // namespace shadelab

@@ -84,6 +84,7 @@ struct RayProgramScene {
   // Traced without the BVH (SL_RAY_DIRECT): at most SL_RAY_DIRECT_MAX primitives.
   bool direct = false;
   uint32_t directSpheres = 0, directTriangles = 0;
+  bool instanced = false;  // two levels (SL_RAY_INSTANCED)
 };
 
 // Whether the three vertices of every triangle hold one normal, tangent and colour, bit for bit:
@@ -110,6 +111,7 @@ CompileOptions rayCompileOptions(const Context& ctx, const RayProgramScene& scen
   options.defines.emplace_back("SL_RAY_DIRECT_TRIANGLES", std::to_string(scene.directTriangles));
   options.defines.emplace_back("SL_RAY_SPHERES", scene.spheres ? "1" : "0");
   options.defines.emplace_back("SL_RAY_TRIANGLES", scene.triangles ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_INSTANCED", scene.instanced ? "1" : "0");
   return options;
 }
 
@@ -118,7 +120,7 @@ CompileOptions rayCompileOptions(const Context& ctx, const RayProgramScene& scen
 gpu::GpuRayDirect directPrimitives(const RayScene& scene, uint32_t limit, RayProgramScene& program)
 {
   gpu::GpuRayDirect d{};
-  program.direct = scene.primitives.size() <= limit;
+  program.direct = !scene.instanced() && scene.primitives.size() <= limit;
   if (!program.direct) return d;
   std::vector<uint32_t> order;
   for (int spheres = 1; spheres >= 0; --spheres)
@@ -187,6 +189,8 @@ ComputeProgram buildRenderProgram(const Context& ctx, const BrdfModel& model, co
                                            {SL_BINDING_RAY_NODES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVE_IDS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_RECORDS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_RECORD_IDS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_VERTICES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_TEXELS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_TEXTURES, T::eUniformTexelBuffer},
@@ -213,6 +217,8 @@ ComputeProgram buildQueryProgram(const Context& ctx, const RayProgramScene& scen
                                            {SL_BINDING_RAY_NODES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVES, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_PRIMITIVE_IDS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_RECORDS, T::eUniformTexelBuffer},
+                                           {SL_BINDING_RAY_RECORD_IDS, T::eUniformTexelBuffer},
                                            {SL_BINDING_RAY_QUERIES}},
                               .pushConstantSize = sizeof(gpu::GpuRayQueryPush),
                               .basePushOffset = offsetof(gpu::GpuRayQueryPush, base),
@@ -267,9 +273,10 @@ struct RayTracer::Programs {
   std::optional<ComputeProgram> query;
 };
 
-RayTracer::RayTracer(const Context& ctx, uint32_t directLimit)
+RayTracer::RayTracer(const Context& ctx, uint32_t directLimit, Instancing instancing)
     : ctx_(ctx),
       directLimit_(std::min<uint32_t>(directLimit, SL_RAY_DIRECT_MAX)),
+      instancing_(instancing),
       loops_(ctx),
       measured_(ctx),
       programs_(std::make_unique<Programs>())
@@ -312,10 +319,13 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   nodes_ = Buffer();
   primitives_ = Buffer();
   vertices_ = Buffer();
-  scene_ = buildRayScene(scene);
+  scene_ = buildRayScene(scene, instancing_);
   nodes_ = texelBuffer(ctx_, scene_.nodes, "BVH nodes", &nodeView_);
   primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", &primitiveView_, &primitiveIdView_);
   vertices_ = texelBuffer(ctx_, scene_.vertices, "vertices", &vertexView_);
+  features.instanced = scene_.instanced();
+  records_ = texelBuffer(ctx_, scene_.instanced() ? scene_.records : std::vector<gpu::GpuRayRecord>(1), "instance records",
+                         &recordView_, &recordIdView_);
   features.spheres = scene_.spheres > 0;
   features.triangles = scene_.triangles > 0;
   features.flatTriangles = flatTriangles(scene_);
@@ -465,6 +475,8 @@ RenderedImage RayTracer::render(const Camera& camera, const RayRenderOptions& o)
   program.bind(SL_BINDING_RAY_NODES, nodeView_);
   program.bind(SL_BINDING_RAY_PRIMITIVES, primitiveView_);
   program.bind(SL_BINDING_RAY_PRIMITIVE_IDS, primitiveIdView_);
+  program.bind(SL_BINDING_RAY_RECORDS, recordView_);
+  program.bind(SL_BINDING_RAY_RECORD_IDS, recordIdView_);
   program.bind(SL_BINDING_RAY_VERTICES, vertexView_);
   program.bind(SL_BINDING_RAY_TEXELS, texelView_);
   program.bind(SL_BINDING_RAY_TEXTURES, textureView_);
@@ -578,6 +590,8 @@ std::vector<RayHit> RayTracer::trace(std::span<const Ray> rays, bool anyHit)
   program.bind(SL_BINDING_RAY_NODES, nodeView_);
   program.bind(SL_BINDING_RAY_PRIMITIVES, primitiveView_);
   program.bind(SL_BINDING_RAY_PRIMITIVE_IDS, primitiveIdView_);
+  program.bind(SL_BINDING_RAY_RECORDS, recordView_);
+  program.bind(SL_BINDING_RAY_RECORD_IDS, recordIdView_);
   program.bind(SL_BINDING_RAY_QUERIES, buffer);
   program.run(uint32_t(rays.size()), gpu::GpuRayQueryPush{.count = uint32_t(rays.size()), .anyHit = anyHit ? 1u : 0u});
   std::memcpy(queries.data(), buffer.mapped, bytes);

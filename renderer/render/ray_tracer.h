@@ -54,8 +54,9 @@ struct RayHit {
 class RayTracer {
 public:
   // Scenes of at most `directLimit` primitives (SL_RAY_DIRECT_MAX at most) are traced without their
-  // BVH; tests pass 0 to trace every scene through it.
-  explicit RayTracer(const Context& ctx, uint32_t directLimit = SL_RAY_DIRECT_MAX);
+  // BVH; tests pass 0 to trace every scene through it. `instancing` chooses between one BVH and two
+  // levels (buildRayScene); a scene traced in two levels is never traced directly.
+  explicit RayTracer(const Context& ctx, uint32_t directLimit = SL_RAY_DIRECT_MAX, Instancing instancing = Instancing::Auto);
   ~RayTracer();
   RayTracer(const RayTracer&) = delete;
   RayTracer& operator=(const RayTracer&) = delete;
@@ -82,6 +83,7 @@ private:
   void uploadTextures(const Scene& scene);
   const Context& ctx_;
   uint32_t directLimit_;
+  Instancing instancing_;
   LoopReport loops_;
   MeasuredBuffer measured_;  // a measured model's table (SL_BINDING_MEASURED)
   RayScene scene_;
@@ -93,6 +95,8 @@ private:
   vk::raii::BufferView nodeView_{nullptr}, primitiveView_{nullptr}, primitiveIdView_{nullptr};
   vk::raii::BufferView vertexView_{nullptr}, instanceView_{nullptr}, instanceUintView_{nullptr}, paramView_{nullptr};
   vk::raii::BufferView directView_{nullptr}, directIdView_{nullptr};
+  Buffer records_;  // two levels: the top BVH's records
+  vk::raii::BufferView recordView_{nullptr}, recordIdView_{nullptr};
   gpu::GpuRayDirect directPrimitives_{};  // what direct_ holds
   Buffer lightCells_, lightGrids_;        // the lights' candidates (render/ray_culling.h)
   vk::raii::BufferView lightCellView_{nullptr};

@@ -92,6 +92,16 @@ using mat4 = glm::mat4;
 #define SL_RAY_CULL_FACES 6
 #define SL_RAY_SPHERE_CELLS 8
 
+// Scenes that draw meshes many times are traced through two levels (SL_RAY_INSTANCED,
+// render/ray_scene.h): the nodes' first BVH, the top, has GpuRayRecords in its leaves, each a
+// bottom BVH (its root a node of the same buffer) under a transform. A mesh's bottom BVH holds its
+// triangles in its object space once for all its instances; the world record, its transforms the
+// identity, holds the analytic spheres and what is not instanced, in world space.
+#define SL_BINDING_RAY_RECORDS 30
+#define SL_BINDING_RAY_RECORD_IDS 31
+// GpuRayRecord.ids.y of the world record: its primitives' ids.x name their instances.
+#define SL_RAY_PER_PRIMITIVE 0xffffffffu
+
 // GpuRayPrimitive.ids.y for an analytic sphere (a triangle holds its first vertex index there).
 #define SL_RAY_SPHERE 0xffffffffu
 
@@ -132,8 +142,8 @@ struct GpuBvhNode {
   vec4 hi;
 };
 
-// A primitive in BVH leaf order. Triangle: a = p0, b = p1 - p0, c = p2 - p0 (world space), (a.w, b.w,
-// c.w) = b x c, ids = (instance,
+// A primitive in BVH leaf order. Triangle: a = p0, b = p1 - p0, c = p2 - p0 (world space, or its
+// record's object space), (a.w, b.w, c.w) = b x c, ids = (instance, or 0 in a mesh's bottom BVH,
 // first vertex, second, third) into the vertex buffer. Sphere: a = (world centre, radius), ids = (instance,
 // SL_RAY_SPHERE, 0, 0).
 struct GpuRayPrimitive {
@@ -152,7 +162,17 @@ struct GpuRayDirect {
   uvec4 ids[SL_RAY_DIRECT_MAX / 4];
 };
 
-// A world-space vertex: position (w: u), normal (w: v), tangent (w: bitangent sign), COLOR_0.
+// A bottom BVH under a transform: the rows of the affine maps from world to object space and back
+// (p' = (dot(row0, (p, 1)), dot(row1, (p, 1)), dot(row2, (p, 1)))), ids = (the bottom BVH's root
+// node, the scene instance or SL_RAY_PER_PRIMITIVE, 0, 0). Read as texels through an RGBA32F and
+// an RGBA32UI view.
+struct GpuRayRecord {
+  vec4 worldToObject[3];
+  vec4 objectToWorld[3];
+  uvec4 ids;
+};
+
+// A vertex in world space (in a record's object space for a mesh's bottom BVH): position (w: u), normal (w: v), tangent (w: bitangent sign), COLOR_0.
 struct GpuRayVertex {
   vec4 position;
   vec4 normal;
@@ -227,6 +247,7 @@ struct GpuRayQueryPush {
 static_assert(sizeof(GpuBvhNode) == 32);
 static_assert(sizeof(GpuRayPrimitive) == 64);
 static_assert(sizeof(GpuRayVertex) == 64);
+static_assert(sizeof(GpuRayRecord) == 7 * sizeof(vec4));
 static_assert(sizeof(GpuRayFrame) == 2 * sizeof(mat4) + 7 * sizeof(vec4));
 static_assert(sizeof(GpuRayQuery) == 64);
 static_assert(sizeof(GpuRayDirect) == 16 * 17 * SL_RAY_DIRECT_MAX / 4);

@@ -4,6 +4,7 @@
 // the subgroup traverses as one packet. SL_RAY_DIRECT 1: no BVH, a ray tests those of the
 // SL_RAY_DIRECT_SPHERES spheres and SL_RAY_DIRECT_TRIANGLES triangles of GpuRayDirect that are its
 // candidates (slTraceAmong), or all of them (slTrace).
+// SL_RAY_INSTANCED 1: the BVH has two levels, a top one over GpuRayRecords and their bottom ones.
 // SL_RAY_ALPHA_MASK 1 (the including shader defines slRayAlphaPasses): a triangle hit where the
 // material's alpha mask cuts the surface out is no hit.
 #ifndef SL_RAY_INTERSECT_GLSL
@@ -14,6 +15,9 @@
 #endif
 #ifndef SL_RAY_DIRECT
 #define SL_RAY_DIRECT 0
+#endif
+#ifndef SL_RAY_INSTANCED
+#define SL_RAY_INSTANCED 0
 #endif
 // Whether the scene has analytic spheres and triangles: a leaf tests only the kinds there are
 // (llvmpipe would run both tests for every primitive).
@@ -52,11 +56,14 @@ struct SlHit {
   vec2 barycentrics;  // triangles: of the second and third vertex
   uint primitive;     // in leaf order
   uint candidate;     // directly traced: its bit in a candidate mask (triangles after the spheres)
+  uint record;        // two levels: the GpuRayRecord it is under
+  uint instance;      // two levels: the scene instance
 };
 
 #if SL_RAY_ALPHA_MASK
-// Whether the surface is there at a triangle hit (barycentrics `uv`): false where an alpha mask cuts it out.
-bool slRayAlphaPasses(GpuRayPrimitive p, vec2 uv);
+// Whether the surface of `instance` is there at a triangle hit (barycentrics `uv`): false where an
+// alpha mask cuts it out.
+bool slRayAlphaPasses(GpuRayPrimitive p, uint instance, vec2 uv);
 #endif
 
 // The slab test with the exit scaled up by 1 + 2 gamma(3) (Ize 2013), so a ray along a box's face is
@@ -74,8 +81,9 @@ bool slHitsBox(vec3 o, vec3 invD, float tMin, float tMax, vec3 lo, vec3 hi)
 // origin far from a small triangle, Moller-Trumbore's o - p0 loses the barycentrics' precision to
 // cancellation (1e-3 at 700 triangle sizes away); here they keep what the hit point's float
 // coordinates hold. n = p.a.w, p.b.w, p.c.w: the unnormalised normal e1 x e2. Returns t in
-// (tMin, tMax), or tMax when it misses.
-float slIntersectTriangle(vec3 o, vec3 d, GpuRayPrimitive p, float tMin, float tMax, out vec2 uv)
+// (tMin, tMax), or tMax when it misses. The barycentrics may be `slack` outside the triangle
+// (a bottom BVH's, which closes the cracks between its triangles).
+float slIntersectTriangle(vec3 o, vec3 d, GpuRayPrimitive p, float tMin, float tMax, float slack, out vec2 uv)
 {
   vec3 n = vec3(p.a.w, p.b.w, p.c.w);
   float t = dot(p.a.xyz - o, n) / dot(d, n);
@@ -84,7 +92,7 @@ float slIntersectTriangle(vec3 o, vec3 d, GpuRayPrimitive p, float tMin, float t
   float u = dot(cross(w, p.c.xyz), n) * inv;
   float v = dot(cross(p.b.xyz, w), n) * inv;
   uv = vec2(u, v);
-  return u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > tMin && t < tMax ? t : tMax;
+  return u >= -slack && v >= -slack && u + v <= 1.0 + slack && t > tMin && t < tMax ? t : tMax;
 }
 
 // The nearer root of |o + t d - c|^2 = r^2 in (tMin, tMax), else tMax; the discriminant in the form
@@ -139,6 +147,8 @@ bool slTraceAmong(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, uvec4 can
   hit.t = tMax;
   hit.barycentrics = vec2(0.0);
   hit.primitive = 0u;
+  hit.record = 0u;
+  hit.instance = 0u;
   uint closest = 0u;
   // A shadow ray leaves out the loop over a kind of primitive that shadows nothing.
 #if SL_RAY_DIRECT_SPHERES > 0
@@ -162,10 +172,11 @@ bool slTraceAmong(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, uvec4 can
       GpuRayPrimitive p = GpuRayPrimitive(texelFetch(slDirectTexels, at), texelFetch(slDirectTexels, at + 1),
                                           texelFetch(slDirectTexels, at + 2), uvec4(0u));
       vec2 uv;
-      float t = slIntersectTriangle(o, d, p, tMin, hit.t, uv);
+      float t = slIntersectTriangle(o, d, p, tMin, hit.t, 0.0, uv);
       bool closer = t < hit.t;
 #if SL_RAY_ALPHA_MASK
-      closer = closer && slRayAlphaPasses(slPrimitive(slDirectId(SL_RAY_DIRECT_SPHERES + i)), uv);
+      GpuRayPrimitive q = slPrimitive(slDirectId(SL_RAY_DIRECT_SPHERES + i));
+      closer = closer && slRayAlphaPasses(q, q.ids.x, uv);
 #endif
       hit.t = closer ? t : hit.t;
       hit.barycentrics = closer ? uv : hit.barycentrics;
@@ -184,21 +195,19 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
   return slTraceAmong(o, d, tMin, tMax, anyHit, SL_RAY_EVERY, hit);
 }
 #else
-// The closest primitive along o + t d with t in (tMin, tMax), or with anyHit the first found (shadow
-// rays). Returns false on a miss.
-bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
+// The BVH from node `root` along o + t d with t in (tMin, hit.t): the closest primitive, or with
+// anyHit the first found (shadow rays), into `hit`. Returns whether it found one. `instance` is
+// the primitives' (SL_RAY_PER_PRIMITIVE: their ids.x), for the alpha mask. Two levels: a mesh's
+// triangle admits barycentrics `slack` times its ids.x outside it.
+bool slTraverse(uint root, vec3 o, vec3 d, float tMin, bool anyHit, uint instance, float slack, inout SlHit hit)
 {
   // A zero component would make 0 * inf a NaN in the slab test.
   vec3 safe = mix(d, vec3(1e-30), lessThan(abs(d), vec3(1e-30)));
   vec3 invD = 1.0 / safe;
-  hit.t = tMax;
-  hit.barycentrics = vec2(0.0);
-  hit.primitive = 0u;
-  hit.candidate = 0u;
   bool found = false;
   uint stack[SL_RAY_STACK_SIZE];
   int top = 0;
-  stack[top++] = 0u;
+  stack[top++] = root;
   while (top > 0) {
     uint id = stack[--top];
     GpuBvhNode node = slNode(id);
@@ -220,16 +229,17 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
       for (uint i = link; i < link + count; ++i) {
         GpuRayPrimitive p = slPrimitive(i);
         vec2 uv = vec2(0.0);
+        float within = SL_RAY_INSTANCED != 0 ? slack * uintBitsToFloat(p.ids.x) : 0.0;
 #if SL_RAY_SPHERES && SL_RAY_TRIANGLES
         float t = p.ids.y == SL_RAY_SPHERE ? slIntersectSphere(o, d, p.a, tMin, hit.t)
-                                           : slIntersectTriangle(o, d, p, tMin, hit.t, uv);
+                                           : slIntersectTriangle(o, d, p, tMin, hit.t, within, uv);
 #elif SL_RAY_SPHERES
         float t = slIntersectSphere(o, d, p.a, tMin, hit.t);
 #else
-        float t = slIntersectTriangle(o, d, p, tMin, hit.t, uv);
+        float t = slIntersectTriangle(o, d, p, tMin, hit.t, within, uv);
 #endif
 #if SL_RAY_ALPHA_MASK
-        if (t < hit.t && p.ids.y != SL_RAY_SPHERE && !slRayAlphaPasses(p, uv))
+        if (t < hit.t && p.ids.y != SL_RAY_SPHERE && !slRayAlphaPasses(p, instance == SL_RAY_PER_PRIMITIVE ? p.ids.x : instance, uv))
           t = hit.t;
 #endif
         if (t < hit.t) {
@@ -256,6 +266,87 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
   }
   return found;
 }
+
+#if SL_RAY_INSTANCED
+layout(set = 0, binding = SL_BINDING_RAY_RECORDS) uniform samplerBuffer slRecordTexels;
+layout(set = 0, binding = SL_BINDING_RAY_RECORD_IDS) uniform usamplerBuffer slRecordIdTexels;
+
+// The top BVH, whose leaves hold records: a record's bottom BVH is traversed with the ray moved into
+// its object space. The direction is not normalised there, so t is the same along both.
+bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
+{
+  vec3 safe = mix(d, vec3(1e-30), lessThan(abs(d), vec3(1e-30)));
+  vec3 invD = 1.0 / safe;
+  hit.t = tMax;
+  hit.barycentrics = vec2(0.0);
+  hit.primitive = 0u;
+  hit.candidate = 0u;
+  hit.record = 0u;
+  hit.instance = 0u;
+  bool found = false;
+  uint stack[SL_RAY_STACK_SIZE];
+  int top = 0;
+  stack[top++] = 0u;
+  while (top > 0) {
+    uint id = stack[--top];
+    GpuBvhNode node = slNode(id);
+    bool enter = slHitsBox(o, invD, tMin, hit.t, node.lo.xyz, node.hi.xyz);
+#if SL_RAY_PACKETS
+    if (!subgroupAny(enter))
+      continue;
+#else
+    if (!enter)
+      continue;
+#endif
+    uint link = floatBitsToUint(node.lo.w), count = floatBitsToUint(node.hi.w) & SL_BVH_COUNT_MASK;
+    if (count != 0u) {
+      for (uint r = link; r < link + count; ++r) {
+        int t = 7 * int(r);
+        vec4 r0 = texelFetch(slRecordTexels, t), r1 = texelFetch(slRecordTexels, t + 1), r2 = texelFetch(slRecordTexels, t + 2);
+        uvec4 ids = texelFetch(slRecordIdTexels, t + 6);
+        vec4 O = vec4(o, 1.0);
+        vec3 ro = vec3(dot(r0, O), dot(r1, O), dot(r2, O)), rd = vec3(dot(r0.xyz, d), dot(r1.xyz, d), dot(r2.xyz, d));
+        // The hit point's rounding in object space, which the transform adds to a mesh's: each
+        // triangle's ids.x scales it to barycentrics (render/ray_scene.cpp).
+        float slack = ids.y == SL_RAY_PER_PRIMITIVE ? 0.0 : (max(max(abs(ro.x), abs(ro.y)), abs(ro.z)) + uintBitsToFloat(ids.z)) * (1.0 / 1048576.0);
+        if (slTraverse(ids.x, ro, rd, tMin, anyHit, ids.y, slack, hit)) {
+          hit.record = r;
+          hit.instance = ids.y;
+          found = true;
+          if (anyHit)
+            return true;
+        }
+      }
+    } else {
+      uint axis = floatBitsToUint(node.hi.w) >> SL_BVH_AXIS_SHIFT;
+#if SL_RAY_PACKETS
+      bool negative = subgroupAdd(d[axis]) < 0.0;
+#else
+      bool negative = d[axis] < 0.0;
+#endif
+      uint left = id + 1u, right = link;
+      stack[top++] = negative ? left : right;
+      stack[top++] = negative ? right : left;
+    }
+  }
+  // The world record's primitives name their instances.
+  hit.instance = hit.instance == SL_RAY_PER_PRIMITIVE ? texelFetch(slPrimitiveIdTexels, 4 * int(hit.primitive) + 3).x : hit.instance;
+  return found;
+}
+#else
+// The closest primitive along o + t d with t in (tMin, tMax), or with anyHit the first found (shadow
+// rays). Returns false on a miss.
+bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
+{
+  hit.t = tMax;
+  hit.barycentrics = vec2(0.0);
+  hit.primitive = 0u;
+  hit.candidate = 0u;
+  hit.record = 0u;
+  hit.instance = 0u;
+  return slTraverse(0u, o, d, tMin, anyHit, SL_RAY_PER_PRIMITIVE, 0.0, hit);
+}
+#endif
 
 // Through the BVH every primitive is a candidate.
 const uvec4 SL_RAY_EVERY = uvec4(~0u);

@@ -81,9 +81,9 @@ vec2 slRayUv(GpuRayVertex a, GpuRayVertex b, GpuRayVertex c, vec3 w)
 // As the raster path's discard (raster/mesh.frag): on a material whose alphaMode is MASK, the base
 // colour's alpha (raster/material.glsl's slBaseColor: factor times texture times COLOR_0) below the
 // cutoff cuts the surface out, for camera, secondary and shadow rays alike.
-bool slRayAlphaPasses(GpuRayPrimitive p, vec2 uv)
+bool slRayAlphaPasses(GpuRayPrimitive p, uint instance, vec2 uv)
 {
-  GpuInstance inst = slInstance(p.ids.x);
+  GpuInstance inst = slInstance(instance);
   if (inst.indices.z != SL_ALPHA_MODE_MASK)
     return true;
   GpuRayVertex a = slVertex(p.ids.y), b = slVertex(p.ids.z), c = slVertex(p.ids.w);
@@ -91,7 +91,7 @@ bool slRayAlphaPasses(GpuRayPrimitive p, vec2 uv)
   vec4 color = w.x * a.color + w.y * b.color + w.z * c.color;
 #if SL_RAY_TEXTURED
   uvec4 shaded = slSlotTextures;  // the slots of the point being shaded, if any
-  slSlotTextures = slInstanceTextureSlots(p.ids.x);
+  slSlotTextures = slInstanceTextureSlots(instance);
   float alpha = slBaseColor(inst, slRayUv(a, b, c, w), color).a;
   slSlotTextures = shaded;
 #else
@@ -197,7 +197,7 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
 {
   GpuRayPrimitive p = slPrimitive(h.primitive);
   SlSurface s;
-  s.instance = p.ids.x;
+  s.instance = SL_RAY_INSTANCED != 0 ? h.instance : p.ids.x;
   if (p.ids.y == SL_RAY_SPHERE) {
     // The hit once more from the first estimate, where |P - c| is about r: without the cancellation
     // of a distant origin, the normal is exact to a few ulps but within a hair of the silhouette.
@@ -223,12 +223,29 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     // those of the first stand for all three: the same values, fewer fetches (the others' serve the uv).
     GpuRayVertex sb = SL_RAY_FLAT_TRIANGLES != 0 ? a : b, sc = SL_RAY_FLAT_TRIANGLES != 0 ? a : c;
     vec3 w = vec3(1.0 - h.barycentrics.x - h.barycentrics.y, h.barycentrics);
-    s.P = p.a.xyz + h.barycentrics.x * p.b.xyz + h.barycentrics.y * p.c.xyz;
-    s.Ng = slNormalizeOr(cross(p.b.xyz, p.c.xyz), vec3(0.0, 0.0, 1.0));
-    s.N = slNormalizeOr(w.x * a.normal.xyz + w.y * sb.normal.xyz + w.z * sc.normal.xyz, s.Ng);
+    vec3 P = p.a.xyz + h.barycentrics.x * p.b.xyz + h.barycentrics.y * p.c.xyz;
+    vec3 Ng = cross(p.b.xyz, p.c.xyz);
+    vec3 N = w.x * a.normal.xyz + w.y * sb.normal.xyz + w.z * sc.normal.xyz;
+    vec3 T = w.x * a.tangent.xyz + w.y * sb.tangent.xyz + w.z * sc.tangent.xyz;
+#if SL_RAY_INSTANCED
+    // From its record's object space: points and tangents by the transform, normals by its
+    // inverse's transpose (the world record's are the identity, which changes no bit).
+    int r = 7 * int(h.record);
+    vec4 w0 = texelFetch(slRecordTexels, r), w1 = texelFetch(slRecordTexels, r + 1), w2 = texelFetch(slRecordTexels, r + 2);
+    vec4 o0 = texelFetch(slRecordTexels, r + 3), o1 = texelFetch(slRecordTexels, r + 4), o2 = texelFetch(slRecordTexels, r + 5);
+    mat3 normalToWorld = mat3(w0.xyz, w1.xyz, w2.xyz);
+    P = vec3(dot(o0, vec4(P, 1.0)), dot(o1, vec4(P, 1.0)), dot(o2, vec4(P, 1.0)));
+    // Under a mirroring transform the winding turns, and with it the face's normal in world space.
+    Ng = normalToWorld * Ng * (determinant(normalToWorld) < 0.0 ? -1.0 : 1.0);
+    N = normalToWorld * N;
+    T = vec3(dot(o0.xyz, T), dot(o1.xyz, T), dot(o2.xyz, T));
+#endif
+    s.P = P;
+    s.Ng = slNormalizeOr(Ng, vec3(0.0, 0.0, 1.0));
+    s.N = slNormalizeOr(N, s.Ng);
     s.uv = slRayUv(a, b, c, w);
     s.color = w.x * a.color + w.y * sb.color + w.z * sc.color;
-    s.X = slTangentAlong(s.N, w.x * a.tangent.xyz + w.y * sb.tangent.xyz + w.z * sc.tangent.xyz);
+    s.X = slTangentAlong(s.N, T);
     s.Y = cross(s.N, s.X) * (a.tangent.w < 0.0 ? -1.0 : 1.0);
   }
   // Seen from behind, a surface is shaded as its back (double-sided; closed meshes never show it).

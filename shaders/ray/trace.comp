@@ -20,5 +20,10 @@ void main()
   SlHit h;
   bool found = slTrace(q.origin.xyz, q.direction.xyz, q.origin.w, q.direction.w, slPush.anyHit != 0u, h);
   slQueries[i].hit = vec4(found ? h.t : -1.0, h.barycentrics, 0.0);
-  slQueries[i].ids = uvec4(h.primitive, found ? slPrimitive(h.primitive).ids.x : 0u, 0u, 0u);
+#if SL_RAY_INSTANCED
+  uint instance = h.instance;
+#else
+  uint instance = slPrimitive(h.primitive).ids.x;
+#endif
+  slQueries[i].ids = uvec4(h.primitive, found ? instance : 0u, 0u, 0u);
 }

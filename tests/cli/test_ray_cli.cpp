@@ -75,6 +75,25 @@ TEST_F(RayCli, RendersAGltfScene)
   EXPECT_GT(covered, 100.0);
 }
 
+// --instancing on traces the default scene in two levels (its wall a record, the spheres under the
+// world record), says so with -v, and gives the image of one BVH to a few ulps.
+TEST_F(RayCli, InstancingOnTracesTheDefaultSceneInTwoLevelsWithTheSameImage)
+{
+  const std::string size = " -W 96 -H 54 --exr-type float --validate";
+  const auto on = runShadelab("render --renderer ray --instancing on -v -o " + path("on.exr") + size);
+  ASSERT_EQ(on.exitCode, 0) << on.err;
+  EXPECT_NE(on.err.find("two-level BVH: 2 instances over 1 meshes' bottom BVHs"), std::string::npos) << on.err;
+  const auto off = runShadelab("render --renderer ray --instancing off -o " + path("off.exr") + size);
+  ASSERT_EQ(off.exitCode, 0) << off.err;
+  const ExrImage twoLevels = readExr(path("on.exr")), oneBvh = readExr(path("off.exr"));
+  const std::vector<float>&a = twoLevels.layers.at(""), &b = oneBvh.layers.at("");
+  ASSERT_EQ(a.size(), b.size());
+  size_t differ = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    differ += std::abs(a[i] - b[i]) > 1e-5f + 1e-4f * std::abs(b[i]);
+  EXPECT_LE(differ, a.size() / 1000);
+}
+
 TEST_F(RayCli, BadOptionsAreUsageErrorsAndWriteNothing)
 {
   const std::pair<const char*, const char*> cases[] = {
@@ -85,6 +104,8 @@ TEST_F(RayCli, BadOptionsAreUsageErrorsAndWriteNothing)
     {"--renderer ray --filter lanczos", "--filter lanczos"},
     {"--renderer pathtracer", "--renderer pathtracer"},
     {"--max-depth 3", "apply to --renderer ray"},
+    {"--instancing on", "apply to --renderer ray"},
+    {"--renderer ray --instancing sometimes", "--instancing sometimes"},
     {"--renderer ray --spp 3 --filter mitchell", "--filter mitchell with --spp 3"},
     {"--renderer ray --shading flat", "apply to --renderer raster"},
   };

@@ -1,11 +1,16 @@
 // The BVH builder on the CPU: every primitive in exactly one leaf, boxes that contain what they
-// hold, depth within the traversal stack, and a cost the SAH should reach.
+// hold, depth within the traversal stack, and a cost the SAH should reach; and when the ray
+// tracer's scene takes two levels.
 #include <algorithm>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "render/bvh.h"
+#include "render/ray_scene.h"
+#include "scene/meshes.h"
 
 using namespace shadelab;
 
@@ -97,4 +102,65 @@ TEST(Bvh, SahCostIsFarBelowAMedianSplitOfSortedInput)
   const Bvh bvh = buildBvh(boxes);
   expectWellFormed(bvh, boxes);
   EXPECT_LE(bvh.depth, 14u);  // log2(4096 / 4) + 1 = 11 for a perfect tree
+}
+
+namespace {
+
+Scene copiesOf(const std::vector<std::pair<Mesh, int>>& meshes)
+{
+  Scene s;
+  s.materials.push_back(Material{});
+  for (const auto& [mesh, copies] : meshes) {
+    s.meshes.push_back(mesh);
+    for (int k = 0; k < copies; ++k)
+      s.instances.push_back(
+        Instance{.mesh = uint32_t(s.meshes.size() - 1),
+                 .transform = glm::translate(glm::mat4(1.0f), glm::vec3(2.0f * float(s.instances.size()), 0, 0))});
+  }
+  return s;
+}
+
+}  // namespace
+
+// Auto takes two levels where the copies hold at least half the triangles and the scene is too
+// large to be traced without a BVH; a mesh's triangles are then stored once, under a record per
+// instance, and the top BVH's leaves hold every record once.
+TEST(RayScene, TwoLevelsWhereCopiesHoldAtLeastHalfTheTriangles)
+{
+  const Mesh plane = makePlane(1.0f, 1.0f, 8, 0), big = makePlane(1.0f, 1.0f, 16, 0), small = makePlane(1.0f, 1.0f, 1, 0);
+  ASSERT_EQ(plane.indices.size() / 3, 128u);
+  const RayScene copies = buildRayScene(copiesOf({{plane, 3}}));
+  ASSERT_TRUE(copies.instanced());
+  EXPECT_EQ(copies.records.size(), 3u);
+  EXPECT_EQ(copies.triangles, 384u);
+  EXPECT_EQ(copies.storedTriangles, 128u);
+  EXPECT_EQ(copies.primitives.size(), 128u);
+  std::vector<int> seen(copies.records.size(), 0);
+  const uint32_t topNodes = copies.records[0].ids.x;  // the bottom BVH's root follows the top's nodes
+  for (uint32_t n = 0; n < topNodes; ++n)
+    for (uint32_t k = 0; k < nodeCount(copies.nodes[n]); ++k)
+      ++seen.at(nodeLink(copies.nodes[n]) + k);
+  EXPECT_EQ(seen, std::vector<int>(3, 1));
+  for (const gpu::GpuRayRecord& r : copies.records)
+    EXPECT_EQ(r.ids.x, topNodes) << "one mesh, one bottom BVH";
+
+  // Copies holding less than half: one BVH.
+  EXPECT_FALSE(buildRayScene(copiesOf({{big, 1}, {plane, 2}})).instanced());
+  // Small enough to need no BVH: none.
+  EXPECT_FALSE(buildRayScene(copiesOf({{small, 20}})).instanced());
+  EXPECT_TRUE(buildRayScene(copiesOf({{small, 20}}), Instancing::On).instanced());
+  EXPECT_FALSE(buildRayScene(copiesOf({{plane, 3}}), Instancing::Off).instanced());
+
+  // An instance without an inverse (the plane, in z = 0, flattened along z) is moved into world
+  // space, under the world record.
+  Scene singular = copiesOf({{plane, 3}});
+  singular.instances[1].transform = glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, 1.0f, 0.0f));
+  const RayScene rs = buildRayScene(singular, Instancing::On);
+  ASSERT_EQ(rs.records.size(), 3u);
+  size_t world = 0;
+  for (const gpu::GpuRayRecord& r : rs.records)
+    world += r.ids.y == SL_RAY_PER_PRIMITIVE;
+  EXPECT_EQ(world, 1u);
+  EXPECT_EQ(rs.storedTriangles, 256u) << "the mesh's once, the flattened copy's";
+  EXPECT_EQ(rs.triangles, 384u);
 }

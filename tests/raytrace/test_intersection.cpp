@@ -156,9 +156,10 @@ void expectSameHits(const std::vector<Ray>& rays, const std::vector<RayHit>& gpu
 class Intersection : public shadelab::testing::GpuTest {
 protected:
   // Returns whether the tracer tested every primitive without its BVH (RayTracer::tracesDirectly).
-  bool compareWithBruteForce(const Scene& scene, size_t rayCount, const std::string& what)
+  bool compareWithBruteForce(const Scene& scene, size_t rayCount, const std::string& what,
+                             Instancing instancing = Instancing::Auto)
   {
-    RayTracer tracer(ctx());
+    RayTracer tracer(ctx(), SL_RAY_DIRECT_MAX, instancing);
     tracer.setScene(scene, resolveModel("lambert"),
                     std::vector<ParamValues>(scene.instances.size(), defaultValues(resolveModel("lambert"))));
     const std::vector<Ray> rays = randomRays(scene.worldBounds(), rayCount, 7);
@@ -195,6 +196,7 @@ Scene generatedScene()
     inst.mesh = 0;
     inst.transform = glm::translate(glm::mat4(1.0f), glm::vec3(float(i) - 2.5f, 1.5f, 0.0f));
     if (i % 2) inst.transform = glm::scale(inst.transform, glm::vec3(1.0f, 1.6f, 0.7f));
+    if (i == 5) inst.transform = glm::scale(inst.transform, glm::vec3(-1.0f, 1.0f, 1.0f));  // mirrored
     s.instances.push_back(inst);
   }
   s.instances.push_back(Instance{.mesh = 1});
@@ -206,6 +208,13 @@ Scene generatedScene()
 TEST_F(Intersection, GeneratedMeshesAndSpheresMatchBruteForce)
 {
   EXPECT_FALSE(compareWithBruteForce(generatedScene(), 100000, "generated scene")) << "traced through its BVH";
+}
+
+// The same scene in two levels: the spheres in the world record, the ellipsoids (one mirrored)
+// records of one mesh, the soup a record of its own.
+TEST_F(Intersection, GeneratedMeshesAndSpheresInTwoLevelsMatchBruteForce)
+{
+  EXPECT_FALSE(compareWithBruteForce(generatedScene(), 100000, "generated scene, two levels", Instancing::On));
 }
 
 // Analytic spheres alone, more than SL_RAY_DIRECT_MAX: a BVH whose leaves test spheres only.
@@ -298,12 +307,7 @@ TEST_F(Intersection, AMillionTrianglesMatchEmbree)
   rtcReleaseGeometry(geom);
   rtcCommitScene(rtc);
 
-  RayTracer tracer(ctx());
-  const BrdfModel& lambert = resolveModel("lambert");
-  tracer.setScene(scene, lambert, std::vector<ParamValues>(scene.instances.size(), defaultValues(lambert)));
-  EXPECT_EQ(tracer.rayScene().spheres, 0u);
   const std::vector<Ray> rays = randomRays(scene.worldBounds(), 100000, 5);
-  const std::vector<RayHit> gpu = tracer.trace(rays);
   std::vector<RefHit> expected(rays.size());
   tbb::parallel_for(size_t(0), rays.size(), [&](size_t i) {
     RTCIntersectContext context;
@@ -327,5 +331,17 @@ TEST_F(Intersection, AMillionTrianglesMatchEmbree)
   });
   rtcReleaseScene(rtc);
   rtcReleaseDevice(device);
-  expectSameHits(rays, gpu, expected, "1M triangles");
+  // Flattened into world space, and by default in two levels: 400 records of one mesh.
+  const BrdfModel& lambert = resolveModel("lambert");
+  for (Instancing instancing : {Instancing::Off, Instancing::Auto}) {
+    RayTracer tracer(ctx(), SL_RAY_DIRECT_MAX, instancing);
+    tracer.setScene(scene, lambert, std::vector<ParamValues>(scene.instances.size(), defaultValues(lambert)));
+    const RayScene& rs = tracer.rayScene();
+    EXPECT_EQ(rs.spheres, 0u);
+    EXPECT_EQ(rs.triangles, ref.triangles.size());
+    EXPECT_EQ(rs.records.size(), instancing == Instancing::Off ? 0u : 400u);
+    EXPECT_EQ(rs.storedTriangles, instancing == Instancing::Off ? ref.triangles.size() : ref.triangles.size() / 400);
+    expectSameHits(rays, tracer.trace(rays), expected,
+                   instancing == Instancing::Off ? "1M triangles" : "1M triangles, two levels");
+  }
 }

@@ -106,6 +106,21 @@ protected:
       differ += std::bit_cast<uint32_t>(a.rgba[i]) != std::bit_cast<uint32_t>(b.rgba[i]);
     EXPECT_EQ(differ, 0u) << "channels that differ between the direct and the BVH traversal";
     EXPECT_EQ(a.nonFiniteCount, b.nonFiniteCount);
+    // And in two levels, every mesh a record: the transforms' rounding moves values by a few ulps,
+    // and may move a silhouette or a shadow's edge across a pixel's sample.
+    RayTracer twoLevels(ctx(), 0, Instancing::On);
+    twoLevels.setScene(scene, model, params);
+    EXPECT_EQ(twoLevels.rayScene().instanced(), twoLevels.rayScene().triangles > 0);
+    const RenderedImage c = twoLevels.render(camera, options);
+    size_t pixels = 0;
+    for (size_t i = 0; i < a.rgba.size(); i += 4) {
+      bool near = true;
+      for (size_t k = i; k < i + 4; ++k)
+        near = near && std::abs(c.rgba[k] - a.rgba[k]) <= 1e-5f + 1e-4f * std::abs(a.rgba[k]);
+      pixels += !near;
+    }
+    EXPECT_LE(pixels, a.rgba.size() / 4 / 500) << "pixels that differ between one BVH and two levels";
+    EXPECT_EQ(a.nonFiniteCount, c.nonFiniteCount);
     return a;
   }
   RenderedImage render(const Scene& scene, const std::string& modelName, const RayRenderOptions& options,
