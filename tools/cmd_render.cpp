@@ -624,8 +624,8 @@ void addRenderCommand(CLI::App& app)
     ->capture_default_str();
   cmd
     ->add_option("--instancing", args->instancing,
-                 "Ray tracer: auto, on or off: meshes once each under a BVH of their instances (auto: where that holds "
-                 "at most half the triangles)")
+                 "Ray tracer: auto, on or off: meshes once each under a BVH of their instances (auto: where copies hold "
+                 "at least half of 2^21 or more triangles)")
     ->capture_default_str();
   cmd->add_flag("--no-shadows", args->noShadows,
                 "Ray tracer: no shadow rays (every light reaches every point, as in the raster path)");

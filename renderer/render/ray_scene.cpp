@@ -149,10 +149,8 @@ RayScene buildRayScene(const Scene& scene, Instancing instancing)
     instanceable += triangles;
     if (uses[inst.mesh]++ > 0) saved += triangles;
   }
-  // Two levels where that holds at most half the triangles, and the scene needs a BVH at all.
-  const bool twoLevels = instancing == Instancing::On
-                           ? instanceable > 0
-                           : instancing == Instancing::Auto && 2 * saved >= primitives && primitives > SL_RAY_DIRECT_MAX;
+  const bool twoLevels =
+    instancing == Instancing::On ? instanceable > 0 : instancing == Instancing::Auto && twoLevelsPay(primitives, saved);
   size_t vertexCount = 0;
   std::vector<size_t> meshFirstVertex(scene.meshes.size(), 0);
   if (twoLevels)

@@ -12,9 +12,14 @@
 
 namespace shadelab {
 
-// Whether meshes are traced in two levels: Auto where that holds at most half the triangles that
-// flattening would (scenes of many copies) and the scene is too large to be traced without a BVH.
+// Whether meshes are traced in two levels (Auto: where twoLevelsPay).
 enum class Instancing { Auto, Off, On };
+
+// Whether a scene of `triangles` in world space, `copies` of them copies of a mesh already counted,
+// is set up in two levels by default: where the copies are at least half and flattening would hold
+// at least 2^21 triangles. Two levels draw about 15% slower per sample on lavapipe and set up far
+// faster in far less memory (docs/raytrace.md, "Instancing").
+constexpr bool twoLevelsPay(uint64_t triangles, uint64_t copies) { return 2 * copies >= triangles && triangles >= (1u << 21); }
 
 // Host memory the device imports where it can (HostVector): the ray tracer's buffers are these.
 struct RayScene {

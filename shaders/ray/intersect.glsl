@@ -195,6 +195,35 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
   return slTraceAmong(o, d, tMin, tMax, anyHit, SL_RAY_EVERY, hit);
 }
 #else
+// Whether the traversal enters a node whose box the ray enters or not (`enter`). The subgroup's
+// rays traverse together (packets, Wald et al. 2001): a node is entered when any of them enters it,
+// so the lanes take the same branches (llvmpipe runs both sides of a divergent branch). A lane whose
+// ray misses the box tests the leaf's primitives for nothing, never wrongly: the primitive tests are
+// exact. Lanes that do not run together (no convergence is promised) each traverse as their own
+// packet, which is as correct.
+bool slEnters(bool enter)
+{
+#if SL_RAY_PACKETS
+  return subgroupAny(enter);
+#else
+  return enter;
+#endif
+}
+
+// An interior node's children in the order they are pushed: the nearer last, so it is visited first
+// and shortens the ray for the other.
+uvec2 slChildren(uint id, GpuBvhNode node, vec3 d)
+{
+  uint axis = floatBitsToUint(node.hi.w) >> SL_BVH_AXIS_SHIFT;
+#if SL_RAY_PACKETS
+  bool negative = subgroupAdd(d[axis]) < 0.0;
+#else
+  bool negative = d[axis] < 0.0;
+#endif
+  uint left = id + 1u, right = floatBitsToUint(node.lo.w);
+  return negative ? uvec2(left, right) : uvec2(right, left);
+}
+
 // The BVH from node `root` along o + t d with t in (tMin, hit.t): the closest primitive, or with
 // anyHit the first found (shadow rays), into `hit`. Returns whether it found one. `instance` is
 // the primitives' (SL_RAY_PER_PRIMITIVE: their ids.x), for the alpha mask. Two levels: a mesh's
@@ -211,19 +240,8 @@ bool slTraverse(uint root, vec3 o, vec3 d, float tMin, bool anyHit, uint instanc
   while (top > 0) {
     uint id = stack[--top];
     GpuBvhNode node = slNode(id);
-    bool enter = slHitsBox(o, invD, tMin, hit.t, node.lo.xyz, node.hi.xyz);
-#if SL_RAY_PACKETS
-    // The subgroup's rays traverse together (packets, Wald et al. 2001): a node is entered when any
-    // of them enters it, so the lanes take the same branches (llvmpipe runs both sides of a
-    // divergent branch). A lane whose ray misses the box tests the leaf's primitives for nothing,
-    // never wrongly: the primitive tests are exact. Lanes that do not run together (no convergence
-    // is promised) each traverse as their own packet, which is as correct.
-    if (!subgroupAny(enter))
+    if (!slEnters(slHitsBox(o, invD, tMin, hit.t, node.lo.xyz, node.hi.xyz)))
       continue;
-#else
-    if (!enter)
-      continue;
-#endif
     uint link = floatBitsToUint(node.lo.w), count = floatBitsToUint(node.hi.w) & SL_BVH_COUNT_MASK;
     if (count != 0u) {
       for (uint i = link; i < link + count; ++i) {
@@ -252,16 +270,9 @@ bool slTraverse(uint root, vec3 o, vec3 d, float tMin, bool anyHit, uint instanc
         }
       }
     } else {
-      // The nearer child on top, so it is visited first and shortens the ray for the other.
-      uint axis = floatBitsToUint(node.hi.w) >> SL_BVH_AXIS_SHIFT;
-#if SL_RAY_PACKETS
-      bool negative = subgroupAdd(d[axis]) < 0.0;
-#else
-      bool negative = d[axis] < 0.0;
-#endif
-      uint left = id + 1u, right = link;
-      stack[top++] = negative ? left : right;
-      stack[top++] = negative ? right : left;
+      uvec2 children = slChildren(id, node, d);
+      stack[top++] = children.x;
+      stack[top++] = children.y;
     }
   }
   return found;
@@ -290,14 +301,8 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
   while (top > 0) {
     uint id = stack[--top];
     GpuBvhNode node = slNode(id);
-    bool enter = slHitsBox(o, invD, tMin, hit.t, node.lo.xyz, node.hi.xyz);
-#if SL_RAY_PACKETS
-    if (!subgroupAny(enter))
+    if (!slEnters(slHitsBox(o, invD, tMin, hit.t, node.lo.xyz, node.hi.xyz)))
       continue;
-#else
-    if (!enter)
-      continue;
-#endif
     uint link = floatBitsToUint(node.lo.w), count = floatBitsToUint(node.hi.w) & SL_BVH_COUNT_MASK;
     if (count != 0u) {
       for (uint r = link; r < link + count; ++r) {
@@ -318,15 +323,9 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
         }
       }
     } else {
-      uint axis = floatBitsToUint(node.hi.w) >> SL_BVH_AXIS_SHIFT;
-#if SL_RAY_PACKETS
-      bool negative = subgroupAdd(d[axis]) < 0.0;
-#else
-      bool negative = d[axis] < 0.0;
-#endif
-      uint left = id + 1u, right = link;
-      stack[top++] = negative ? left : right;
-      stack[top++] = negative ? right : left;
+      uvec2 children = slChildren(id, node, d);
+      stack[top++] = children.x;
+      stack[top++] = children.y;
     }
   }
   // The world record's primitives name their instances.

@@ -122,14 +122,27 @@ Scene copiesOf(const std::vector<std::pair<Mesh, int>>& meshes)
 
 }  // namespace
 
-// Auto takes two levels where the copies hold at least half the triangles and the scene is too
-// large to be traced without a BVH; a mesh's triangles are then stored once, under a record per
-// instance, and the top BVH's leaves hold every record once.
-TEST(RayScene, TwoLevelsWhereCopiesHoldAtLeastHalfTheTriangles)
+// Auto takes two levels where the copies hold at least half the triangles of a scene of at least
+// 2^21; a mesh's triangles are then stored once, under a record per instance, and the top BVH's
+// leaves hold every record once.
+TEST(RayScene, TwoLevelsWhereCopiesHoldAtLeastHalfOfManyTriangles)
 {
-  const Mesh plane = makePlane(1.0f, 1.0f, 8, 0), big = makePlane(1.0f, 1.0f, 16, 0), small = makePlane(1.0f, 1.0f, 1, 0);
+  EXPECT_TRUE(twoLevelsPay(1u << 21, 1u << 20));
+  EXPECT_FALSE(twoLevelsPay(1u << 21, (1u << 20) - 1));
+  EXPECT_FALSE(twoLevelsPay((1u << 21) - 2, (1u << 21) - 4));
+  const Mesh grid = makePlane(1.0f, 1.0f, 256, 0);
+  ASSERT_EQ(grid.indices.size() / 3, 131072u);
+  const RayScene many = buildRayScene(copiesOf({{grid, 16}}));
+  EXPECT_TRUE(many.instanced());
+  EXPECT_EQ(many.triangles, 16u * 131072u);
+  EXPECT_EQ(many.storedTriangles, 131072u);
+
+  const Mesh plane = makePlane(1.0f, 1.0f, 8, 0), small = makePlane(1.0f, 1.0f, 1, 0);
   ASSERT_EQ(plane.indices.size() / 3, 128u);
-  const RayScene copies = buildRayScene(copiesOf({{plane, 3}}));
+  EXPECT_FALSE(buildRayScene(copiesOf({{plane, 3}})).instanced()) << "too few triangles to pay";
+  EXPECT_FALSE(buildRayScene(copiesOf({{plane, 3}}), Instancing::Off).instanced());
+  EXPECT_TRUE(buildRayScene(copiesOf({{small, 20}}), Instancing::On).instanced());
+  const RayScene copies = buildRayScene(copiesOf({{plane, 3}}), Instancing::On);
   ASSERT_TRUE(copies.instanced());
   EXPECT_EQ(copies.records.size(), 3u);
   EXPECT_EQ(copies.triangles, 384u);
@@ -143,13 +156,6 @@ TEST(RayScene, TwoLevelsWhereCopiesHoldAtLeastHalfTheTriangles)
   EXPECT_EQ(seen, std::vector<int>(3, 1));
   for (const gpu::GpuRayRecord& r : copies.records)
     EXPECT_EQ(r.ids.x, topNodes) << "one mesh, one bottom BVH";
-
-  // Copies holding less than half: one BVH.
-  EXPECT_FALSE(buildRayScene(copiesOf({{big, 1}, {plane, 2}})).instanced());
-  // Small enough to need no BVH: none.
-  EXPECT_FALSE(buildRayScene(copiesOf({{small, 20}})).instanced());
-  EXPECT_TRUE(buildRayScene(copiesOf({{small, 20}}), Instancing::On).instanced());
-  EXPECT_FALSE(buildRayScene(copiesOf({{plane, 3}}), Instancing::Off).instanced());
 
   // An instance without an inverse (the plane, in z = 0, flattened along z) is moved into world
   // space, under the world record.

@@ -331,17 +331,18 @@ TEST_F(Intersection, AMillionTrianglesMatchEmbree)
   });
   rtcReleaseScene(rtc);
   rtcReleaseDevice(device);
-  // Flattened into world space, and by default in two levels: 400 records of one mesh.
+  // Flattened into world space (by default: 1.04M triangles are too few to pay), and in two levels:
+  // 400 records of one mesh.
   const BrdfModel& lambert = resolveModel("lambert");
-  for (Instancing instancing : {Instancing::Off, Instancing::Auto}) {
+  for (Instancing instancing : {Instancing::Auto, Instancing::On}) {
     RayTracer tracer(ctx(), SL_RAY_DIRECT_MAX, instancing);
     tracer.setScene(scene, lambert, std::vector<ParamValues>(scene.instances.size(), defaultValues(lambert)));
     const RayScene& rs = tracer.rayScene();
     EXPECT_EQ(rs.spheres, 0u);
     EXPECT_EQ(rs.triangles, ref.triangles.size());
-    EXPECT_EQ(rs.records.size(), instancing == Instancing::Off ? 0u : 400u);
-    EXPECT_EQ(rs.storedTriangles, instancing == Instancing::Off ? ref.triangles.size() : ref.triangles.size() / 400);
-    expectSameHits(rays, tracer.trace(rays), expected,
-                   instancing == Instancing::Off ? "1M triangles" : "1M triangles, two levels");
+    const bool flat = instancing == Instancing::Auto;
+    EXPECT_EQ(rs.records.size(), flat ? 0u : 400u);
+    EXPECT_EQ(rs.storedTriangles, flat ? ref.triangles.size() : ref.triangles.size() / 400);
+    expectSameHits(rays, tracer.trace(rays), expected, flat ? "1M triangles" : "1M triangles, two levels");
   }
 }
