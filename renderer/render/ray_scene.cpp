@@ -1,7 +1,6 @@
 #include "render/ray_scene.h"
 
 #include <algorithm>
-#include <bit>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -73,8 +72,7 @@ void addTriangles(const HostVector<gpu::GpuRayVertex>& vertices, uint32_t instan
 
 // A BVH appended to rs.nodes, its interior links moved by where it starts, its primitives appended
 // to rs.primitives in its leaf order. Returns its root and depth.
-std::pair<uint32_t, uint32_t> appendBvh(RayScene& rs, Primitives&& in, const std::vector<glm::vec4>& spheres,
-                                        bool meshTriangles = false)
+std::pair<uint32_t, uint32_t> appendBvh(RayScene& rs, Primitives&& in, const std::vector<glm::vec4>& spheres)
 {
   const auto start = std::chrono::steady_clock::now();
   Bvh bvh = buildBvh(in.boxes);
@@ -99,10 +97,6 @@ std::pair<uint32_t, uint32_t> appendBvh(RayScene& rs, Primitives&& in, const std
     const glm::vec3 e1 = p1 - p0, e2 = p2 - p0;
     const glm::vec3 n(glm::cross(glm::dvec3(e1), glm::dvec3(e2)));
     out = {glm::vec4(p0, n.x), glm::vec4(e1, n.y), glm::vec4(e2, n.z), id};
-    // A mesh's triangle: what a unit of error in the hit point is in its barycentrics, at most.
-    if (meshTriangles)
-      out.ids.x = std::bit_cast<uint32_t>(
-        float(std::max(glm::length(glm::dvec3(e1)), glm::length(glm::dvec3(e2))) / glm::length(glm::dvec3(n))));
   });
   return {root, bvh.depth};
 }
@@ -232,19 +226,13 @@ RayScene buildRayScene(const Scene& scene, Instancing instancing)
     bottomDepth = std::max(bottomDepth, depth);
   }
   std::vector<uint32_t> meshRoot(scene.meshes.size(), 0);
-  std::vector<float> meshExtent(scene.meshes.size(), 0.0f);  // its largest coordinate's magnitude
   for (size_t m = 0; m < meshPrimitives.size(); ++m) {
     if (uses[m] == 0) continue;
     const uint64_t stored = meshPrimitives[m].sources.size();
     rs.storedTriangles += stored;
     rs.triangles += stored * uses[m];
     ++rs.meshes;
-    Aabb box;
-    for (const Aabb& b : meshPrimitives[m].boxes)
-      box.grow(b);
-    const glm::vec3 far = glm::max(glm::abs(box.lo), glm::abs(box.hi));
-    meshExtent[m] = box.empty() ? 0.0f : std::max({far.x, far.y, far.z});
-    const auto [root, depth] = appendBvh(rs, std::move(meshPrimitives[m]), spheres, true);
+    const auto [root, depth] = appendBvh(rs, std::move(meshPrimitives[m]), spheres);
     meshRoot[m] = root;
     bottomDepth = std::max(bottomDepth, depth);
   }
@@ -254,8 +242,7 @@ RayScene buildRayScene(const Scene& scene, Instancing instancing)
     gpu::GpuRayRecord r{};
     affineRows(*parts[i].worldToObject, r.worldToObject);
     affineRows(scene.instances[i].transform, r.objectToWorld);
-    r.ids = glm::uvec4(meshRoot[scene.instances[i].mesh], uint32_t(i),
-                       std::bit_cast<uint32_t>(meshExtent[scene.instances[i].mesh]), 0u);
+    r.ids = glm::uvec4(meshRoot[scene.instances[i].mesh], uint32_t(i), 0u, 0u);
     records.push_back(r);
   }
   // A record's box is its mesh's vertices' in world space: tighter than its bottom root's box moved.

@@ -17,7 +17,7 @@ enum class Instancing { Auto, Off, On };
 
 // Whether a scene of `triangles` in world space, `copies` of them copies of a mesh already counted,
 // is set up in two levels by default: where the copies are at least half and flattening would hold
-// at least 2^21 triangles. Two levels draw about 15% slower per sample on lavapipe and set up far
+// at least 2^21 triangles. Two levels draw 7 to 17% slower per sample on lavapipe and set up far
 // faster in far less memory (docs/raytrace.md, "Instancing").
 constexpr bool twoLevelsPay(uint64_t triangles, uint64_t copies) { return 2 * copies >= triangles && triangles >= (1u << 21); }
 

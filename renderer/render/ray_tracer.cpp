@@ -84,7 +84,8 @@ struct RayProgramScene {
   // Traced without the BVH (SL_RAY_DIRECT): at most SL_RAY_DIRECT_MAX primitives.
   bool direct = false;
   uint32_t directSpheres = 0, directTriangles = 0;
-  bool instanced = false;  // two levels (SL_RAY_INSTANCED)
+  bool instanced = false;    // two levels (SL_RAY_INSTANCED)
+  bool worldRecord = false;  // and one of its records is the world's (SL_RAY_WORLD_RECORD)
 };
 
 // Whether the three vertices of every triangle hold one normal, tangent and colour, bit for bit:
@@ -112,6 +113,7 @@ CompileOptions rayCompileOptions(const Context& ctx, const RayProgramScene& scen
   options.defines.emplace_back("SL_RAY_SPHERES", scene.spheres ? "1" : "0");
   options.defines.emplace_back("SL_RAY_TRIANGLES", scene.triangles ? "1" : "0");
   options.defines.emplace_back("SL_RAY_INSTANCED", scene.instanced ? "1" : "0");
+  options.defines.emplace_back("SL_RAY_WORLD_RECORD", scene.worldRecord ? "1" : "0");
   return options;
 }
 
@@ -324,6 +326,8 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   primitives_ = texelBuffer(ctx_, scene_.primitives, "primitives", &primitiveView_, &primitiveIdView_);
   vertices_ = texelBuffer(ctx_, scene_.vertices, "vertices", &vertexView_);
   features.instanced = scene_.instanced();
+  features.worldRecord = std::any_of(scene_.records.begin(), scene_.records.end(),
+                                     [](const gpu::GpuRayRecord& r) { return r.ids.y == SL_RAY_PER_PRIMITIVE; });
   records_ = texelBuffer(ctx_, scene_.instanced() ? scene_.records : std::vector<gpu::GpuRayRecord>(1), "instance records",
                          &recordView_, &recordIdView_);
   features.spheres = scene_.spheres > 0;

@@ -4,7 +4,8 @@
 // the subgroup traverses as one packet. SL_RAY_DIRECT 1: no BVH, a ray tests those of the
 // SL_RAY_DIRECT_SPHERES spheres and SL_RAY_DIRECT_TRIANGLES triangles of GpuRayDirect that are its
 // candidates (slTraceAmong), or all of them (slTrace).
-// SL_RAY_INSTANCED 1: the BVH has two levels, a top one over GpuRayRecords and their bottom ones.
+// SL_RAY_INSTANCED 1: the BVH has two levels, a top one over GpuRayRecords and their bottom ones;
+// SL_RAY_WORLD_RECORD 0: none of them is the world record.
 // SL_RAY_ALPHA_MASK 1 (the including shader defines slRayAlphaPasses): a triangle hit where the
 // material's alpha mask cuts the surface out is no hit.
 #ifndef SL_RAY_INTERSECT_GLSL
@@ -18,6 +19,9 @@
 #endif
 #ifndef SL_RAY_INSTANCED
 #define SL_RAY_INSTANCED 0
+#endif
+#ifndef SL_RAY_WORLD_RECORD
+#define SL_RAY_WORLD_RECORD 1
 #endif
 // Whether the scene has analytic spheres and triangles: a leaf tests only the kinds there are
 // (llvmpipe would run both tests for every primitive).
@@ -81,9 +85,8 @@ bool slHitsBox(vec3 o, vec3 invD, float tMin, float tMax, vec3 lo, vec3 hi)
 // origin far from a small triangle, Moller-Trumbore's o - p0 loses the barycentrics' precision to
 // cancellation (1e-3 at 700 triangle sizes away); here they keep what the hit point's float
 // coordinates hold. n = p.a.w, p.b.w, p.c.w: the unnormalised normal e1 x e2. Returns t in
-// (tMin, tMax), or tMax when it misses. The barycentrics may be `slack` outside the triangle
-// (a bottom BVH's, which closes the cracks between its triangles).
-float slIntersectTriangle(vec3 o, vec3 d, GpuRayPrimitive p, float tMin, float tMax, float slack, out vec2 uv)
+// (tMin, tMax), or tMax when it misses.
+float slIntersectTriangle(vec3 o, vec3 d, GpuRayPrimitive p, float tMin, float tMax, out vec2 uv)
 {
   vec3 n = vec3(p.a.w, p.b.w, p.c.w);
   float t = dot(p.a.xyz - o, n) / dot(d, n);
@@ -92,7 +95,7 @@ float slIntersectTriangle(vec3 o, vec3 d, GpuRayPrimitive p, float tMin, float t
   float u = dot(cross(w, p.c.xyz), n) * inv;
   float v = dot(cross(p.b.xyz, w), n) * inv;
   uv = vec2(u, v);
-  return u >= -slack && v >= -slack && u + v <= 1.0 + slack && t > tMin && t < tMax ? t : tMax;
+  return u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > tMin && t < tMax ? t : tMax;
 }
 
 // The nearer root of |o + t d - c|^2 = r^2 in (tMin, tMax), else tMax; the discriminant in the form
@@ -172,7 +175,7 @@ bool slTraceAmong(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, uvec4 can
       GpuRayPrimitive p = GpuRayPrimitive(texelFetch(slDirectTexels, at), texelFetch(slDirectTexels, at + 1),
                                           texelFetch(slDirectTexels, at + 2), uvec4(0u));
       vec2 uv;
-      float t = slIntersectTriangle(o, d, p, tMin, hit.t, 0.0, uv);
+      float t = slIntersectTriangle(o, d, p, tMin, hit.t, uv);
       bool closer = t < hit.t;
 #if SL_RAY_ALPHA_MASK
       GpuRayPrimitive q = slPrimitive(slDirectId(SL_RAY_DIRECT_SPHERES + i));
@@ -226,9 +229,8 @@ uvec2 slChildren(uint id, GpuBvhNode node, vec3 d)
 
 // The BVH from node `root` along o + t d with t in (tMin, hit.t): the closest primitive, or with
 // anyHit the first found (shadow rays), into `hit`. Returns whether it found one. `instance` is
-// the primitives' (SL_RAY_PER_PRIMITIVE: their ids.x), for the alpha mask. Two levels: a mesh's
-// triangle admits barycentrics `slack` times its ids.x outside it.
-bool slTraverse(uint root, vec3 o, vec3 d, float tMin, bool anyHit, uint instance, float slack, inout SlHit hit)
+// the primitives' (SL_RAY_PER_PRIMITIVE: their ids.x), for the alpha mask.
+bool slTraverse(uint root, vec3 o, vec3 d, float tMin, bool anyHit, uint instance, inout SlHit hit)
 {
   // A zero component would make 0 * inf a NaN in the slab test.
   vec3 safe = mix(d, vec3(1e-30), lessThan(abs(d), vec3(1e-30)));
@@ -247,14 +249,13 @@ bool slTraverse(uint root, vec3 o, vec3 d, float tMin, bool anyHit, uint instanc
       for (uint i = link; i < link + count; ++i) {
         GpuRayPrimitive p = slPrimitive(i);
         vec2 uv = vec2(0.0);
-        float within = SL_RAY_INSTANCED != 0 ? slack * uintBitsToFloat(p.ids.x) : 0.0;
 #if SL_RAY_SPHERES && SL_RAY_TRIANGLES
         float t = p.ids.y == SL_RAY_SPHERE ? slIntersectSphere(o, d, p.a, tMin, hit.t)
-                                           : slIntersectTriangle(o, d, p, tMin, hit.t, within, uv);
+                                           : slIntersectTriangle(o, d, p, tMin, hit.t, uv);
 #elif SL_RAY_SPHERES
         float t = slIntersectSphere(o, d, p.a, tMin, hit.t);
 #else
-        float t = slIntersectTriangle(o, d, p, tMin, hit.t, within, uv);
+        float t = slIntersectTriangle(o, d, p, tMin, hit.t, uv);
 #endif
 #if SL_RAY_ALPHA_MASK
         if (t < hit.t && p.ids.y != SL_RAY_SPHERE && !slRayAlphaPasses(p, instance == SL_RAY_PER_PRIMITIVE ? p.ids.x : instance, uv))
@@ -311,10 +312,7 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
         uvec4 ids = texelFetch(slRecordIdTexels, t + 6);
         vec4 O = vec4(o, 1.0);
         vec3 ro = vec3(dot(r0, O), dot(r1, O), dot(r2, O)), rd = vec3(dot(r0.xyz, d), dot(r1.xyz, d), dot(r2.xyz, d));
-        // The hit point's rounding in object space, which the transform adds to a mesh's: each
-        // triangle's ids.x scales it to barycentrics (render/ray_scene.cpp).
-        float slack = ids.y == SL_RAY_PER_PRIMITIVE ? 0.0 : (max(max(abs(ro.x), abs(ro.y)), abs(ro.z)) + uintBitsToFloat(ids.z)) * (1.0 / 1048576.0);
-        if (slTraverse(ids.x, ro, rd, tMin, anyHit, ids.y, slack, hit)) {
+        if (slTraverse(ids.x, ro, rd, tMin, anyHit, ids.y, hit)) {
           hit.record = r;
           hit.instance = ids.y;
           found = true;
@@ -328,8 +326,10 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
       stack[top++] = children.y;
     }
   }
-  // The world record's primitives name their instances.
+  // The world record's primitives name their instances (SL_RAY_WORLD_RECORD: there is one).
+#if SL_RAY_WORLD_RECORD
   hit.instance = hit.instance == SL_RAY_PER_PRIMITIVE ? texelFetch(slPrimitiveIdTexels, 4 * int(hit.primitive) + 3).x : hit.instance;
+#endif
   return found;
 }
 #else
@@ -343,7 +343,7 @@ bool slTrace(vec3 o, vec3 d, float tMin, float tMax, bool anyHit, out SlHit hit)
   hit.candidate = 0u;
   hit.record = 0u;
   hit.instance = 0u;
-  return slTraverse(0u, o, d, tMin, anyHit, SL_RAY_PER_PRIMITIVE, 0.0, hit);
+  return slTraverse(0u, o, d, tMin, anyHit, SL_RAY_PER_PRIMITIVE, hit);
 }
 #endif
 

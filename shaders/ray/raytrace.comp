@@ -229,15 +229,17 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     vec3 T = w.x * a.tangent.xyz + w.y * sb.tangent.xyz + w.z * sc.tangent.xyz;
 #if SL_RAY_INSTANCED
     // From its record's object space: points and tangents by the transform, normals by its
-    // inverse's transpose (the world record's are the identity, which changes no bit).
+    // cofactor matrix (the inverse's transpose times the determinant; three fetches fewer than
+    // reading the inverse). The face's normal takes the determinant's sign with it, as its winding
+    // turns under a mirroring transform; the shading normal does not. The world record's are the
+    // identity, which changes no bit.
     int r = 7 * int(h.record);
-    vec4 w0 = texelFetch(slRecordTexels, r), w1 = texelFetch(slRecordTexels, r + 1), w2 = texelFetch(slRecordTexels, r + 2);
     vec4 o0 = texelFetch(slRecordTexels, r + 3), o1 = texelFetch(slRecordTexels, r + 4), o2 = texelFetch(slRecordTexels, r + 5);
-    mat3 normalToWorld = mat3(w0.xyz, w1.xyz, w2.xyz);
+    vec3 c0 = vec3(o0.x, o1.x, o2.x), c1 = vec3(o0.y, o1.y, o2.y), c2 = vec3(o0.z, o1.z, o2.z);
+    mat3 cofactor = mat3(cross(c1, c2), cross(c2, c0), cross(c0, c1));
     P = vec3(dot(o0, vec4(P, 1.0)), dot(o1, vec4(P, 1.0)), dot(o2, vec4(P, 1.0)));
-    // Under a mirroring transform the winding turns, and with it the face's normal in world space.
-    Ng = normalToWorld * Ng * (determinant(normalToWorld) < 0.0 ? -1.0 : 1.0);
-    N = normalToWorld * N;
+    Ng = cofactor * Ng;
+    N = cofactor * N * (dot(c0, cross(c1, c2)) < 0.0 ? -1.0 : 1.0);
     T = vec3(dot(o0.xyz, T), dot(o1.xyz, T), dot(o2.xyz, T));
 #endif
     s.P = P;

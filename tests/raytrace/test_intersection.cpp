@@ -3,6 +3,7 @@
 // tracer) for a mesh of a million triangles.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <embree3/rtcore.h>
@@ -52,9 +53,17 @@ Reference referenceOf(const Scene& scene)
 
 struct RefHit {
   double t = -1.0;
-  double edge = 1.0;    // the smallest barycentric of the hit (0 on an edge)
-  double cosine = 1.0;  // |cos| between the ray and the surface's normal there
+  double edge = 1.0;                                        // the smallest barycentric of the hit (0 on an edge)
+  double cosine = 1.0;                                      // |cos| between the ray and the surface's normal there
+  double height = std::numeric_limits<double>::infinity();  // the triangle's smallest altitude
 };
+
+// The smallest altitude of a triangle: twice its area over its longest edge.
+double altitude(const Triangle& tri)
+{
+  const glm::dvec3 e1 = tri.p1 - tri.p0, e2 = tri.p2 - tri.p0;
+  return glm::length(glm::cross(e1, e2)) / std::max({glm::length(e1), glm::length(e2), glm::length(e2 - e1)});
+}
 
 RefHit bruteForce(const Reference& ref, const Ray& ray)
 {
@@ -73,7 +82,7 @@ RefHit bruteForce(const Reference& ref, const Ray& ray)
     const double t = glm::dot(e2, qv) / det;
     if (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > ray.tMin && t < tBest) {
       tBest = t;
-      best = {t, std::min({u, v, 1.0 - u - v}), std::abs(glm::dot(d, glm::normalize(glm::cross(e1, e2))))};
+      best = {t, std::min({u, v, 1.0 - u - v}), std::abs(glm::dot(d, glm::normalize(glm::cross(e1, e2)))), altitude(tri)};
     }
   }
   for (const glm::dvec4& s : ref.spheres) {
@@ -121,8 +130,20 @@ std::vector<Ray> randomRays(const Bounds& bounds, size_t n, uint32_t seed)
 // |cos| = 0.1 (the device's triangles are float, transformed in float).
 constexpr double kEdgeMargin = 1e-5;
 
+// In two levels the device moves each ray into an instance's object space, rounding it by a few
+// ulps of its coordinates, and intersects the mesh's triangles there: not the reference's triangles,
+// which are the world-space ones rounded to float. Near an edge the two may then disagree by that
+// rounding over the triangle's altitude, in barycentrics, as the device's triangle test (plane
+// first, not watertight) may in one BVH near its own edges.
+double transformMargin(const Ray& ray, const RefHit& h)
+{
+  auto largest = [](glm::dvec3 v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); };
+  const glm::dvec3 o(ray.origin), d(ray.direction);
+  return 16.0 * 0x1p-23 * (largest(o) + largest(o + h.t * d)) / h.height;
+}
+
 void expectSameHits(const std::vector<Ray>& rays, const std::vector<RayHit>& gpu, const std::vector<RefHit>& ref,
-                    const std::string& what)
+                    const std::string& what, bool twoLevels = false)
 {
   size_t hits = 0, edgeCases = 0, failures = 0;
   for (size_t i = 0; i < rays.size(); ++i) {
@@ -132,7 +153,8 @@ void expectSameHits(const std::vector<Ray>& rays, const std::vector<RayHit>& gpu
       {double(gpu[i].barycentrics.x), double(gpu[i].barycentrics.y), 1.0 - gpu[i].barycentrics.x - gpu[i].barycentrics.y});
     // A grazing ray's barycentrics move by the geometry's rounding over |cos|.
     const double grazing = refHit ? std::max(1.0, 0.1 / std::max(ref[i].cosine, 1e-6)) : 1.0;
-    const bool nearEdge = (refHit && ref[i].edge < kEdgeMargin * grazing) || (gpu[i].hit && gpuEdge < kEdgeMargin);
+    const double margin = kEdgeMargin * grazing + (twoLevels && refHit ? transformMargin(rays[i], ref[i]) : 0.0);
+    const bool nearEdge = (refHit && ref[i].edge < margin) || (gpu[i].hit && gpuEdge < kEdgeMargin);
     const double tolerance = 1e-5 * std::max(1.0, ref[i].t) * std::max(1.0, 0.1 / std::max(ref[i].cosine, 1e-6));
     const bool same = refHit == gpu[i].hit && (!refHit || std::abs(gpu[i].t - ref[i].t) <= tolerance);
     if (same) continue;
@@ -167,7 +189,7 @@ protected:
     const Reference ref = referenceOf(scene);
     std::vector<RefHit> expected(rays.size());
     tbb::parallel_for(size_t(0), rays.size(), [&](size_t i) { expected[i] = bruteForce(ref, rays[i]); });
-    expectSameHits(rays, gpu, expected, what);
+    expectSameHits(rays, gpu, expected, what, tracer.rayScene().instanced());
     return tracer.tracesDirectly();
   }
 };
@@ -327,7 +349,8 @@ TEST_F(Intersection, AMillionTrianglesMatchEmbree)
     if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID)
       expected[i] = {
         double(rh.ray.tfar), std::min({double(rh.hit.u), double(rh.hit.v), 1.0 - rh.hit.u - rh.hit.v}),
-        std::abs(glm::dot(glm::dvec3(rays[i].direction), glm::normalize(glm::dvec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z))))};
+        std::abs(glm::dot(glm::dvec3(rays[i].direction), glm::normalize(glm::dvec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z)))),
+        altitude(ref.triangles[rh.hit.primID])};
   });
   rtcReleaseScene(rtc);
   rtcReleaseDevice(device);
@@ -343,6 +366,6 @@ TEST_F(Intersection, AMillionTrianglesMatchEmbree)
     const bool flat = instancing == Instancing::Auto;
     EXPECT_EQ(rs.records.size(), flat ? 0u : 400u);
     EXPECT_EQ(rs.storedTriangles, flat ? ref.triangles.size() : ref.triangles.size() / 400);
-    expectSameHits(rays, tracer.trace(rays), expected, flat ? "1M triangles" : "1M triangles, two levels");
+    expectSameHits(rays, tracer.trace(rays), expected, flat ? "1M triangles" : "1M triangles, two levels", !flat);
   }
 }
