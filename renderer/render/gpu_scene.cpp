@@ -260,6 +260,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     std::memcpy(instances.data() + i * g.instanceStride, &gi, sizeof(gi));
     g.instanceMesh.push_back(inst.mesh);
     g.instanceDoubleSided.push_back(mat ? mat->doubleSided : false);
+    g.instanceMirrored.push_back(glm::determinant(glm::mat3(inst.transform)) < 0.0f);
     g.triangleCount += mesh.indices.size() / 3;
   }
 

@@ -61,6 +61,9 @@ struct GpuScene {
   std::vector<std::array<uint32_t, 4>> instanceTextures;
   std::vector<uint32_t> instanceMesh;     // mesh of each instance
   std::vector<bool> instanceDoubleSided;  // cull mode of each instance
+  // Whether an instance's transform mirrors (a negative determinant): glTF's front faces are then
+  // the clockwise ones.
+  std::vector<bool> instanceMirrored;
   // Bytes between consecutive instances in `instances` and parameter sets in `brdfParams`, both
   // multiples of minUniformBufferOffsetAlignment (a draw binds its own with dynamic offsets), and
   // the bytes of one parameter set.

@@ -100,7 +100,7 @@ vk::raii::Pipeline createPipeline(const vk::raii::Device& device, vk::PipelineLa
   const vk::PipelineColorBlendStateCreateInfo blend{.attachmentCount = uint32_t(blends.size()), .pAttachments = blends.data()};
   // A pulling variant has no vertex bindings, so no strides to set.
   const vk::DynamicState dynamicStates[] = {vk::DynamicState::eViewport, vk::DynamicState::eScissor, vk::DynamicState::eCullMode,
-                                            vk::DynamicState::eVertexInputBindingStride};
+                                            vk::DynamicState::eFrontFace, vk::DynamicState::eVertexInputBindingStride};
   const vk::PipelineDynamicStateCreateInfo dynamic{.dynamicStateCount = uint32_t(std::size(dynamicStates)) - (pulled ? 1u : 0u),
                                                    .pDynamicStates = dynamicStates};
   const vk::PipelineRenderingCreateInfo rendering{.colorAttachmentCount = uint32_t(blends.size()),
@@ -511,6 +511,7 @@ void RasterRenderer::recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pi
   // The sample at offset o from the pixels' centres is where the centres see the image moved by -o.
   const float jitterX = -2.0f * sample.offset.x / float(t.width), jitterY = -2.0f * sample.offset.y / float(t.height);
   std::optional<vk::CullModeFlags> cull;
+  std::optional<vk::FrontFace> front;
   std::optional<uint32_t> boundSet, boundMesh;
   for (size_t g = 0; g < pipes.size(); ++g) {
     // Each group's pipeline; the bound sets and the cull mode stay (one pipeline layout).
@@ -533,6 +534,10 @@ void RasterRenderer::recordDraws(vk::CommandBuffer cmd, const std::vector<vk::Pi
       const vk::CullModeFlags want = scene_->instanceDoubleSided[i] ? vk::CullModeFlagBits::eNone : vk::CullModeFlagBits::eBack;
       if (cull != want) cmd.setCullMode(want);
       cull = want;
+      // A mirroring transform turns the winding (glTF: the determinant's sign picks the front faces).
+      const vk::FrontFace face = scene_->instanceMirrored[i] ? vk::FrontFace::eClockwise : vk::FrontFace::eCounterClockwise;
+      if (front != face) cmd.setFrontFace(face);
+      front = face;
       // Dynamic offsets in binding order: the instance, then its parameter set.
       const uint32_t offsets[] = {uint32_t(i * scene_->instanceStride), uint32_t(i * scene_->paramStride)};
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eGraphics, *pipelineLayout_, 0, *descriptorSet_, offsets);

@@ -52,12 +52,15 @@ struct Primitives {
   std::vector<Aabb> boxes;
 };
 
-// Appends `mesh`'s triangles whose vertices are rs.vertices[base + index], less the degenerate ones.
+// Appends `mesh`'s triangles whose vertices are rs.vertices[base + index], less the degenerate ones;
+// `mirrored`: the second and third vertex swapped, so that e1 x e2 is the front's side (glTF: a
+// transform of negative determinant turns the front faces' winding).
 void addTriangles(const HostVector<gpu::GpuRayVertex>& vertices, uint32_t instance, uint32_t base, const Mesh& mesh,
-                  Primitives& out)
+                  bool mirrored, Primitives& out)
 {
   for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-    const uint32_t a = base + mesh.indices[t], b = base + mesh.indices[t + 1], c = base + mesh.indices[t + 2];
+    const uint32_t a = base + mesh.indices[t], b = base + mesh.indices[t + (mirrored ? 2 : 1)],
+                   c = base + mesh.indices[t + (mirrored ? 1 : 2)];
     const glm::vec3 p0(vertices[a].position), p1(vertices[b].position), p2(vertices[c].position);
     const glm::vec3 n(glm::cross(glm::dvec3(p1 - p0), glm::dvec3(p2 - p0)));
     if (!(glm::dot(n, n) > 0.0f) || !std::isfinite(glm::dot(n, n))) continue;  // no ray hits it
@@ -171,7 +174,7 @@ RayScene buildRayScene(const Scene& scene, Instancing instancing)
       const glm::vec2 uv = mesh.uv(v);
       out[v] = {glm::vec4(mesh.positions[v], uv.x), glm::vec4(mesh.normals[v], uv.y), mesh.tangent(v), mesh.color(v)};
     }
-    addTriangles(rs.vertices, 0u, uint32_t(meshFirstVertex[m]), mesh, meshPrimitives[m]);
+    addTriangles(rs.vertices, 0u, uint32_t(meshFirstVertex[m]), mesh, false, meshPrimitives[m]);
   });
   // The rest in world space.
   tbb::parallel_for(size_t(0), scene.instances.size(), [&](size_t i) {
@@ -181,15 +184,17 @@ RayScene buildRayScene(const Scene& scene, Instancing instancing)
     const Mesh& mesh = scene.meshes[inst.mesh];
     const glm::mat3 linear(inst.transform);
     const glm::mat3 normalToWorld = glm::transpose(glm::inverse(linear));
+    // A mirroring transform turns the front faces' winding and the bitangent's cross product.
+    const bool mirrored = glm::determinant(linear) < 0.0f;
     gpu::GpuRayVertex* out = rs.vertices.data() + part.firstVertex;
     for (size_t v = 0; v < mesh.vertexCount(); ++v) {
       const glm::vec3 p = glm::vec3(inst.transform * glm::vec4(mesh.positions[v], 1.0f));
       const glm::vec2 uv = mesh.uv(v);
       const glm::vec4 tangent = mesh.tangent(v);
       out[v] = {glm::vec4(p, uv.x), glm::vec4(normalToWorld * mesh.normals[v], uv.y),
-                glm::vec4(linear * glm::vec3(tangent), tangent.w), mesh.color(v)};
+                glm::vec4(linear * glm::vec3(tangent), mirrored ? -tangent.w : tangent.w), mesh.color(v)};
     }
-    addTriangles(rs.vertices, uint32_t(i), uint32_t(part.firstVertex), mesh, part.primitives);
+    addTriangles(rs.vertices, uint32_t(i), uint32_t(part.firstVertex), mesh, mirrored, part.primitives);
   });
   Primitives world;
   for (Part& part : parts) {

@@ -109,6 +109,9 @@ void main()
   vec3 worldPosition = vec3(inst.objectToWorld * vec4(inPosition, 1.0));
   vec3 N = slNormalizeOr(normalToWorld * inNormal, vec3(0.0, 0.0, 1.0));
   vec3 T = mat3(inst.objectToWorld) * inTangent.xyz;
+  // The bitangent is cross(N, T) times the tangent's w in object space; a mirroring transform turns
+  // the cross product in world space, so the sign takes the determinant's too.
+  float bitangentSign = (inTangent.w < 0.0 ? -1.0 : 1.0) * (determinant(mat3(inst.objectToWorld)) < 0.0 ? -1.0 : 1.0);
   gl_Position = slFrame.worldToClip * vec4(worldPosition, 1.0);
 #if SL_NEEDS_UV
   vUv = inUv;
@@ -120,11 +123,11 @@ void main()
   vWorldPosition = worldPosition;
   vNormal = N;
 #if SL_NEEDS_TANGENT
-  vTangent = vec4(T, inTangent.w);
+  vTangent = vec4(T, bitangentSign);
 #endif
 #else
   vec3 X = slTangentAlong(N, T);
-  vec3 Y = cross(N, X) * (inTangent.w < 0.0 ? -1.0 : 1.0);
+  vec3 Y = cross(N, X) * bitangentSign;
 #if SL_MATERIAL_INPUTS
   slSetMaterial(inst, inUv, slBaseColor(inst, inUv, inColor));
   vec3 unlit = slUnlit(inst, inUv);

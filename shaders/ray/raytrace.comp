@@ -215,7 +215,7 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     phi = phi < 0.0 ? phi + 2.0 * SL_PI : phi;
     s.uv = vec2(phi / (2.0 * SL_PI), acos(clamp(m.y, -1.0, 1.0)) / SL_PI);
     s.X = slTangentAlong(s.N, mat3(inst.objectToWorld) * vec3(-sin(phi), 0.0, -cos(phi)));
-    s.Y = cross(s.N, s.X);
+    s.Y = cross(s.N, s.X) * (determinant(mat3(inst.objectToWorld)) < 0.0 ? -1.0 : 1.0);  // turned by a mirror
     s.color = vec4(1.0);
   } else {
     GpuRayVertex a = slVertex(p.ids.y), b = slVertex(p.ids.z), c = slVertex(p.ids.w);
@@ -227,20 +227,23 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     vec3 Ng = cross(p.b.xyz, p.c.xyz);
     vec3 N = w.x * a.normal.xyz + w.y * sb.normal.xyz + w.z * sc.normal.xyz;
     vec3 T = w.x * a.tangent.xyz + w.y * sb.tangent.xyz + w.z * sc.tangent.xyz;
+    float bitangentSign = a.tangent.w < 0.0 ? -1.0 : 1.0;
 #if SL_RAY_INSTANCED
     // From its record's object space: points and tangents by the transform, normals by its
     // cofactor matrix (the inverse's transpose times the determinant; three fetches fewer than
-    // reading the inverse). The face's normal takes the determinant's sign with it, as its winding
-    // turns under a mirroring transform; the shading normal does not. The world record's are the
-    // identity, which changes no bit.
+    // reading the inverse) times the determinant's sign. A mirroring transform turns the winding,
+    // which glTF takes to turn the front faces with it, and the bitangent's cross product. The
+    // world record's maps are the identity, which changes no bit.
     int r = 7 * int(h.record);
     vec4 o0 = texelFetch(slRecordTexels, r + 3), o1 = texelFetch(slRecordTexels, r + 4), o2 = texelFetch(slRecordTexels, r + 5);
     vec3 c0 = vec3(o0.x, o1.x, o2.x), c1 = vec3(o0.y, o1.y, o2.y), c2 = vec3(o0.z, o1.z, o2.z);
     mat3 cofactor = mat3(cross(c1, c2), cross(c2, c0), cross(c0, c1));
     P = vec3(dot(o0, vec4(P, 1.0)), dot(o1, vec4(P, 1.0)), dot(o2, vec4(P, 1.0)));
-    Ng = cofactor * Ng;
-    N = cofactor * N * (dot(c0, cross(c1, c2)) < 0.0 ? -1.0 : 1.0);
+    float handed = dot(c0, cross(c1, c2)) < 0.0 ? -1.0 : 1.0;
+    Ng = cofactor * Ng * handed;
+    N = cofactor * N * handed;
     T = vec3(dot(o0.xyz, T), dot(o1.xyz, T), dot(o2.xyz, T));
+    bitangentSign *= handed;
 #endif
     s.P = P;
     s.Ng = slNormalizeOr(Ng, vec3(0.0, 0.0, 1.0));
@@ -248,7 +251,7 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     s.uv = slRayUv(a, b, c, w);
     s.color = w.x * a.color + w.y * sb.color + w.z * sc.color;
     s.X = slTangentAlong(s.N, T);
-    s.Y = cross(s.N, s.X) * (a.tangent.w < 0.0 ? -1.0 : 1.0);
+    s.Y = cross(s.N, s.X) * bitangentSign;
   }
   // Seen from behind, a surface is shaded as its back (double-sided; closed meshes never show it).
   s.entering = dot(s.Ng, d) <= 0.0;

@@ -680,6 +680,53 @@ TEST_F(RayTracerTest, VertexColoursAndNormalsThatDifferAreInterpolatedAsTheRaste
     EXPECT_GT(highest[k], 2.0f * lowest[k]) << "channel " << k;
 }
 
+// One single-sided quad whose normals tilt across it, drawn as it is and mirrored about x = 0 (a
+// negative scale, which turns its winding: glTF takes the front faces to turn with it), lit and
+// seen along the mirror plane: both renderers show the two copies as each other's mirror image.
+// In two levels the normals go through the record's cofactor matrix (render's comparison).
+TEST_F(RayTracerTest, AMirroredInstanceIsTheMirrorImageOfItsCopyInBothRenderers)
+{
+  Scene s;
+  s.materials = {plainMaterial(glm::vec3(0.9f, 0.6f, 0.3f))};
+  Mesh quad = makePlane(1.0f, 1.0f, 1, 0);
+  for (size_t v = 0; v < quad.vertexCount(); ++v)
+    quad.normals[v] = glm::normalize(glm::vec3(0.5f * quad.positions[v].x + 0.3f, 0.4f * quad.positions[v].y, 1.0f));
+  s.meshes.push_back(quad);
+  const glm::mat4 right = glm::translate(glm::mat4(1.0f), glm::vec3(0.6f, 0.0f, 0.0f));
+  s.instances = {Instance{.mesh = 0, .transform = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f)) * right},
+                 Instance{.mesh = 0, .transform = right}};
+  Light sun;
+  sun.type = Light::Type::Directional;
+  sun.direction = glm::normalize(glm::vec3(0.0f, -0.2f, -1.0f));
+  sun.intensity = 2.0f;
+  s.lights = {sun};
+  Camera camera;
+  camera.cameraToWorld = glm::inverse(glm::lookAt(glm::vec3(0.0f, 0.0f, 3.0f), glm::vec3(0.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+  const uint32_t w = 96, h = 48;
+  const BrdfModel model = resolveModel("blinn-phong");
+  const auto params = instanceParams(s, model);
+  RasterRenderer raster(ctx());
+  raster.setScene(s, model, params);
+  const RenderedImage images[] = {render(s, model, params, camera, {.width = w, .height = h, .maxDepth = 1, .shadows = false}),
+                                  raster.render(camera, RenderOptions{.width = w, .height = h, .shading = Shading::Phong})};
+  for (const RenderedImage& img : images) {
+    SCOPED_TRACE(&img == &images[0] ? "ray tracer" : "raster");
+    double lit[2] = {0.0, 0.0};
+    size_t asymmetric = 0;
+    for (uint32_t y = 0; y < h; ++y)
+      for (uint32_t x = 0; x < w / 2; ++x) {
+        const glm::vec4 a = img.at(x, y), b = img.at(w - 1 - x, y);
+        lit[0] += a.r;
+        lit[1] += b.r;
+        for (int k = 0; k < 4; ++k)
+          asymmetric += std::abs(a[k] - b[k]) > 1e-3f + 1e-3f * std::abs(b[k]);
+      }
+    EXPECT_GT(lit[0], 100.0) << "the mirrored copy is lit";
+    EXPECT_GT(lit[1], 100.0);
+    EXPECT_LE(asymmetric, size_t(h)) << "channels unlike their mirror image's (a column of edge pixels allowed)";
+  }
+}
+
 // An alpha-masked quad (a 4 x 4 checker of alpha 0 and 1 in its base-colour texture, cutoff 0.5)
 // in front of a green wall, lit along the view: the ray tracer cuts out the same cells as the
 // raster path's discard, and its shadow rays pass through them, so the wall behind a hole is lit
