@@ -7,6 +7,7 @@ shadelab_add_shader_tests(shader_unit_tests
   ${PROJECT_SOURCE_DIR}/shaders/common/math.shtest
   ${PROJECT_SOURCE_DIR}/shaders/common/fresnel.shtest
   ${PROJECT_SOURCE_DIR}/shaders/common/microfacet.shtest
+  ${PROJECT_SOURCE_DIR}/shaders/common/sampling.shtest
   ENVIRONMENT "MESA_SHADER_CACHE_DIR=${PROJECT_BINARY_DIR}/mesa-shader-cache")
 
 # A failing case must fail its ctest test: registered with WILL_FAIL, so this passes only if it fails.
