@@ -1,1 +1,1 @@
-target_sources(shadelab_renderer PRIVATE atomic_file.cpp exr.cpp exr_merge.cpp png.cpp)
+target_sources(shadelab_renderer PRIVATE atomic_file.cpp environment.cpp exr.cpp exr_merge.cpp png.cpp)
