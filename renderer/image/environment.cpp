@@ -113,8 +113,7 @@ EnvironmentMap readHdrMap(const std::filesystem::path& path)
   if (!rgbe) fail(path, "not in 32-bit_rle_rgbe format");
   const std::string size = line();
   long long h = 0, w = 0;
-  char rest = 0;
-  if (std::sscanf(size.c_str(), "-Y %lld +X %lld%c", &h, &w, &rest) != 2)
+  if (std::sscanf(size.c_str(), "-Y %lld +X %lld", &h, &w) != 2)
     fail(path, "resolution line '" + size + "': only -Y height +X width (rows from the top) is read");
   checkSize(path, w, h);
   if (hdrPixelsEnd(bytes, at, uint32_t(w), uint32_t(h)) == SIZE_MAX)
