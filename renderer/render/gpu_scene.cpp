@@ -177,6 +177,7 @@ gpu::GpuInstance gpuInstance(const Scene& scene, uint32_t index)
   gpu::GpuInstance gi{};
   gi.objectToWorld = inst.transform;
   gi.normalToWorld = glm::mat4(glm::transpose(glm::inverse(glm::mat3(inst.transform))));
+  gi.normalToWorld[3][3] = inst.mirrored() ? -1.0f : 1.0f;
   gi.baseColor = mat ? mat->baseColor : glm::vec4(1.0f);
   gi.emissive = glm::vec4(mat ? mat->emissive : glm::vec3(0.0f), 0.0f);
   gi.ambient = glm::vec4(mat ? mat->ambient * scene.ambientLight : glm::vec3(0.0f), 0.0f);
@@ -260,7 +261,7 @@ GpuScene uploadScene(const Context& ctx, const Scene& scene, const std::vector<P
     std::memcpy(instances.data() + i * g.instanceStride, &gi, sizeof(gi));
     g.instanceMesh.push_back(inst.mesh);
     g.instanceDoubleSided.push_back(mat ? mat->doubleSided : false);
-    g.instanceMirrored.push_back(glm::determinant(glm::mat3(inst.transform)) < 0.0f);
+    g.instanceMirrored.push_back(inst.mirrored());
     g.triangleCount += mesh.indices.size() / 3;
   }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <tuple>
 
 #include <tbb/parallel_for.h>
 
@@ -185,7 +186,7 @@ RayScene buildRayScene(const Scene& scene, Instancing instancing)
     const glm::mat3 linear(inst.transform);
     const glm::mat3 normalToWorld = glm::transpose(glm::inverse(linear));
     // A mirroring transform turns the front faces' winding and the bitangent's cross product.
-    const bool mirrored = glm::determinant(linear) < 0.0f;
+    const bool mirrored = inst.mirrored();
     gpu::GpuRayVertex* out = rs.vertices.data() + part.firstVertex;
     for (size_t v = 0; v < mesh.vertexCount(); ++v) {
       const glm::vec3 p = glm::vec3(inst.transform * glm::vec4(mesh.positions[v], 1.0f));
@@ -212,34 +213,21 @@ RayScene buildRayScene(const Scene& scene, Instancing instancing)
     return rs;
   }
 
-  // Two levels: the bottom BVHs first (their nodes moved behind the top's at the end), then the
-  // top one over the records' world-space boxes.
+  // Two levels: the top BVH over the records' world-space boxes first, then the bottom ones, which
+  // the records then point at.
   std::vector<gpu::GpuRayRecord> records;
   std::vector<Aabb> recordBoxes;
-  uint32_t bottomDepth = 1;
-  if (!world.sources.empty()) {
+  const bool worldRecord = !world.sources.empty();
+  if (worldRecord) {
     Aabb box;
     for (const Aabb& b : world.boxes)
       box.grow(b);
-    const auto [root, depth] = appendBvh(rs, std::move(world), spheres);
     gpu::GpuRayRecord r{};
     affineRows(glm::mat4(1.0f), r.worldToObject);
     affineRows(glm::mat4(1.0f), r.objectToWorld);
-    r.ids = glm::uvec4(root, SL_RAY_PER_PRIMITIVE, 0u, 0u);
+    r.ids = glm::uvec4(0u, SL_RAY_PER_PRIMITIVE, 0u, 0u);
     records.push_back(r);
     recordBoxes.push_back(box);
-    bottomDepth = std::max(bottomDepth, depth);
-  }
-  std::vector<uint32_t> meshRoot(scene.meshes.size(), 0);
-  for (size_t m = 0; m < meshPrimitives.size(); ++m) {
-    if (uses[m] == 0) continue;
-    const uint64_t stored = meshPrimitives[m].sources.size();
-    rs.storedTriangles += stored;
-    rs.triangles += stored * uses[m];
-    ++rs.meshes;
-    const auto [root, depth] = appendBvh(rs, std::move(meshPrimitives[m]), spheres);
-    meshRoot[m] = root;
-    bottomDepth = std::max(bottomDepth, depth);
   }
   const size_t meshRecords = records.size();
   for (size_t i = 0; i < scene.instances.size(); ++i) {
@@ -247,7 +235,7 @@ RayScene buildRayScene(const Scene& scene, Instancing instancing)
     gpu::GpuRayRecord r{};
     affineRows(*parts[i].worldToObject, r.worldToObject);
     affineRows(scene.instances[i].transform, r.objectToWorld);
-    r.ids = glm::uvec4(meshRoot[scene.instances[i].mesh], uint32_t(i), 0u, 0u);
+    r.ids = glm::uvec4(0u, uint32_t(i), 0u, 0u);
     records.push_back(r);
   }
   // A record's box is its mesh's vertices' in world space: tighter than its bottom root's box moved.
@@ -262,18 +250,25 @@ RayScene buildRayScene(const Scene& scene, Instancing instancing)
   const auto start = std::chrono::steady_clock::now();
   Bvh top = buildBvh(recordBoxes);
   rs.buildSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const uint32_t shift = uint32_t(top.nodes.size());
-  HostVector<gpu::GpuBvhNode> nodes(top.nodes.size() + rs.nodes.size());
-  std::copy(top.nodes.begin(), top.nodes.end(), nodes.begin());
-  tbb::parallel_for(size_t(0), rs.nodes.size(), [&](size_t k) {
-    const gpu::GpuBvhNode& n = rs.nodes[k];
-    nodes[shift + k] = nodeCount(n) ? n : bvhNode(glm::vec3(n.lo), glm::vec3(n.hi), nodeLink(n) + shift, 0, nodeAxis(n));
-  });
-  rs.nodes = std::move(nodes);
+  rs.nodes = std::move(top.nodes);
+  uint32_t bottomDepth = 1, worldRoot = 0;
+  if (worldRecord) std::tie(worldRoot, bottomDepth) = appendBvh(rs, std::move(world), spheres);
+  std::vector<uint32_t> meshRoot(scene.meshes.size(), 0);
+  for (size_t m = 0; m < meshPrimitives.size(); ++m) {
+    if (uses[m] == 0) continue;
+    const uint64_t stored = meshPrimitives[m].sources.size();
+    rs.storedTriangles += stored;
+    rs.triangles += stored * uses[m];
+    ++rs.meshes;
+    const auto [root, depth] = appendBvh(rs, std::move(meshPrimitives[m]), spheres);
+    meshRoot[m] = root;
+    bottomDepth = std::max(bottomDepth, depth);
+  }
   rs.records.resize(records.size());
   for (size_t k = 0; k < top.order.size(); ++k) {
-    rs.records[k] = records[top.order[k]];
-    rs.records[k].ids.x += shift;
+    gpu::GpuRayRecord& r = rs.records[k];
+    r = records[top.order[k]];
+    r.ids.x = r.ids.y == SL_RAY_PER_PRIMITIVE ? worldRoot : meshRoot[scene.instances[r.ids.y].mesh];
   }
   rs.depth = top.depth + bottomDepth;
   return rs;

@@ -328,8 +328,7 @@ void RayTracer::setScene(const Scene& scene, const BrdfModel& model, const std::
   features.instanced = scene_.instanced();
   features.worldRecord = std::any_of(scene_.records.begin(), scene_.records.end(),
                                      [](const gpu::GpuRayRecord& r) { return r.ids.y == SL_RAY_PER_PRIMITIVE; });
-  records_ = texelBuffer(ctx_, scene_.instanced() ? scene_.records : std::vector<gpu::GpuRayRecord>(1), "instance records",
-                         &recordView_, &recordIdView_);
+  records_ = texelBuffer(ctx_, scene_.records, "instance records", &recordView_, &recordIdView_);
   features.spheres = scene_.spheres > 0;
   features.triangles = scene_.triangles > 0;
   features.flatTriangles = flatTriangles(scene_);

@@ -83,6 +83,9 @@ struct Instance {
   glm::mat4 transform{1.0f};  // object to world
   std::string node;           // the glTF node name, for messages
   int32_t material = -1;      // >= 0: replaces the mesh's material (built-in scenes, sweeps)
+  // Whether the transform mirrors (a negative determinant): glTF's front faces are then the
+  // clockwise ones, and the bitangent's cross product turns.
+  bool mirrored() const { return glm::determinant(glm::mat3(transform)) < 0.0f; }
 };
 
 struct Camera {

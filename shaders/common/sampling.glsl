@@ -65,10 +65,11 @@ vec3 slSampleBlinnLobe(vec3 V, float n, vec2 u)
 {
   return slReflectAbout(V, slAround(vec3(0.0, 0.0, 1.0), slPrecisePow(u.x, 1.0 / (n + 1.0)), 2.0 * SL_PI * u.y));
 }
+float slPdfBlinnHalf(vec3 H, float n) { return H.z > 0.0 ? (n + 1.0) / (2.0 * SL_PI) * slPrecisePow(H.z, n) : 0.0; }
 float slPdfBlinnLobe(vec3 V, vec3 L, float n)
 {
   vec3 H = slNormalizeOr(V + L, vec3(0.0, 0.0, 1.0));
-  return H.z > 0.0 ? slHalfToLight((n + 1.0) / (2.0 * SL_PI) * slPrecisePow(H.z, n), V, H) : 0.0;
+  return slHalfToLight(slPdfBlinnHalf(H, n), V, H);
 }
 
 // The anisotropic Beckmann distribution of slopes of RMS ax, ay (Ward 1992's lobe; ax = ay = m is

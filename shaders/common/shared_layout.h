@@ -107,7 +107,7 @@ struct GpuRasterPush {
 
 struct GpuInstance {
   mat4 objectToWorld;
-  mat4 normalToWorld;   // inverse transpose of objectToWorld's upper 3x3, in a mat4
+  mat4 normalToWorld;   // inverse transpose of objectToWorld's upper 3x3, in a mat4; [3][3] -1 where it mirrors, else 1
   vec4 baseColor;       // linear rgba (for alpha and COLOR_0 only; BRDF colours live in params)
   vec4 emissive;        // rgb emitted radiance (the factor; times the emissive texture where there is one)
   vec4 ambient;         // rgb the ambient term k_a I_a, the scene's I_a applied

@@ -111,7 +111,7 @@ void main()
   vec3 T = mat3(inst.objectToWorld) * inTangent.xyz;
   // The bitangent is cross(N, T) times the tangent's w in object space; a mirroring transform turns
   // the cross product in world space, so the sign takes the determinant's too.
-  float bitangentSign = (inTangent.w < 0.0 ? -1.0 : 1.0) * (determinant(mat3(inst.objectToWorld)) < 0.0 ? -1.0 : 1.0);
+  float bitangentSign = (inTangent.w < 0.0 ? -1.0 : 1.0) * inst.normalToWorld[3][3];
   gl_Position = slFrame.worldToClip * vec4(worldPosition, 1.0);
 #if SL_NEEDS_UV
   vUv = inUv;

@@ -215,7 +215,7 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     phi = phi < 0.0 ? phi + 2.0 * SL_PI : phi;
     s.uv = vec2(phi / (2.0 * SL_PI), acos(clamp(m.y, -1.0, 1.0)) / SL_PI);
     s.X = slTangentAlong(s.N, mat3(inst.objectToWorld) * vec3(-sin(phi), 0.0, -cos(phi)));
-    s.Y = cross(s.N, s.X) * (determinant(mat3(inst.objectToWorld)) < 0.0 ? -1.0 : 1.0);  // turned by a mirror
+    s.Y = cross(s.N, s.X) * inst.normalToWorld[3][3];  // turned by a mirror (shared_layout.h)
     s.color = vec4(1.0);
   } else {
     GpuRayVertex a = slVertex(p.ids.y), b = slVertex(p.ids.z), c = slVertex(p.ids.w);
@@ -239,7 +239,7 @@ SlSurface slSurfaceAt(SlHit h, vec3 o, vec3 d)
     vec3 c0 = vec3(o0.x, o1.x, o2.x), c1 = vec3(o0.y, o1.y, o2.y), c2 = vec3(o0.z, o1.z, o2.z);
     mat3 cofactor = mat3(cross(c1, c2), cross(c2, c0), cross(c0, c1));
     P = vec3(dot(o0, vec4(P, 1.0)), dot(o1, vec4(P, 1.0)), dot(o2, vec4(P, 1.0)));
-    float handed = dot(c0, cross(c1, c2)) < 0.0 ? -1.0 : 1.0;
+    float handed = dot(c0, cofactor[0]) < 0.0 ? -1.0 : 1.0;  // the determinant's sign
     Ng = cofactor * Ng * handed;
     N = cofactor * N * handed;
     T = vec3(dot(o0.xyz, T), dot(o1.xyz, T), dot(o2.xyz, T));

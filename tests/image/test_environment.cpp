@@ -15,17 +15,16 @@
 #include "error.h"
 #include "image/environment.h"
 #include "image/exr.h"
+#include "testing/temp_dir.h"
 
 using namespace shadelab;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("shadelab-env-" + std::to_string(::getpid()) + "-" +
-                                               ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
+class Environment : public shadelab::testing::TempDirTest {
+protected:
+  Environment() : TempDirTest("env") {}
 };
 
 // Radiance above 1 and across the channels, as RGBA floats.
@@ -85,14 +84,13 @@ std::string errorOf(const fs::path& p)
 
 }  // namespace
 
-TEST(Environment, ExrAndHdrMapsReadAsWritten)
+TEST_F(Environment, ExrAndHdrMapsReadAsWritten)
 {
-  TempDir dir;
   const uint32_t w = 64, h = 32;
   const std::vector<float> px = sky(w, h);
-  writeMap(dir.path / "sky.exr", w, h, px);
-  writeHdr(dir.path / "sky.hdr", w, h, px);
-  const EnvironmentMap exr = loadEnvironment(dir.path / "sky.exr"), hdr = loadEnvironment(dir.path / "sky.hdr");
+  writeMap(dir / "sky.exr", w, h, px);
+  writeHdr(dir / "sky.hdr", w, h, px);
+  const EnvironmentMap exr = loadEnvironment(dir / "sky.exr"), hdr = loadEnvironment(dir / "sky.hdr");
   for (const EnvironmentMap* m : {&exr, &hdr}) {
     ASSERT_EQ(m->width, w);
     ASSERT_EQ(m->height, h);
@@ -104,35 +102,34 @@ TEST(Environment, ExrAndHdrMapsReadAsWritten)
       // RGBE keeps 8 bits of mantissa under a shared exponent: within 1% of the largest channel.
       EXPECT_NEAR(hdr.radiance[i][c], px[4 * i + size_t(c)], 0.01f * std::max({px[4 * i], px[4 * i + 1], px[4 * i + 2]})) << i;
     }
-  EXPECT_EQ(loadEnvironment(dir.path / "sky.exr").hash, exr.hash) << "the hash is the texels'";
+  EXPECT_EQ(loadEnvironment(dir / "sky.exr").hash, exr.hash) << "the hash is the texels'";
   EXPECT_NE(exr.hash, hdr.hash);
 }
 
-TEST(Environment, BadMapsAreRefusedNamingTheFileAndTheFault)
+TEST_F(Environment, BadMapsAreRefusedNamingTheFileAndTheFault)
 {
-  TempDir dir;
   const uint32_t w = 64, h = 32;
   std::vector<float> px = sky(w, h);
-  writeMap(dir.path / "square.exr", 32, 32, sky(32, 32));
-  writeHdr(dir.path / "square.hdr", 48, 32, sky(48, 32));
+  writeMap(dir / "square.exr", 32, 32, sky(32, 32));
+  writeHdr(dir / "square.hdr", 48, 32, sky(48, 32));
   for (auto [value, name] : {std::pair{std::numeric_limits<float>::quiet_NaN(), "nan"},
                              std::pair{std::numeric_limits<float>::infinity(), "inf"}, std::pair{-0.5f, "negative"}}) {
     std::vector<float> bad = px;
     bad[(size_t(3) * w + 5) * 4 + 1] = value;
-    writeRawExr(dir.path / (std::string(name) + ".exr"), w, h, bad);
+    writeRawExr(dir / (std::string(name) + ".exr"), w, h, bad);
   }
-  writeMap(dir.path / "whole.exr", w, h, px);
-  writeHdr(dir.path / "whole.hdr", w, h, px);
+  writeMap(dir / "whole.exr", w, h, px);
+  writeHdr(dir / "whole.hdr", w, h, px);
   for (const char* name : {"whole.exr", "whole.hdr"}) {
-    const fs::path whole = dir.path / name, cut = dir.path / (std::string("cut") + fs::path(name).extension().string());
+    const fs::path whole = dir / name, cut = dir / (std::string("cut") + fs::path(name).extension().string());
     std::ifstream in(whole, std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() * 2 / 3);
   }
   // A header that claims 40000 x 20000 texels, refused before anything is allocated.
-  std::ofstream(dir.path / "huge.hdr", std::ios::binary) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 20000 +X 40000\n";
-  std::ofstream(dir.path / "text.hdr") << "not an image\n";
-  std::ofstream(dir.path / "sky.png") << "x";
+  std::ofstream(dir / "huge.hdr", std::ios::binary) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 20000 +X 40000\n";
+  std::ofstream(dir / "text.hdr") << "not an image\n";
+  std::ofstream(dir / "sky.png") << "x";
 
   const std::pair<const char*, const char*> cases[] = {
     {"square.exr", "not an equirectangular map: 32 x 32 texels"},
@@ -148,7 +145,7 @@ TEST(Environment, BadMapsAreRefusedNamingTheFileAndTheFault)
     {"sky.png", "usage: "},
   };
   for (const auto& [name, message] : cases) {
-    const std::string e = errorOf(dir.path / name);
+    const std::string e = errorOf(dir / name);
     EXPECT_NE(e.find(message), std::string::npos) << name << ": " << e;
     EXPECT_NE(e.find(name), std::string::npos) << name << ": " << e;
     EXPECT_EQ(e.find('\n'), std::string::npos) << name << ": one line, " << e;
